@@ -1,0 +1,93 @@
+#include "bench.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "mstep/simulation.h"
+
+namespace mstep {
+
+namespace {
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+double Percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[static_cast<std::size_t>(p * (v.size() - 1))];
+}
+}  // namespace
+
+int RunBench(const BenchOptions& o) {
+  Scenario scenario;
+  scenario.robot = o.robot.empty() ? DefaultRobotPath() : o.robot;
+  scenario.controller = o.controller.empty() ? DefaultControllerPath() : o.controller;
+  scenario.sim_time = o.samples * 0.001 + 0.5;
+  scenario.pushes.push_back(Push{0.3, 0.5, 120.0, 0.0, "", Eigen::Vector3d::Zero()});
+  Simulation sim(scenario);
+  const mjModel* m = sim.m();
+  mjData* d = sim.d();
+
+  // One run records the states (and the controller phases it passes through).
+  std::vector<std::vector<double>> qpos, qvel;
+  std::vector<double> times;
+  while (static_cast<int>(times.size()) < o.samples && !sim.fallen()) {
+    qpos.emplace_back(d->qpos, d->qpos + m->nq);
+    qvel.emplace_back(d->qvel, d->qvel + m->nv);
+    times.push_back(d->time);
+    sim.Step();
+  }
+  const int n = static_cast<int>(times.size());
+
+  // Replay: the same states through a fresh controller, then through mj_step.
+  RobotStateWorkspace ws(sim.robot());
+  RobotState state(sim.robot().nv());
+  ControllerConfig config = LoadControllerConfig(scenario.controller);
+  Controller controller(sim.robot(), config, ControlOptions{});
+  MjDataPtr scratch(mj_makeData(m));
+  std::vector<double> tick_us(n), state_us(n), step_us(n);
+  using Clock = std::chrono::steady_clock;
+  auto restore = [&](int i) {
+    std::copy(qpos[i].begin(), qpos[i].end(), scratch->qpos);
+    std::copy(qvel[i].begin(), qvel[i].end(), scratch->qvel);
+    scratch->time = times[i];
+  };
+  for (int i = 0; i < n; ++i) {
+    restore(i);
+    mj_step1(m, scratch.get());
+    const auto t0 = Clock::now();
+    ComputeRobotState(sim.robot(), scratch.get(), &ws, &state);
+    const auto t1 = Clock::now();
+    controller.Tick(scratch.get(), state, scratch->ctrl);
+    const auto t2 = Clock::now();
+    state_us[i] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    tick_us[i] = std::chrono::duration<double, std::micro>(t2 - t0).count();
+  }
+  for (int i = 0; i < n; ++i) {
+    restore(i);
+    const auto t0 = Clock::now();
+    mj_step(m, scratch.get());
+    step_us[i] = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  }
+  const double tick = Median(tick_us), step = Median(step_us);
+  if (o.json) {
+    fmt::print(
+        "{{\"controller_tick_us\": {:.3f}, \"mj_step_us\": {:.3f}, \"ratio\": {:.3f}, "
+        "\"robot_state_us\": {:.3f}, \"controller_tick_p90_us\": {:.3f}, "
+        "\"mj_step_p90_us\": {:.3f}, \"samples\": {}, \"nv\": {}, \"solver_failures\": {}}}\n",
+        tick, step, tick / step, Median(state_us), Percentile(tick_us, 0.9),
+        Percentile(step_us, 0.9), n, m->nv, controller.solver_failures());
+  } else {
+    fmt::print("samples            {}\n", n);
+    fmt::print("controller tick    {:.2f} us (median; robot state {:.2f} us)\n", tick,
+               Median(state_us));
+    fmt::print("mj_step            {:.2f} us (median)\n", step);
+    fmt::print("ratio tick/step    {:.3f}\n", tick / step);
+  }
+  return 0;
+}
+
+}  // namespace mstep

@@ -1,0 +1,122 @@
+// mstep: reactive stepping of a pushed humanoid, from the command line.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "bench.h"
+#include "mstep/config.h"
+#include "mstep/simulation.h"
+
+namespace fs = std::filesystem;
+using namespace mstep;
+
+namespace {
+
+// Runs a scenario and writes DIR/{summary.json, log.csv, scenario.yaml, controller.yaml}.
+int RunScenario(const Scenario& scenario, const std::string& out_dir) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error(out_dir + ": cannot create the output folder: " + ec.message());
+  Simulation sim(scenario);
+  {
+    std::ofstream(out_dir + "/scenario.yaml") << ToYaml(sim.scenario());
+    std::ofstream(out_dir + "/controller.yaml")
+        << ToYaml(LoadControllerConfig(scenario.controller));
+  }
+  sim.OpenLog(out_dir + "/log.csv");
+  const RunSummary s = sim.Run();
+  sim.CloseLog();
+  WriteSummaryJson(s, out_dir + "/summary.json");
+  fmt::print("{}: {} after {:.2f} s simulated, {} step(s), max CoM speed {:.2f} m/s\n",
+             out_dir, s.fell ? fmt::format("fell at {:.2f} s ({})", s.fall_time, s.fall_reason)
+                             : (s.recovered ? "recovered" : "standing, not yet at rest"),
+             s.sim_time, s.steps.size(), s.max_com_speed);
+  for (const StepRecord& st : s.steps)
+    fmt::print("  step {:5s} lift {:.3f} s  land {:.3f} s  length {:.3f} m\n",
+               SideName(st.foot), st.lift_time, st.land_time, st.length);
+  fmt::print("results in {}/summary.json and {}/log.csv\n", out_dir, out_dir);
+  return 0;
+}
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw Error(what);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mstep: trajectory-free reactive stepping of a humanoid (Choi et al.)"};
+  app.require_subcommand(1);
+
+  std::string scenario_path, out_dir;
+  auto* run = app.add_subcommand("run", "Run a scenario file");
+  run->add_option("scenario", scenario_path, "Scenario YAML")->required();
+  run->add_option("--out", out_dir, "Output folder")->required();
+
+  double force = 0, duration = 0, heading = 0, push_time = 1.0, sim_time = 5.0;
+  bool no_stepping = false, no_avoidance = false;
+  std::string priority, robot, controller, body;
+  auto* push = app.add_subcommand("push", "Push the standing robot once");
+  push->add_option("--force", force, "Force (N)")->required();
+  push->add_option("--duration", duration, "Duration (s)")->required();
+  push->add_option("--heading", heading, "Heading (deg): 0 forward, 90 left")->required();
+  push->add_option("--time", push_time, "Push start (s)");
+  push->add_option("--sim-time", sim_time, "Simulated time (s)");
+  push->add_option("--body", body, "Body pushed (default: the trunk)");
+  push->add_flag("--no-stepping", no_stepping, "Postural balance only");
+  push->add_flag("--no-collision-avoidance", no_avoidance, "No foot collision avoidance");
+  push->add_option("--priority", priority, "Postural balance priority: linear or angular");
+  push->add_option("--robot", robot, "Robot description YAML");
+  push->add_option("--controller", controller, "Controller gains YAML");
+  push->add_option("--out", out_dir, "Output folder")->required();
+
+  BenchOptions bench_options;
+  auto* bench = app.add_subcommand("bench", "Time the controller tick against mj_step");
+  bench->add_flag("--json", bench_options.json, "Print JSON");
+  bench->add_option("--samples", bench_options.samples, "States timed");
+  bench->add_option("--robot", bench_options.robot, "Robot description YAML");
+  bench->add_option("--controller", bench_options.controller, "Controller gains YAML");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "mstep: error: {}\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (*run) return RunScenario(LoadScenario(scenario_path), out_dir);
+    if (*push) {
+      for (auto [name, v] : {std::pair{"--force", force}, {"--duration", duration},
+                             {"--heading", heading}, {"--time", push_time},
+                             {"--sim-time", sim_time}})
+        Require(std::isfinite(v), std::string("push: ") + name + ": expected a finite number");
+      Require(force >= 0, "push: --force: expected a number >= 0");
+      Require(duration >= 0, "push: --duration: expected a number >= 0");
+      Require(push_time >= 0, "push: --time: expected a number >= 0");
+      Require(sim_time > 0, "push: --sim-time: expected a number > 0");
+      Scenario s;
+      s.robot = robot.empty() ? DefaultRobotPath() : robot;
+      s.controller = controller.empty() ? DefaultControllerPath() : controller;
+      Require(fs::exists(s.robot), "push: --robot: file not found: " + s.robot);
+      Require(fs::exists(s.controller), "push: --controller: file not found: " + s.controller);
+      s.sim_time = sim_time;
+      s.pushes.push_back(Push{push_time, duration, force, heading, body, Eigen::Vector3d::Zero()});
+      s.options.stepping = !no_stepping;
+      s.options.collision_avoidance = !no_avoidance;
+      if (!priority.empty()) ParsePriority(priority, "push: --priority");
+      s.options.priority = priority;
+      return RunScenario(s, out_dir);
+    }
+    if (*bench) return RunBench(bench_options);
+  } catch (const Error& e) {
+    fmt::print(stderr, "mstep: error: {}\n", e.what());
+    return 2;
+  }
+  return 0;
+}

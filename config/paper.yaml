@@ -1,0 +1,45 @@
+# Controller gains and thresholds. Values the paper gives are marked "paper";
+# the others it leaves open and were chosen by experiment on the 56 kg robot
+# (models/humanoid56.xml); the reason stands beside each.
+
+momentum:                    # Sec. II, eq. (1)-(2)
+  gamma_lp: [40, 40, 40]     # Γ_lp (1/s²): CoM stiffness; ~1 Hz, as in Lee & Goswami's examples
+  gamma_ld: [12, 12, 12]     # Γ_ld (1/s): ≈ 2√Γ_lp, critically damped CoM
+  gamma_kd: [8, 8, 8]        # Γ_kd (1/s): angular momentum damping
+
+contact:                     # stage 1: admissible contact forces
+  friction: 0.8              # μ of the friction pyramid, below the soles' 1.0 for margin
+  priority_weight: 1000      # weight of the prioritised momentum over the other (≈ strict)
+  regularization: 1.0e-5     # ε on the corner forces, relative to the mean of ΦᵀW²Φ
+
+tasks:                       # stage 2: secondary objectives (weights relative to momentum)
+  momentum_weight: 1.0
+  upper_body_weight: 2.0     # default upper-body pose (the paper: upper body holds its pose)
+  swing_foot_weight: 4.0     # swing foot to T_d
+  posture_weight: 0.05       # weak pull of every joint to the default pose (null space)
+  regularization: 1.0e-4
+  upper_body_kp: 200
+  upper_body_kd: 28
+  posture_kp: 60
+  posture_kd: 15
+  swing_kp: 400              # swing foot: stiff enough to reach s_proj in ~0.2 s
+  swing_kd: 40
+  swing_rot_kp: 300
+  swing_rot_kd: 35
+  contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
+
+balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
+stepping_priority: angular   # paper: angular first while stepping (trunk upright)
+
+stepping:                    # Sec. III-IV
+  trigger: {d_l: 4, d_k: 4}    # paper: desired CoP for the control trigger
+  lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
+  target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
+  lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
+  alpha: 0.06                  # eq. (4) CoM shift toward the support foot (m): ~2/3 of the half stance width
+  lift_length_scale: 0.8       # paper: L = 80 % of the CoM-support foot distance while lifting
+  landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
+  l0: 0.14                     # collision triangle half base (m): sole half width + shank radius + margin
+  ld: 0.35                     # collision triangle height (m)
+  max_step_length: 0.8         # s_des kept within this of the support foot (m): leg reach
+  settle_time: 0.15            # after touchdown, before deciding to step again (s)

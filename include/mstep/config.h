@@ -1,0 +1,137 @@
+// Configuration as data: the controller's gains, the robot's description and
+// the scenarios are YAML files loaded into plain structs. Each struct has one
+// Serialize() that drives both loading (with strict checks) and saving, so the
+// two can never disagree. Defaults are the paper's values where it gives them.
+#pragma once
+
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mstep {
+
+// An error in an input file: the message names the file, the key and what was
+// expected, on one line.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Which momentum the contact-force stage respects first when the desired rate
+// is not admissible (the paper's Sec. II).
+enum class Priority { kLinear, kAngular };
+
+// Range checks the loader applies to a number.
+enum class Bound { kAny, kNonNegative, kPositive, kUnit };
+
+// Eq. (1)-(2): gains of the desired momentum rate change.
+struct MomentumGains {
+  Eigen::Vector3d gamma_lp{40.0, 40.0, 40.0};  // Γ_lp (1/s²), eq. 1
+  Eigen::Vector3d gamma_ld{12.0, 12.0, 12.0};  // Γ_ld (1/s), eq. 1
+  Eigen::Vector3d gamma_kd{8.0, 8.0, 8.0};     // Γ_kd (1/s), eq. 2
+};
+
+// Stage 1: admissible contact forces.
+struct ContactConfig {
+  double friction = 0.8;  // μ of the linearised pyramid (MJCF soles: 1.0)
+  double priority_weight = 1000.0;  // weight ratio, prioritised : other
+  double regularization = 1e-5;     // ε on the corner forces (relative)
+};
+
+// Stage 2: weights and PD gains of the secondary objectives.
+struct TaskConfig {
+  double momentum_weight = 1.0;
+  double upper_body_weight = 2.0;
+  double swing_foot_weight = 4.0;
+  double posture_weight = 0.05;
+  double regularization = 1e-4;
+  double upper_body_kp = 200.0, upper_body_kd = 28.0;  // default pose hold
+  double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
+  double swing_kp = 400.0, swing_kd = 40.0;            // swing foot position
+  double swing_rot_kp = 300.0, swing_rot_kd = 35.0;    // swing foot orientation
+  double contact_kd = 20.0;  // a_c = -K v_c against soft-contact drift
+};
+
+// A desired-CoP indicator's gains (eq. 9-10).
+struct IndicatorGains {
+  double d_l = 4.0;
+  double d_k = 4.0;
+};
+
+// Sec. III-IV: the reactive stepping controller.
+struct SteppingConfig {
+  IndicatorGains trigger{4.0, 4.0};  // paper: control trigger
+  IndicatorGains lift{2.0, 2.0};     // paper: foot lifting timing
+  IndicatorGains target{4.0, 25.0};  // paper: target stepping point
+  double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
+  double alpha = 0.06;               // CoM shift toward the support foot, eq. 4 (m)
+  double lift_length_scale = 0.8;    // paper: L = 80 % while lifting
+  double landing_distance = 0.02;    // paper: 2 cm to s_proj
+  double l0 = 0.14;  // collision avoidance: half base of the triangle (m)
+  double ld = 0.35;  // collision avoidance: height of the triangle (m)
+  double max_step_length = 0.8;      // s_des is kept this close to the support foot (m)
+  double settle_time = 0.15;         // after touchdown, before deciding again (s)
+};
+
+// The whole controller: what config/paper.yaml holds.
+struct ControllerConfig {
+  MomentumGains momentum;
+  ContactConfig contact;
+  TaskConfig tasks;
+  SteppingConfig stepping;
+  Priority balance_priority = Priority::kLinear;  // postural balance
+  Priority stepping_priority = Priority::kAngular;  // paper: while stepping
+};
+
+// A horizontal force on a body, held for a while.
+struct Push {
+  double time = 0.0;
+  double duration = 0.0;
+  double force = 0.0;         // N
+  double heading_deg = 0.0;   // 0 = robot's forward (+x), 90 = its left (+y)
+  std::string body;           // empty: the robot's trunk
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // in the body frame (m)
+};
+
+// A box thrown at the robot.
+struct Box {
+  double time = 0.0;         // when it is released (s)
+  double mass = 3.0;         // kg
+  Eigen::Vector3d size{0.2, 0.2, 0.2};  // edge lengths (m)
+  double speed = 5.0;        // m/s along heading
+  double heading_deg = 0.0;  // direction of travel; 180 flies toward -x
+  double height = 1.1;       // release height = impact height (m)
+};
+
+struct ScenarioOptions {
+  bool stepping = true;
+  bool collision_avoidance = true;
+  std::string priority;  // "linear" or "angular"; empty: the controller's
+};
+
+struct Scenario {
+  std::string robot;       // robot description (resolved path)
+  std::string controller;  // controller gains (resolved path)
+  double sim_time = 5.0;
+  std::vector<Push> pushes;
+  std::vector<Box> boxes;
+  ScenarioOptions options;
+};
+
+// Where the project's models/ and config/ live.
+std::string DataDir();
+std::string DefaultRobotPath();
+std::string DefaultControllerPath();
+
+// Each throws Error with "file: key: expected ..." on bad input.
+ControllerConfig LoadControllerConfig(const std::string& path);
+Scenario LoadScenario(const std::string& path);
+Priority ParsePriority(const std::string& text, const std::string& where);
+const char* PriorityName(Priority p);
+
+// YAML text of a config or scenario (the same Serialize as loading).
+std::string ToYaml(const ControllerConfig& config);
+std::string ToYaml(const Scenario& scenario);
+
+}  // namespace mstep

@@ -1,0 +1,119 @@
+// The higher-level controller (the paper's Fig. 3): postural balance until the
+// trigger indicator leaves the support polygon, then the reactive stepping
+// controller's preparatory, lifting and landing phases (Sec. III), then a new
+// decision. The phase is the only state; one function owns every transition.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "mstep/balance.h"
+#include "mstep/config.h"
+#include "mstep/momentum_controller.h"
+#include "mstep/robot.h"
+
+namespace mstep {
+
+enum class Phase { kBalance, kPreparatory, kLifting, kLanding, kCount };
+const char* PhaseName(Phase p);
+
+// The events the transition function decides on, computed each tick.
+struct PhaseSignals {
+  bool stepping_enabled = true;
+  bool trigger_outside = false;  // trigger indicator outside the support polygon
+  bool settled = true;           // settle_time passed since the last touchdown
+  bool lift_outside = false;     // lift indicator outside the scaled polygon
+  bool near_target = false;      // swing foot within landing_distance of s_proj
+  bool touchdown = false;        // swing foot touched the ground after lifting off
+  bool recovered = false;        // back inside: preparatory phase abandoned
+};
+
+// The one transition function of the phase machine.
+Phase NextPhase(Phase current, const PhaseSignals& signals);
+
+// Runtime switches (scenario options, viewer toggles).
+struct ControlOptions {
+  bool stepping = true;
+  bool collision_avoidance = true;
+  Priority balance_priority = Priority::kLinear;
+};
+
+// A step the robot took.
+struct StepRecord {
+  Side foot = Side::kRight;
+  double lift_time = 0.0;
+  double land_time = -1.0;  // < 0 while in the air
+  Eigen::Vector2d lift_pos = Eigen::Vector2d::Zero();
+  Eigen::Vector2d land_pos = Eigen::Vector2d::Zero();
+  double length = 0.0;  // horizontal distance the foot travelled (m)
+};
+
+// What a tick decided, for logs and drawing.
+struct ControllerTelemetry {
+  Phase phase = Phase::kBalance;
+  Side swing = Side::kRight;
+  Eigen::Vector2d p_trigger = Eigen::Vector2d::Zero();  // desired CoPs, eq. 9-10
+  Eigen::Vector2d p_lift = Eigen::Vector2d::Zero();
+  Eigen::Vector2d p_target = Eigen::Vector2d::Zero();
+  Eigen::Vector2d s_des = Eigen::Vector2d::Zero();      // after avoidance
+  Eigen::Vector2d s_des_raw = Eigen::Vector2d::Zero();  // before avoidance
+  Eigen::Vector3d s_proj = Eigen::Vector3d::Zero();
+  Eigen::Vector3d r_Gd = Eigen::Vector3d::Zero();
+  SupportPolygon polygon;
+  bool has_step_target = false;  // s_des and s_proj hold values
+  bool avoidance_active = false;
+};
+
+// Collision avoidance (Sec. III-D): moves s_des out of the isosceles
+// triangle with base 2 L_0 at the support foot's centre, height L_d along the
+// line from the swing foot's ground point through it. Returns true if moved.
+bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
+                        double l0, double ld, Eigen::Vector2d* s_des);
+
+// s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
+Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com,
+                                  const Eigen::Vector3d& s_des, double L);
+
+class Controller {
+ public:
+  Controller(const RobotModel& robot, const ControllerConfig& config,
+             const ControlOptions& options);
+
+  // One control tick: reads d and state, writes the motor commands.
+  void Tick(const mjData* d, const RobotState& state, double* ctrl);
+
+  void set_options(const ControlOptions& o) { options_ = o; }
+  const ControlOptions& options() const { return options_; }
+  const ControllerTelemetry& telemetry() const { return telemetry_; }
+  const MomentumInputs& inputs() const { return inputs_; }
+  const MomentumOutputs& outputs() const { return outputs_; }
+  const std::vector<StepRecord>& steps() const { return steps_; }
+  int solver_failures() const { return solver_failures_; }
+  Phase phase() const { return phase_; }
+  const ControllerConfig& config() const { return config_; }
+
+ private:
+  void StepTarget(const RobotState& s);
+  void SteppingInputs(const RobotState& s);
+  void EnterPhase(Phase next, const RobotState& s);
+
+  const RobotModel& robot_;
+  ControllerConfig config_;
+  ControlOptions options_;
+  MomentumController momentum_;
+  MomentumInputs inputs_;
+  MomentumOutputs outputs_;
+  ControllerTelemetry telemetry_;
+  double gravity_ = 9.81;
+
+  // The stepping state: the phase, its swing foot and when things happened.
+  Phase phase_ = Phase::kBalance;
+  Side swing_ = Side::kRight;
+  bool swing_lifted_ = false;
+  double last_touchdown_ = -1e9;
+  std::vector<StepRecord> steps_;
+  int solver_failures_ = 0;
+};
+
+}  // namespace mstep

@@ -1,0 +1,100 @@
+// The momentum controller of Lee & Goswami (the paper's Sec. II, Fig. 2):
+// desired momentum rate -> admissible contact forces (stage 1) -> joint
+// accelerations (stage 2) -> joint torques (stage 3).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+
+#include "mstep/config.h"
+#include "mstep/nnls.h"
+#include "mstep/robot.h"
+
+namespace mstep {
+
+// What the balance and stepping controllers hand to the momentum controller.
+struct MomentumInputs {
+  Eigen::Vector3d ldot_d = Eigen::Vector3d::Zero();  // l̇_d
+  Eigen::Vector3d kdot_d = Eigen::Vector3d::Zero();  // k̇_d
+  Priority priority = Priority::kLinear;
+  std::array<bool, 2> support{true, true};  // feet held on the ground
+  // Swing foot: T_d = (swing_position_d, swing_rotation_d), v_d.
+  bool has_swing = false;
+  Side swing = Side::kRight;
+  Eigen::Vector3d swing_position_d = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d swing_rotation_d = Eigen::Matrix3d::Identity();
+  Vector6d swing_velocity_d = Vector6d::Zero();
+};
+
+// Per-foot result of stage 1.
+struct FootWrench {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // GRF (N)
+  Eigen::Vector3d cop = Eigen::Vector3d::Zero();    // CoP on the sole (m)
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // about the sole centre
+};
+
+struct MomentumOutputs {
+  Vector6d hdot_a = Vector6d::Zero();  // admissible [l̇; k̇] (stage 1)
+  std::array<FootWrench, 2> feet;
+  Eigen::VectorXd qacc;    // q̈ (stage 2), nv
+  Eigen::VectorXd tau;     // generalised forces (stage 3), nv
+  Eigen::VectorXd ctrl;    // motor commands, nu, clamped
+  double root_residual = 0.0;  // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
+  bool ok = false;  // false: a stage failed and ctrl holds the fallback
+};
+
+// Workspace and the three stages. Holds no state between ticks: every member
+// but the configuration is scratch, sized at construction.
+class MomentumController {
+ public:
+  MomentumController(const RobotModel& robot, const ControllerConfig& config);
+
+  // Runs the three stages; on failure fills ctrl with a joint-space PD hold
+  // of the default pose and returns false. Never allocates, never emits NaN.
+  bool Compute(const mjData* d, const RobotState& state,
+               const MomentumInputs& in, MomentumOutputs* out);
+
+  // Desired upper-body and posture accelerations: PD to the default pose.
+  void DefaultPoseAcceleration(const mjData* d, double kp, double kd,
+                               Eigen::VectorXd* qacc_d) const;
+
+  // The fallback command: PD hold of the default pose, clamped.
+  void FallbackCommand(const mjData* d, MomentumOutputs* out) const;
+
+  const ControllerConfig& config() const { return config_; }
+
+ private:
+  bool SolveContactForces(const RobotState& s, const MomentumInputs& in,
+                          MomentumOutputs* out);  // stage 1
+  bool SolveJointAccelerations(const mjData* d, const RobotState& s,
+                               const MomentumInputs& in,
+                               MomentumOutputs* out);  // stage 2
+  bool ComputeTorques(const mjData* d, const RobotState& s,
+                      MomentumOutputs* out);  // stage 3
+
+  const RobotModel& robot_;
+  ControllerConfig config_;
+  int nv_ = 0;
+
+  // Stage 1 scratch.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Phi_;  // wrench per unit β
+  Eigen::MatrixXd H1_;
+  Eigen::VectorXd g1_, beta_;
+  std::array<Eigen::Vector3d, 4> edges_;  // friction pyramid edges (world)
+  NnlsSolver nnls_;
+  int n_beta_ = 0;
+  std::array<int, 2> beta_offset_{-1, -1};
+
+  // Stage 2 scratch.
+  Eigen::MatrixXd H2_, Jc_, Y_;
+  Eigen::VectorXd g2_, bc_, qacc0_, lambda_, pd_, tmp_nv_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  std::array<Eigen::LLT<Eigen::MatrixXd>, 3> llt_s_;  // 6, 12, 18 constraints
+  std::array<Eigen::MatrixXd, 3> S_;
+
+  // Stage 3 scratch.
+  Eigen::VectorXd Mqacc_;
+};
+
+}  // namespace mstep

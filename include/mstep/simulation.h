@@ -1,0 +1,103 @@
+// The simulation harness: the robot in MuJoCo with the controller every step,
+// pushes and thrown boxes, fall detection, and the run's log and summary.
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mstep/config.h"
+#include "mstep/controller.h"
+#include "mstep/robot.h"
+
+namespace mstep {
+
+// Measured contact of one foot with the ground (from MuJoCo's solver).
+struct MeasuredFoot {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Vector2d cop = Eigen::Vector2d::Zero();
+  bool contact = false;
+};
+
+struct RunSummary {
+  bool fell = false;
+  double fall_time = -1.0;  // < 0: did not fall
+  std::string fall_reason;
+  bool recovered = false;
+  std::vector<StepRecord> steps;
+  int foot_collisions = 0;  // swing-foot contacts with the other leg
+  double max_com_speed = 0.0;
+  Eigen::Vector3d initial_com = Eigen::Vector3d::Zero();
+  Eigen::Vector3d final_com = Eigen::Vector3d::Zero();
+  int solver_failures = 0;
+  double sim_time = 0.0;
+  double wall_time = 0.0;
+  double max_root_residual = 0.0;
+};
+
+// MJCF bodies for the scenario's boxes, to compose into the robot's model.
+std::string BoxesMjcf(const std::vector<Box>& boxes);
+
+class Simulation {
+ public:
+  // Loads the robot (with the scenario's boxes) and the controller config.
+  explicit Simulation(const Scenario& scenario);
+  // For tests: an already-loaded robot and config.
+  Simulation(const Scenario& scenario, const ControllerConfig& config);
+
+  // One control tick and one physics step.
+  void Step();
+  // Runs to sim_time (or shortly after a fall), logging if a log is open.
+  RunSummary Run();
+  // Writes log.csv rows each step from now on.
+  void OpenLog(const std::string& path);
+  void CloseLog();
+
+  // The state the run ends with, filled as it goes.
+  RunSummary Summary() const;
+  void Reset();
+
+  const RobotModel& robot() const { return robot_; }
+  const mjModel* m() const { return robot_.m(); }
+  mjData* d() { return data_.get(); }
+  const mjData* d() const { return data_.get(); }
+  Controller& controller() { return *controller_; }
+  const RobotState& state() const { return state_; }
+  const Scenario& scenario() const { return scenario_; }
+  const MeasuredFoot& measured(Side s) const { return measured_[Index(s)]; }
+  const Eigen::Vector3d& push_force() const { return push_force_; }
+  bool fallen() const { return summary_.fell; }
+
+  // An extra push (viewer, tools) from now on.
+  void AddPush(const Push& push);
+
+ private:
+  void Init();
+  void ApplyPerturbations();
+  void MeasureContacts();
+  void DetectFall();
+  void WriteLogRow();
+
+  Scenario scenario_;
+  ControllerConfig config_;
+  RobotModel robot_;
+  MjDataPtr data_;
+  std::unique_ptr<RobotStateWorkspace> workspace_;
+  RobotState state_;
+  std::unique_ptr<Controller> controller_;
+  std::vector<int> box_bodies_;
+  std::vector<bool> box_released_;
+  std::array<MeasuredFoot, 2> measured_;
+  Eigen::Vector2d cop_ = Eigen::Vector2d::Zero();
+  Eigen::Vector3d push_force_ = Eigen::Vector3d::Zero();
+  std::vector<std::array<bool, 2>> leg_of_body_;  // body -> {left leg, right leg}
+  bool in_collision_ = false;
+  RunSummary summary_;
+  std::FILE* log_ = nullptr;
+};
+
+// Writes summary.json.
+void WriteSummaryJson(const RunSummary& s, const std::string& path);
+
+}  // namespace mstep

@@ -1,0 +1,5 @@
+# The demo: a standing robot pushed forward at the trunk, 120 N for 0.5 s
+# (the paper's Fig. 9a), recovered by stepping.
+sim_time: 5
+pushes:
+  - {time: 1.0, duration: 0.5, force: 120, heading_deg: 0}

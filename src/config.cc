@@ -1,0 +1,183 @@
+#include "mstep/config.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "yaml_archive.h"
+
+#ifndef MSTEP_DATA_DIR
+#define MSTEP_DATA_DIR "."
+#endif
+
+namespace mstep {
+namespace fs = std::filesystem;
+
+// One Serialize per struct: the same walk loads (strictly) and saves.
+template <class A>
+void Serialize(A* a, MomentumGains* c) {
+  a->Visit("gamma_lp", &c->gamma_lp, Bound::kNonNegative);
+  a->Visit("gamma_ld", &c->gamma_ld, Bound::kNonNegative);
+  a->Visit("gamma_kd", &c->gamma_kd, Bound::kNonNegative);
+}
+
+template <class A>
+void Serialize(A* a, ContactConfig* c) {
+  a->Visit("friction", &c->friction, Bound::kPositive);
+  a->Visit("priority_weight", &c->priority_weight, Bound::kPositive);
+  a->Visit("regularization", &c->regularization, Bound::kPositive);
+}
+
+template <class A>
+void Serialize(A* a, TaskConfig* c) {
+  a->Visit("momentum_weight", &c->momentum_weight, Bound::kPositive);
+  a->Visit("upper_body_weight", &c->upper_body_weight, Bound::kNonNegative);
+  a->Visit("swing_foot_weight", &c->swing_foot_weight, Bound::kNonNegative);
+  a->Visit("posture_weight", &c->posture_weight, Bound::kNonNegative);
+  a->Visit("regularization", &c->regularization, Bound::kPositive);
+  a->Visit("upper_body_kp", &c->upper_body_kp, Bound::kNonNegative);
+  a->Visit("upper_body_kd", &c->upper_body_kd, Bound::kNonNegative);
+  a->Visit("posture_kp", &c->posture_kp, Bound::kNonNegative);
+  a->Visit("posture_kd", &c->posture_kd, Bound::kNonNegative);
+  a->Visit("swing_kp", &c->swing_kp, Bound::kNonNegative);
+  a->Visit("swing_kd", &c->swing_kd, Bound::kNonNegative);
+  a->Visit("swing_rot_kp", &c->swing_rot_kp, Bound::kNonNegative);
+  a->Visit("swing_rot_kd", &c->swing_rot_kd, Bound::kNonNegative);
+  a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
+}
+
+template <class A>
+void Serialize(A* a, IndicatorGains* c) {
+  a->Visit("d_l", &c->d_l, Bound::kNonNegative);
+  a->Visit("d_k", &c->d_k, Bound::kNonNegative);
+}
+
+template <class A>
+void Serialize(A* a, SteppingConfig* c) {
+  a->Visit("trigger", &c->trigger);
+  a->Visit("lift", &c->lift);
+  a->Visit("target", &c->target);
+  a->Visit("lift_polygon_scale", &c->lift_polygon_scale, Bound::kUnit);
+  a->Visit("alpha", &c->alpha, Bound::kNonNegative);
+  a->Visit("lift_length_scale", &c->lift_length_scale, Bound::kPositive);
+  a->Visit("landing_distance", &c->landing_distance, Bound::kPositive);
+  a->Visit("l0", &c->l0, Bound::kNonNegative);
+  a->Visit("ld", &c->ld, Bound::kNonNegative);
+  a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
+  a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
+}
+
+template <class A>
+void Serialize(A* a, ControllerConfig* c) {
+  a->Visit("momentum", &c->momentum);
+  a->Visit("contact", &c->contact);
+  a->Visit("tasks", &c->tasks);
+  a->Visit("stepping", &c->stepping);
+  a->Visit("balance_priority", &c->balance_priority);
+  a->Visit("stepping_priority", &c->stepping_priority);
+}
+
+template <class A>
+void Serialize(A* a, Push* p) {
+  a->Visit("time", &p->time, Bound::kNonNegative);
+  a->Visit("duration", &p->duration, Bound::kNonNegative);
+  a->Visit("force", &p->force, Bound::kNonNegative);
+  a->Visit("heading_deg", &p->heading_deg);
+  a->Visit("body", &p->body);
+  a->Visit("point", &p->point);
+}
+
+template <class A>
+void Serialize(A* a, Box* b) {
+  a->Visit("time", &b->time, Bound::kNonNegative);
+  a->Visit("mass", &b->mass, Bound::kPositive);
+  a->Visit("size", &b->size, Bound::kPositive);
+  a->Visit("speed", &b->speed, Bound::kNonNegative);
+  a->Visit("heading_deg", &b->heading_deg);
+  a->Visit("height", &b->height, Bound::kPositive);
+}
+
+template <class A>
+void Serialize(A* a, ScenarioOptions* o) {
+  a->Visit("stepping", &o->stepping);
+  a->Visit("collision_avoidance", &o->collision_avoidance);
+  a->Visit("priority", &o->priority);
+}
+
+template <class A>
+void Serialize(A* a, Scenario* s) {
+  a->Visit("robot", &s->robot);
+  a->Visit("controller", &s->controller);
+  a->Visit("sim_time", &s->sim_time, Bound::kPositive);
+  a->Visit("pushes", &s->pushes);
+  a->Visit("boxes", &s->boxes);
+  a->Visit("options", &s->options);
+}
+
+std::string DataDir() {
+  const char* env = std::getenv("MSTEP_DATA_DIR");
+  return env && *env ? env : MSTEP_DATA_DIR;
+}
+std::string DefaultRobotPath() { return DataDir() + "/models/humanoid56.yaml"; }
+std::string DefaultControllerPath() { return DataDir() + "/config/paper.yaml"; }
+
+Priority ParsePriority(const std::string& text, const std::string& where) {
+  if (text == "linear") return Priority::kLinear;
+  if (text == "angular") return Priority::kAngular;
+  throw Error(where + ": expected linear or angular, got '" + text + "'");
+}
+
+const char* PriorityName(Priority p) {
+  return p == Priority::kLinear ? "linear" : "angular";
+}
+
+ControllerConfig LoadControllerConfig(const std::string& path) {
+  YamlLoader loader(LoadYamlFile(path), path);
+  ControllerConfig config;
+  Serialize(&loader, &config);
+  loader.Finish();
+  return config;
+}
+
+namespace {
+// A path given in a file is relative to that file.
+std::string Resolve(const std::string& path, const std::string& relative_to) {
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  return (fs::path(relative_to).parent_path() / path).lexically_normal().string();
+}
+}  // namespace
+
+Scenario LoadScenario(const std::string& path) {
+  YamlLoader loader(LoadYamlFile(path), path);
+  Scenario s;
+  Serialize(&loader, &s);
+  loader.Finish();
+  if (!s.options.priority.empty())
+    ParsePriority(s.options.priority, path + ": options.priority");
+  s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
+  s.controller =
+      s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
+  for (const std::string* f : {&s.robot, &s.controller}) {
+    if (!fs::exists(*f))
+      throw Error(path + ": " + (f == &s.robot ? "robot" : "controller") +
+                  ": file not found: " + *f);
+  }
+  return s;
+}
+
+namespace {
+template <class T>
+std::string Emit(const T& value) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(10);
+  YamlSaver saver(&out);
+  out << YAML::BeginMap;
+  Serialize(&saver, const_cast<T*>(&value));
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+}  // namespace
+
+std::string ToYaml(const ControllerConfig& config) { return Emit(config); }
+std::string ToYaml(const Scenario& scenario) { return Emit(scenario); }
+
+}  // namespace mstep

@@ -1,0 +1,231 @@
+#include "mstep/controller.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace mstep {
+
+const char* PhaseName(Phase p) {
+  switch (p) {
+    case Phase::kBalance:
+      return "balance";
+    case Phase::kPreparatory:
+      return "preparatory";
+    case Phase::kLifting:
+      return "lifting";
+    case Phase::kLanding:
+      return "landing";
+    case Phase::kCount:
+      break;
+  }
+  return "?";
+}
+
+Phase NextPhase(Phase current, const PhaseSignals& s) {
+  switch (current) {
+    case Phase::kBalance:
+      return s.stepping_enabled && s.settled && s.trigger_outside
+                 ? Phase::kPreparatory
+                 : Phase::kBalance;
+    case Phase::kPreparatory:
+      if (s.lift_outside) return Phase::kLifting;
+      return s.recovered ? Phase::kBalance : Phase::kPreparatory;
+    case Phase::kLifting:
+      if (s.touchdown) return Phase::kBalance;
+      return s.near_target ? Phase::kLanding : Phase::kLifting;
+    case Phase::kLanding:
+      return s.touchdown ? Phase::kBalance : Phase::kLanding;
+    case Phase::kCount:
+      break;
+  }
+  return Phase::kBalance;
+}
+
+namespace {
+double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                                 const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return a + t * ab;
+}
+}  // namespace
+
+bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
+                        double l0, double ld, Eigen::Vector2d* s_des) {
+  const Eigen::Vector2d axis = support - swing;
+  if (axis.norm() < 1e-9 || l0 <= 0 || ld <= 0) return false;
+  const Eigen::Vector2d u = axis.normalized();
+  const Eigen::Vector2d n(-u.y(), u.x());
+  const std::array<Eigen::Vector2d, 3> tri = {support + l0 * n, support - l0 * n,
+                                              support + ld * u};
+  // Inside if on the same side of all three edges.
+  const double s0 = Cross2(tri[1] - tri[0], *s_des - tri[0]);
+  const double s1 = Cross2(tri[2] - tri[1], *s_des - tri[1]);
+  const double s2 = Cross2(tri[0] - tri[2], *s_des - tri[2]);
+  const bool inside = (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+  if (!inside) return false;
+  // Nearest point on the boundary, ignoring the base (behind it is the swing
+  // foot's own side, where the foot would strike the support foot's heel/toe).
+  Eigen::Vector2d best = ClosestOnSegment(*s_des, tri[1], tri[2]);
+  const Eigen::Vector2d other = ClosestOnSegment(*s_des, tri[2], tri[0]);
+  if ((other - *s_des).squaredNorm() < (best - *s_des).squaredNorm()) best = other;
+  *s_des = best;
+  return true;
+}
+
+Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
+                                  double L) {
+  const Eigen::Vector3d dir = s_des - com;
+  const double norm = dir.norm();
+  if (norm < 1e-9) return s_des;
+  return com + L * dir / norm;
+}
+
+Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
+                       const ControlOptions& options)
+    : robot_(robot),
+      config_(config),
+      options_(options),
+      momentum_(robot, config),
+      gravity_(-robot.m()->opt.gravity[2]) {
+  steps_.reserve(64);
+}
+
+// s_des from the target indicator, kept within reach of the support foot and,
+// if enabled, out of the collision-avoidance triangle.
+void Controller::StepTarget(const RobotState& s) {
+  const Side support = Other(swing_);
+  const Eigen::Vector2d sup = s.foot(support).position.head<2>();
+  Eigen::Vector2d s_des = telemetry_.p_target;
+  const Eigen::Vector2d reach = s_des - sup;
+  const double max_len = config_.stepping.max_step_length;
+  if (reach.norm() > max_len) s_des = sup + max_len * reach.normalized();
+  telemetry_.s_des_raw = s_des;
+  telemetry_.avoidance_active =
+      options_.collision_avoidance &&
+      AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, config_.stepping.l0,
+                         config_.stepping.ld, &s_des);
+  telemetry_.s_des = s_des;
+  telemetry_.has_step_target = true;
+}
+
+// Inputs of the momentum controller while stepping (Sec. III-A to III-C).
+void Controller::SteppingInputs(const RobotState& s) {
+  const SteppingConfig& c = config_.stepping;
+  const Side support = Other(swing_);
+  const FootState& sup = s.foot(support);
+  MomentumInputs& in = inputs_;
+  in.priority = config_.stepping_priority;
+  in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s, Eigen::Vector3d::Zero());
+
+  // r*_Gd over the middle of the feet; the height is held at the standing
+  // CoM height (the horizontal motion is the passive part).
+  Eigen::Vector3d r_Gd = MidFeetCom(s, robot_.standing_com_height);
+  // l_d = l horizontally (eq. 3 and 5): no damping of the push's momentum.
+  Eigen::Vector3d l_d(s.l.x(), s.l.y(), 0.0);
+  if (phase_ == Phase::kPreparatory) {
+    // Eq. 4: shift toward the support foot along the pelvis' lateral axis.
+    Eigen::Vector3d s_lat = s.pelvis_rotation.col(1);
+    s_lat.z() = 0;
+    s_lat.normalize();
+    if (support == Side::kRight) s_lat = -s_lat;
+    r_Gd += c.alpha * s_lat;
+    in.support = {true, true};
+    in.has_swing = false;
+  } else {
+    in.support = {support == Side::kLeft, support == Side::kRight};
+    in.has_swing = true;
+    in.swing = swing_;
+    // Fig. 6: s_proj at L from the CoM toward s_des.
+    const double reach = (s.com - sup.position).norm();
+    const double L = phase_ == Phase::kLifting ? c.lift_length_scale * reach : reach;
+    const Eigen::Vector3d s_des3(telemetry_.s_des.x(), telemetry_.s_des.y(),
+                                 sup.position.z());
+    telemetry_.s_proj = ProjectStepTarget(s.com, s_des3, L);
+    in.swing_position_d = telemetry_.s_proj;
+    // Level sole, heading as the support foot's.
+    const Eigen::Vector3d fwd = sup.rotation.col(0);
+    const double yaw = std::atan2(fwd.y(), fwd.x());
+    in.swing_rotation_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    in.swing_velocity_d.setZero();
+  }
+  telemetry_.r_Gd = r_Gd;
+  in.ldot_d = DesiredLinearMomentumRate(config_.momentum, robot_.mass, r_Gd, s, l_d);
+}
+
+void Controller::EnterPhase(Phase next, const RobotState& s) {
+  if (next == phase_) return;
+  if (next == Phase::kPreparatory) {
+    // The swing foot is the one farther from the target stepping point.
+    const Eigen::Vector2d target = telemetry_.p_target;
+    const double dl = (s.feet[0].position.head<2>() - target).norm();
+    const double dr = (s.feet[1].position.head<2>() - target).norm();
+    swing_ = dl > dr ? Side::kLeft : Side::kRight;
+    swing_lifted_ = false;
+  }
+  if (next == Phase::kLifting) {
+    StepRecord step;
+    step.foot = swing_;
+    step.lift_time = s.time;
+    step.lift_pos = s.foot(swing_).position.head<2>();
+    steps_.push_back(step);
+  }
+  if (next == Phase::kBalance && (phase_ == Phase::kLifting || phase_ == Phase::kLanding)) {
+    StepRecord& step = steps_.back();
+    step.land_time = s.time;
+    step.land_pos = s.foot(swing_).position.head<2>();
+    step.length = (step.land_pos - step.lift_pos).norm();
+    last_touchdown_ = s.time;
+  }
+  phase_ = next;
+}
+
+void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
+  const SteppingConfig& c = config_.stepping;
+  const double m = robot_.mass;
+  const double ground = 0.5 * (s.feet[0].position.z() + s.feet[1].position.z());
+  ControllerTelemetry& t = telemetry_;
+  t.p_trigger = DesiredCop(s, m, gravity_, ground, c.trigger);
+  t.p_lift = DesiredCop(s, m, gravity_, ground, c.lift);
+  t.p_target = DesiredCop(s, m, gravity_, ground, c.target);
+
+  // Events for the transition function.
+  const std::array<bool, 2> both{true, true};
+  const bool single = phase_ == Phase::kLifting || phase_ == Phase::kLanding;
+  const std::array<bool, 2> supp =
+      single ? std::array<bool, 2>{swing_ != Side::kLeft, swing_ != Side::kRight} : both;
+  t.polygon = ComputeSupportPolygon(s, supp);
+  PhaseSignals sig;
+  sig.stepping_enabled = options_.stepping;
+  sig.trigger_outside = !t.polygon.Contains(t.p_trigger);
+  sig.settled = s.time - last_touchdown_ >= c.settle_time;
+  sig.lift_outside = phase_ == Phase::kPreparatory &&
+                     !t.polygon.Contains(t.p_lift, c.lift_polygon_scale);
+  sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
+  if (single) {
+    const FootState& sw = s.foot(swing_);
+    if (!sw.contact) swing_lifted_ = true;
+    sig.touchdown = swing_lifted_ && sw.contact;
+    sig.near_target = (sw.position - t.s_proj).norm() < c.landing_distance;
+  }
+  EnterPhase(NextPhase(phase_, sig), s);
+  t.phase = phase_;
+  t.swing = swing_;
+
+  if (phase_ == Phase::kBalance) {
+    inputs_ = PosturalBalance(robot_, s, config_, options_.balance_priority);
+    t.r_Gd = MidFeetCom(s, robot_.standing_com_height);
+    t.has_step_target = false;
+  } else {
+    StepTarget(s);
+    SteppingInputs(s);
+  }
+  if (!momentum_.Compute(d, s, inputs_, &outputs_)) ++solver_failures_;
+  for (int a = 0; a < robot_.m()->nu; ++a) ctrl[a] = outputs_.ctrl[a];
+}
+
+}  // namespace mstep

@@ -1,0 +1,312 @@
+#include "mstep/robot.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "mstep/config.h"
+#include "yaml_archive.h"
+
+namespace mstep {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FootDescription {
+  std::string body;
+  Eigen::Vector3d sole_center = Eigen::Vector3d::Zero();
+  Eigen::Vector2d sole_size = Eigen::Vector2d::Zero();
+};
+
+struct FeetDescription {
+  FootDescription left, right;
+};
+
+struct RobotDescription {
+  std::string mjcf;
+  std::string default_pose_key;
+  std::string pelvis;
+  std::string trunk;
+  FeetDescription feet;
+  std::vector<std::string> upper_body_joints;
+};
+
+template <class A>
+void Serialize(A* a, FootDescription* f) {
+  a->Visit("body", &f->body);
+  a->Visit("sole_center", &f->sole_center);
+  a->Visit("sole_size", &f->sole_size, Bound::kPositive);
+}
+template <class A>
+void Serialize(A* a, FeetDescription* f) {
+  a->Visit("left", &f->left);
+  a->Visit("right", &f->right);
+}
+template <class A>
+void Serialize(A* a, RobotDescription* r) {
+  a->Visit("mjcf", &r->mjcf);
+  a->Visit("default_pose_key", &r->default_pose_key);
+  a->Visit("pelvis", &r->pelvis);
+  a->Visit("trunk", &r->trunk);
+  a->Visit("feet", &r->feet);
+  a->Visit("upper_body_joints", &r->upper_body_joints);
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Loads MJCF from a file, or from its text with extra bodies in <worldbody>.
+MjModelPtr LoadMjcf(const std::string& path, const std::string& extra) {
+  char error[1000] = "";
+  if (extra.empty()) {
+    MjModelPtr m(mj_loadXML(path.c_str(), nullptr, error, sizeof(error)));
+    if (!m) throw Error(path + ": MuJoCo cannot load the model: " + error);
+    return m;
+  }
+  std::string text = ReadFile(path);
+  const std::size_t at = text.rfind("</worldbody>");
+  if (at == std::string::npos) throw Error(path + ": no </worldbody> in the MJCF");
+  text.insert(at, extra);
+  // The keyframes hold the robot's qpos only; the composed model has more.
+  for (std::size_t k = text.find("<keyframe"); k != std::string::npos;
+       k = text.find("<keyframe")) {
+    const std::size_t end = text.find("</keyframe>", k);
+    if (end == std::string::npos) break;
+    text.erase(k, end + 11 - k);
+  }
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const std::string name = fs::path(path).filename().string();
+  if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(text.size())) != 0)
+    throw Error(path + ": cannot compose the model in memory");
+  const int file = mj_findFileVFS(&vfs, name.c_str());
+  std::copy(text.begin(), text.end(), static_cast<char*>(vfs.filedata[file]));
+  MjModelPtr m(mj_loadXML(name.c_str(), &vfs, error, sizeof(error)));
+  mj_deleteVFS(&vfs);
+  if (!m) throw Error(path + ": MuJoCo cannot load the composed model: " + error);
+  return m;
+}
+
+int BodyId(const mjModel* m, const std::string& name, const std::string& file,
+           const std::string& key) {
+  const int id = mj_name2id(m, mjOBJ_BODY, name.c_str());
+  if (id < 0) throw Error(file + ": " + key + ": no body named '" + name + "' in the MJCF");
+  return id;
+}
+
+}  // namespace
+
+RobotModel LoadRobot(const std::string& description_path,
+                     const std::string& extra_worldbody) {
+  const std::string& file = description_path;
+  YamlLoader loader(LoadYamlFile(file), file);
+  RobotDescription desc;
+  Serialize(&loader, &desc);
+  loader.Finish();
+  for (auto [key, value] : {std::pair{"mjcf", &desc.mjcf},
+                            {"default_pose_key", &desc.default_pose_key},
+                            {"pelvis", &desc.pelvis},
+                            {"trunk", &desc.trunk},
+                            {"feet.left.body", &desc.feet.left.body},
+                            {"feet.right.body", &desc.feet.right.body}}) {
+    if (value->empty()) throw Error(file + ": " + key + ": required");
+  }
+
+  RobotModel robot;
+  robot.description_path = file;
+  robot.mjcf_path =
+      (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
+  if (!fs::exists(robot.mjcf_path))
+    throw Error(file + ": mjcf: file not found: " + robot.mjcf_path);
+  MjModelPtr base = LoadMjcf(robot.mjcf_path, "");
+  const int key = mj_name2id(base.get(), mjOBJ_KEY, desc.default_pose_key.c_str());
+  if (key < 0)
+    throw Error(file + ": default_pose_key: no keyframe named '" +
+                desc.default_pose_key + "' in the MJCF");
+  const Eigen::VectorXd key_qpos =
+      Eigen::Map<const Eigen::VectorXd>(base->key_qpos + key * base->nq, base->nq);
+  robot.model = extra_worldbody.empty() ? std::move(base)
+                                        : LoadMjcf(robot.mjcf_path, extra_worldbody);
+  const mjModel* m = robot.model.get();
+
+  robot.pelvis = BodyId(m, desc.pelvis, file, "pelvis");
+  robot.trunk = BodyId(m, desc.trunk, file, "trunk");
+  if (m->body_jntnum[robot.pelvis] < 1 ||
+      m->jnt_type[m->body_jntadr[robot.pelvis]] != mjJNT_FREE ||
+      m->jnt_dofadr[m->body_jntadr[robot.pelvis]] != 0)
+    throw Error(file + ": pelvis: body '" + desc.pelvis +
+                "' must carry the model's first joint, a free joint");
+  const FootDescription* fd[2] = {&desc.feet.left, &desc.feet.right};
+  for (int s = 0; s < 2; ++s) {
+    const std::string key = std::string("feet.") + (s == 0 ? "left" : "right");
+    FootModel& f = robot.feet[s];
+    f.body_name = fd[s]->body;
+    f.body = BodyId(m, f.body_name, file, key + ".body");
+    f.sole_center = fd[s]->sole_center;
+    f.length = fd[s]->sole_size[0];
+    f.width = fd[s]->sole_size[1];
+    if (f.length <= 0 || f.width <= 0)
+      throw Error(file + ": " + key + ".sole_size: expected two numbers > 0");
+    const double hx = f.length / 2, hy = f.width / 2;
+    f.corners = {f.sole_center + Eigen::Vector3d(hx, hy, 0),
+                 f.sole_center + Eigen::Vector3d(hx, -hy, 0),
+                 f.sole_center + Eigen::Vector3d(-hx, -hy, 0),
+                 f.sole_center + Eigen::Vector3d(-hx, hy, 0)};
+  }
+
+  // The robot's dofs are those of the pelvis' tree; they must come first.
+  int nv_robot = 0;
+  for (int j = 0; j < m->nv; ++j) {
+    if (m->body_rootid[m->dof_bodyid[j]] == robot.pelvis) {
+      if (j != nv_robot)
+        throw Error(robot.mjcf_path + ": the robot's joints must come first");
+      ++nv_robot;
+    }
+  }
+  for (int b = 1; b < m->nbody; ++b)
+    if (m->body_rootid[b] == robot.pelvis) robot.mass += m->body_mass[b];
+
+  for (const std::string& name : desc.upper_body_joints) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+    if (j < 0)
+      throw Error(file + ": upper_body_joints: no joint named '" + name + "'");
+    int n = m->jnt_type[j] == mjJNT_BALL ? 3 : m->jnt_type[j] == mjJNT_FREE ? 6 : 1;
+    for (int k = 0; k < n; ++k) robot.upper_body_dofs.push_back(m->jnt_dofadr[j] + k);
+  }
+
+  robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
+  robot.default_qpos.head(key_qpos.size()) = key_qpos;
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  mj_forward(m, d.get());
+  robot.standing_com_height = d->subtree_com[3 * robot.pelvis + 2];
+  robot.standing_pelvis_height = d->xpos[3 * robot.pelvis + 2];
+
+  // Each motor must drive exactly one of the robot's dofs.
+  robot.torque_limit = Eigen::VectorXd::Zero(nv_robot);
+  for (int a = 0; a < m->nu; ++a) {
+    int dof = -1;
+    double gear = 0;
+    for (int j = 0; j < m->nv; ++j) {
+      const double moment = d->actuator_moment[a * m->nv + j];
+      if (std::abs(moment) > 1e-12) {
+        if (dof >= 0) dof = -2;
+        if (dof == -1) dof = j, gear = moment;
+      }
+    }
+    const char* name = mj_id2name(m, mjOBJ_ACTUATOR, a);
+    if (dof < 0 || dof >= nv_robot)
+      throw Error(robot.mjcf_path + ": actuator '" + (name ? name : "?") +
+                  "' must drive exactly one of the robot's dofs");
+    robot.actuator_dof.push_back(dof);
+    robot.actuator_gear.push_back(gear);
+    double limit = std::numeric_limits<double>::infinity();
+    if (m->actuator_ctrllimited[a])
+      limit = std::max(std::abs(m->actuator_ctrlrange[2 * a]),
+                       std::abs(m->actuator_ctrlrange[2 * a + 1])) * std::abs(gear);
+    robot.torque_limit[dof] = limit;
+  }
+  for (int j = 6; j < nv_robot; ++j)
+    if (robot.torque_limit[j] == 0)
+      throw Error(robot.mjcf_path + ": dof " + std::to_string(j) + " has no motor");
+  return robot;
+}
+
+RobotState::RobotState(int nv)
+    : A(6, nv), qvel(nv) {
+  for (auto& f : feet) f.jacobian.resize(6, nv);
+}
+
+RobotStateWorkspace::RobotStateWorkspace(const RobotModel& robot)
+    : M(robot.m()->nv, robot.m()->nv), jacp(3, robot.m()->nv), jacr(3, robot.m()->nv) {
+  const mjModel* m = robot.m();
+  for (const auto& f : robot.feet) {
+    std::vector<int> chain;
+    int b = f.body;
+    while (b > 0 && m->body_dofnum[b] == 0) b = m->body_parentid[b];
+    for (int j = b > 0 ? m->body_dofadr[b] + m->body_dofnum[b] - 1 : -1; j >= 0;
+         j = m->dof_parentid[j])
+      chain.push_back(j);
+    foot_chain.push_back(chain);
+  }
+}
+
+void ComputeCentroidalMomentumMatrix(const mjModel* m, const mjData* d, double mass,
+                                     const Eigen::Ref<const RowMatrixXd>& M,
+                                     Matrix6Xd* A, Vector6d* A_dot_qvel) {
+  // The free root's 6 motion axes S (com-based, [angular; linear]) span all
+  // spatial directions: its rows of M q̈ + qfrc_bias are Sᵀ times the whole
+  // body's spatial momentum rate about the CoM, so A = S⁻ᵀ M_root.
+  const int n = static_cast<int>(A->cols());
+  Eigen::Matrix<double, 6, 6> S;
+  for (int j = 0; j < 6; ++j) S.col(j) = Eigen::Map<const Vector6d>(d->cdof + 6 * j);
+  const Eigen::Matrix<double, 6, 6> S_inv_T = S.transpose().inverse();
+  A->topRows<3>().noalias() = S_inv_T.bottomRows<3>() * M.topLeftCorner(6, n);
+  A->bottomRows<3>().noalias() = S_inv_T.topRows<3>() * M.topLeftCorner(6, n);
+  const Vector6d f = S_inv_T * Eigen::Map<const Vector6d>(d->qfrc_bias);
+  const Eigen::Vector3d g(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+  A_dot_qvel->head<3>() = f.tail<3>() + mass * g;  // qfrc_bias carries -m g
+  A_dot_qvel->tail<3>() = f.head<3>();
+}
+
+void ComputeRobotState(const RobotModel& robot, const mjData* d,
+                       RobotStateWorkspace* ws, RobotState* s) {
+  const mjModel* m = robot.m();
+  const int n = robot.nv();
+  s->time = d->time;
+  s->qvel = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+  mj_fullM(m, ws->M.data(), d->qM);
+  ComputeCentroidalMomentumMatrix(m, d, robot.mass, ws->M, &s->A, &s->A_dot_qvel);
+  s->com = Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis);
+  const Vector6d h = s->A * s->qvel;
+  s->l = h.head<3>();
+  s->k = h.tail<3>();
+  s->com_vel = s->l / robot.mass;
+  s->pelvis_position = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * robot.pelvis);
+  s->pelvis_rotation =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * robot.pelvis);
+
+  const Eigen::Vector3d origin =
+      Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * m->body_rootid[robot.pelvis]);
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& fm = robot.feet[side];
+    FootState& f = s->feet[side];
+    const int b = fm.body;
+    f.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * b);
+    const Eigen::Vector3d xb = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * b);
+    f.position = xb + f.rotation * fm.sole_center;
+    for (int c = 0; c < 4; ++c) f.corners[c] = xb + f.rotation * fm.corners[c];
+    mj_jac(m, d, ws->jacp.data(), ws->jacr.data(), f.position.data(), b);
+    f.jacobian.topRows<3>() = ws->jacp.leftCols(n);
+    f.jacobian.bottomRows<3>() = ws->jacr.leftCols(n);
+    f.velocity = f.jacobian * s->qvel;
+
+    // J̇q̇ from the com-based bias acceleration Σ ċdof q̇ along the chain.
+    Vector6d acc = Vector6d::Zero();  // [angular; linear at origin]
+    for (int j : ws->foot_chain[side])
+      acc += Eigen::Map<const Vector6d>(d->cdof_dot + 6 * j) * d->qvel[j];
+    const Eigen::Vector3d w = Eigen::Map<const Eigen::Vector3d>(d->cvel + 6 * b);
+    const Eigen::Vector3d v_origin = Eigen::Map<const Eigen::Vector3d>(d->cvel + 6 * b + 3);
+    const Eigen::Vector3d r = f.position - origin;
+    const Eigen::Vector3d v_point = v_origin + w.cross(r);
+    f.bias.head<3>() = acc.tail<3>() + acc.head<3>().cross(r) + w.cross(v_point);
+    f.bias.tail<3>() = acc.head<3>();
+
+    f.contact = false;
+    for (int c = 0; c < d->ncon; ++c) {
+      const int b1 = m->geom_bodyid[d->contact[c].geom1];
+      const int b2 = m->geom_bodyid[d->contact[c].geom2];
+      if ((b1 == b && b2 == 0) || (b2 == b && b1 == 0)) f.contact = true;
+    }
+  }
+}
+
+}  // namespace mstep

@@ -1,0 +1,319 @@
+#include "mstep/simulation.h"
+
+#include <fmt/format.h>
+#include <fmt/os.h>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+
+namespace mstep {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kBoxLaunchDistance = 1.0;  // m from the trunk at release
+constexpr double kRestSpeed = 0.1;          // CoM speed counted as at rest (m/s)
+constexpr double kAfterFall = 0.5;          // simulated after a fall (s)
+
+Eigen::Vector3d Heading(double deg) {
+  return {std::cos(deg * kDeg), std::sin(deg * kDeg), 0.0};
+}
+}  // namespace
+
+std::string BoxesMjcf(const std::vector<Box>& boxes) {
+  std::string xml;
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const Box& b = boxes[i];
+    // Parked far away until released.
+    xml += fmt::format(
+        "<body name=\"box{0}\" pos=\"{1} 0 {2}\"><freejoint name=\"box{0}\"/>"
+        "<geom type=\"box\" size=\"{3} {4} {5}\" mass=\"{6}\" contype=\"1\" "
+        "conaffinity=\"7\" rgba=\"0.85 0.55 0.2 1\"/></body>\n",
+        i, 50.0 + 5.0 * i, b.size.z() / 2, b.size.x() / 2, b.size.y() / 2,
+        b.size.z() / 2, b.mass);
+  }
+  return xml;
+}
+
+Simulation::Simulation(const Scenario& scenario)
+    : Simulation(scenario, LoadControllerConfig(scenario.controller)) {}
+
+Simulation::Simulation(const Scenario& scenario, const ControllerConfig& config)
+    : scenario_(scenario),
+      config_(config),
+      robot_(LoadRobot(scenario.robot, BoxesMjcf(scenario.boxes))) {
+  if (!scenario_.options.priority.empty())
+    config_.balance_priority = ParsePriority(scenario_.options.priority, "options.priority");
+  for (const Push& p : scenario_.pushes)
+    if (!p.body.empty() && mj_name2id(robot_.m(), mjOBJ_BODY, p.body.c_str()) < 0)
+      throw Error("pushes: body: no body named '" + p.body + "' in the robot");
+  Init();
+}
+
+void Simulation::Init() {
+  const mjModel* m = robot_.m();
+  data_.reset(mj_makeData(m));
+  workspace_ = std::make_unique<RobotStateWorkspace>(robot_);
+  state_ = RobotState(robot_.nv());
+  ControlOptions options;
+  options.stepping = scenario_.options.stepping;
+  options.collision_avoidance = scenario_.options.collision_avoidance;
+  options.balance_priority = config_.balance_priority;
+  controller_ = std::make_unique<Controller>(robot_, config_, options);
+
+  box_bodies_.clear();
+  for (std::size_t i = 0; i < scenario_.boxes.size(); ++i)
+    box_bodies_.push_back(mj_name2id(m, mjOBJ_BODY, ("box" + std::to_string(i)).c_str()));
+  box_released_.assign(scenario_.boxes.size(), false);
+
+  leg_of_body_.assign(m->nbody, {false, false});
+  for (int side = 0; side < 2; ++side)
+    for (int b = robot_.feet[side].body; b > 0 && b != robot_.pelvis; b = m->body_parentid[b])
+      leg_of_body_[b][side] = true;
+  Reset();
+}
+
+void Simulation::Reset() {
+  const mjModel* m = robot_.m();
+  mj_resetData(m, data_.get());
+  for (int i = 0; i < m->nq; ++i) data_->qpos[i] = robot_.default_qpos[i];
+  mj_forward(m, data_.get());
+  ControlOptions options = controller_->options();
+  controller_ = std::make_unique<Controller>(robot_, config_, options);
+  box_released_.assign(scenario_.boxes.size(), false);
+  summary_ = RunSummary{};
+  summary_.initial_com = Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * robot_.pelvis);
+  in_collision_ = false;
+  push_force_.setZero();
+}
+
+void Simulation::AddPush(const Push& push) { scenario_.pushes.push_back(push); }
+
+void Simulation::ApplyPerturbations() {
+  const mjModel* m = robot_.m();
+  mjData* d = data_.get();
+  const double t = d->time;
+  for (int b = 0; b < m->nbody; ++b)
+    for (int i = 0; i < 6; ++i) d->xfrc_applied[6 * b + i] = 0;
+  push_force_.setZero();
+  for (const Push& p : scenario_.pushes) {
+    if (t < p.time || t >= p.time + p.duration) continue;
+    const int body = p.body.empty() ? robot_.trunk : mj_name2id(m, mjOBJ_BODY, p.body.c_str());
+    const Eigen::Vector3d f = p.force * Heading(p.heading_deg);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * body);
+    const Eigen::Vector3d at =
+        Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) + R * p.point;
+    const Eigen::Vector3d arm = at - Eigen::Map<const Eigen::Vector3d>(d->xipos + 3 * body);
+    Eigen::Map<Eigen::Vector3d>(d->xfrc_applied + 6 * body) += f;
+    Eigen::Map<Eigen::Vector3d>(d->xfrc_applied + 6 * body + 3) += arm.cross(f);
+    push_force_ += f;
+  }
+  // Release boxes: 1 m before the trunk, aimed to hit it at their height.
+  for (std::size_t i = 0; i < scenario_.boxes.size(); ++i) {
+    const Box& b = scenario_.boxes[i];
+    if (box_released_[i] || t < b.time) continue;
+    box_released_[i] = true;
+    const Eigen::Vector3d dir = Heading(b.heading_deg);
+    Eigen::Vector3d target = Eigen::Map<const Eigen::Vector3d>(d->xipos + 3 * robot_.trunk);
+    target.z() = b.height;
+    const Eigen::Vector3d start = target - kBoxLaunchDistance * dir;
+    const double flight = kBoxLaunchDistance / std::max(b.speed, 1e-3);
+    const int q = m->jnt_qposadr[m->body_jntadr[box_bodies_[i]]];
+    const int v = m->jnt_dofadr[m->body_jntadr[box_bodies_[i]]];
+    for (int k = 0; k < 3; ++k) d->qpos[q + k] = start[k];
+    d->qpos[q + 3] = 1;
+    d->qpos[q + 4] = d->qpos[q + 5] = d->qpos[q + 6] = 0;
+    for (int k = 0; k < 3; ++k) d->qvel[v + k] = b.speed * dir[k];
+    d->qvel[v + 2] += 0.5 * -m->opt.gravity[2] * flight;  // drop compensation
+    for (int k = 3; k < 6; ++k) d->qvel[v + k] = 0;
+  }
+}
+
+void Simulation::MeasureContacts() {
+  const mjModel* m = robot_.m();
+  const mjData* d = data_.get();
+  std::array<double, 2> fz{0, 0};
+  std::array<Eigen::Vector2d, 2> moment{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  for (auto& f : measured_) f = MeasuredFoot{};
+  bool legs_touch = false;
+  const Side swing = controller_->telemetry().swing;
+  const Phase phase = controller_->phase();
+  const bool swinging = phase == Phase::kLifting || phase == Phase::kLanding;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+    if (swinging) {
+      const int sw = Index(swing), st = 1 - sw;
+      if ((leg_of_body_[b1][sw] && leg_of_body_[b2][st]) ||
+          (leg_of_body_[b2][sw] && leg_of_body_[b1][st]))
+        legs_touch = true;
+    }
+    for (int side = 0; side < 2; ++side) {
+      const int foot = robot_.feet[side].body;
+      if (!((b1 == foot && b2 == 0) || (b2 == foot && b1 == 0))) continue;
+      double f6[6];
+      mj_contactForce(m, d, c, f6);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);
+      Eigen::Vector3d f = frame.transpose() * Eigen::Vector3d(f6[0], f6[1], f6[2]);
+      if (b1 == foot) f = -f;  // the force on the foot
+      measured_[side].force += f;
+      measured_[side].contact = true;
+      fz[side] += f.z();
+      moment[side] += f.z() * Eigen::Vector2d(con.pos[0], con.pos[1]);
+    }
+  }
+  double total = 0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int side = 0; side < 2; ++side) {
+    if (fz[side] > 1e-6) measured_[side].cop = moment[side] / fz[side];
+    total += fz[side];
+    sum += moment[side];
+  }
+  if (total > 1e-6) cop_ = sum / total;
+  if (legs_touch && !in_collision_) ++summary_.foot_collisions;
+  in_collision_ = legs_touch;
+}
+
+void Simulation::DetectFall() {
+  if (summary_.fell) return;
+  const mjModel* m = robot_.m();
+  const mjData* d = data_.get();
+  std::string reason;
+  for (int c = 0; c < d->ncon && reason.empty(); ++c) {
+    const int b1 = m->geom_bodyid[d->contact[c].geom1];
+    const int b2 = m->geom_bodyid[d->contact[c].geom2];
+    const int other = b1 == 0 ? b2 : b2 == 0 ? b1 : -1;
+    if (other <= 0 || m->body_rootid[other] != robot_.pelvis) continue;
+    if (other != robot_.feet[0].body && other != robot_.feet[1].body)
+      reason = std::string(mj_id2name(m, mjOBJ_BODY, other)) + " touched the ground";
+  }
+  if (reason.empty() && d->xpos[3 * robot_.pelvis + 2] < 0.6 * robot_.standing_pelvis_height)
+    reason = "pelvis below 60 % of its standing height";
+  if (!reason.empty()) {
+    summary_.fell = true;
+    summary_.fall_time = d->time;
+    summary_.fall_reason = reason;
+  }
+}
+
+void Simulation::Step() {
+  const mjModel* m = robot_.m();
+  mjData* d = data_.get();
+  mj_step1(m, d);
+  ComputeRobotState(robot_, d, workspace_.get(), &state_);
+  controller_->Tick(d, state_, d->ctrl);
+  ApplyPerturbations();
+  mj_step2(m, d);
+  MeasureContacts();
+  DetectFall();
+  summary_.max_com_speed = std::max(summary_.max_com_speed, state_.com_vel.norm());
+  summary_.max_root_residual =
+      std::max(summary_.max_root_residual, controller_->outputs().root_residual);
+  if (log_) WriteLogRow();
+}
+
+RunSummary Simulation::Run() {
+  const auto start = std::chrono::steady_clock::now();
+  while (data_->time < scenario_.sim_time - 1e-9) {
+    Step();
+    if (summary_.fell && data_->time > summary_.fall_time + kAfterFall) break;
+  }
+  RunSummary s = Summary();
+  s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
+RunSummary Simulation::Summary() const {
+  RunSummary s = summary_;
+  s.steps = controller_->steps();
+  s.solver_failures = controller_->solver_failures();
+  s.sim_time = data_->time;
+  s.final_com = state_.com;
+  s.recovered = !s.fell && measured_[0].contact && measured_[1].contact &&
+                controller_->phase() == Phase::kBalance &&
+                state_.com_vel.norm() < kRestSpeed;
+  return s;
+}
+
+void Simulation::OpenLog(const std::string& path) {
+  CloseLog();
+  log_ = std::fopen(path.c_str(), "w");
+  if (!log_) throw Error(path + ": cannot write the log");
+  fmt::print(log_,
+             "time,com_x,com_y,com_z,comvel_x,comvel_y,comvel_z,l_x,l_y,l_z,k_x,k_y,k_z,"
+             "cop_x,cop_y,p_trigger_x,p_trigger_y,p_lift_x,p_lift_y,p_target_x,p_target_y,"
+             "left_fx,left_fy,left_fz,left_cop_x,left_cop_y,"
+             "right_fx,right_fy,right_fz,right_cop_x,right_cop_y,"
+             "phase,swing_foot,swing_x,swing_y,swing_z,s_des_x,s_des_y,"
+             "s_proj_x,s_proj_y,s_proj_z,push_x,push_y,push_z,root_residual,ok\n");
+}
+
+void Simulation::CloseLog() {
+  if (log_) std::fclose(log_);
+  log_ = nullptr;
+}
+
+void Simulation::WriteLogRow() {
+  const RobotState& s = state_;
+  const ControllerTelemetry& t = controller_->telemetry();
+  const MeasuredFoot& lf = measured_[0];
+  const MeasuredFoot& rf = measured_[1];
+  const bool swinging = t.phase == Phase::kLifting || t.phase == Phase::kLanding;
+  const Eigen::Vector3d sw = s.foot(t.swing).position;
+  auto opt = [&](bool has, double v) { return has ? fmt::format("{:.5f}", v) : std::string(); };
+  fmt::print(log_,
+             "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.4f},{:.4f},{:.4f},{:.4f},"
+             "{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},",
+             s.time, s.com.x(), s.com.y(), s.com.z(), s.com_vel.x(), s.com_vel.y(),
+             s.com_vel.z(), s.l.x(), s.l.y(), s.l.z(), s.k.x(), s.k.y(), s.k.z(), cop_.x(),
+             cop_.y(), t.p_trigger.x(), t.p_trigger.y(), t.p_lift.x(), t.p_lift.y(),
+             t.p_target.x(), t.p_target.y());
+  fmt::print(log_, "{:.3f},{:.3f},{:.3f},{},{},{:.3f},{:.3f},{:.3f},{},{},", lf.force.x(),
+             lf.force.y(), lf.force.z(), opt(lf.contact, lf.cop.x()), opt(lf.contact, lf.cop.y()),
+             rf.force.x(), rf.force.y(), rf.force.z(), opt(rf.contact, rf.cop.x()),
+             opt(rf.contact, rf.cop.y()));
+  fmt::print(log_, "{},{},{},{},{},{},{},{},{},{},{:.2f},{:.2f},{:.2f},{:.4f},{:d}\n",
+             PhaseName(t.phase), swinging || t.phase == Phase::kPreparatory ? SideName(t.swing) : "",
+             opt(swinging, sw.x()), opt(swinging, sw.y()), opt(swinging, sw.z()),
+             opt(t.has_step_target, t.s_des.x()), opt(t.has_step_target, t.s_des.y()),
+             opt(swinging, t.s_proj.x()), opt(swinging, t.s_proj.y()),
+             opt(swinging, t.s_proj.z()), push_force_.x(), push_force_.y(), push_force_.z(),
+             controller_->outputs().root_residual, controller_->outputs().ok ? 1 : 0);
+}
+
+void WriteSummaryJson(const RunSummary& s, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot write the summary");
+  auto vec3 = [](const Eigen::Vector3d& v) {
+    return fmt::format("[{:.5f}, {:.5f}, {:.5f}]", v.x(), v.y(), v.z());
+  };
+  out << "{\n";
+  out << fmt::format("  \"fell\": {},\n", s.fell);
+  out << "  \"fall_time\": " << (s.fell ? fmt::format("{:.4f}", s.fall_time) : "null") << ",\n";
+  out << "  \"fall_reason\": " << (s.fell ? "\"" + s.fall_reason + "\"" : "null") << ",\n";
+  out << fmt::format("  \"recovered\": {},\n", s.recovered);
+  out << "  \"steps\": [";
+  for (std::size_t i = 0; i < s.steps.size(); ++i) {
+    const StepRecord& st = s.steps[i];
+    out << (i ? ",\n" : "\n")
+        << fmt::format(
+               "    {{\"foot\": \"{}\", \"lift_time\": {:.4f}, \"land_time\": {}, "
+               "\"lift_pos\": [{:.5f}, {:.5f}], \"land_pos\": [{:.5f}, {:.5f}], \"length\": {:.5f}}}",
+               SideName(st.foot), st.lift_time,
+               st.land_time >= 0 ? fmt::format("{:.4f}", st.land_time) : "null", st.lift_pos.x(),
+               st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length);
+  }
+  out << (s.steps.empty() ? "],\n" : "\n  ],\n");
+  out << fmt::format("  \"foot_collisions\": {},\n", s.foot_collisions);
+  out << fmt::format("  \"max_com_speed\": {:.5f},\n", s.max_com_speed);
+  out << "  \"initial_com\": " << vec3(s.initial_com) << ",\n";
+  out << "  \"final_com\": " << vec3(s.final_com) << ",\n";
+  out << fmt::format("  \"solver_failures\": {},\n", s.solver_failures);
+  out << fmt::format("  \"max_root_residual\": {:.4f},\n", s.max_root_residual);
+  out << fmt::format("  \"sim_time\": {:.4f},\n", s.sim_time);
+  out << fmt::format("  \"wall_time\": {:.4f}\n", s.wall_time);
+  out << "}\n";
+}
+
+}  // namespace mstep

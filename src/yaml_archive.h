@@ -1,0 +1,253 @@
+// Archives that walk the Serialize() functions of the configuration structs:
+// YamlLoader reads a YAML mapping with strict checks, YamlSaver writes one.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "mstep/config.h"
+
+namespace mstep {
+
+class YamlLoader {
+ public:
+  // node must be a mapping (or null: nothing given, every default kept).
+  YamlLoader(YAML::Node node, std::string file, std::string prefix = "")
+      : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)) {
+    if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
+      Fail(prefix_.empty() ? "(top level)" : prefix_, "expected a mapping");
+  }
+
+  bool Has(const char* key) const {
+    return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+  }
+
+  void Visit(const char* key, double* value, Bound bound = Bound::kAny) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    *value = ToNumber(n, key);
+    CheckBound(*value, bound, key);
+  }
+  void Visit(const char* key, int* value, Bound bound = Bound::kAny) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    double v = ToNumber(n, key);
+    if (v != std::floor(v)) Fail(key, "expected an integer, got " + n.Scalar());
+    CheckBound(v, bound, key);
+    *value = static_cast<int>(v);
+  }
+  void Visit(const char* key, bool* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    bool ok = n.IsScalar();
+    if (ok) {
+      const std::string& s = n.Scalar();
+      if (s == "true") *value = true;
+      else if (s == "false") *value = false;
+      else ok = false;
+    }
+    if (!ok) Fail(key, "expected true or false, got " + Text(n));
+  }
+  void Visit(const char* key, std::string* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (!n.IsScalar()) Fail(key, "expected a string, got " + Text(n));
+    *value = n.Scalar();
+  }
+  void Visit(const char* key, Priority* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (!n.IsScalar() || (n.Scalar() != "linear" && n.Scalar() != "angular"))
+      Fail(key, "expected linear or angular, got " + Text(n));
+    *value = n.Scalar() == "linear" ? Priority::kLinear : Priority::kAngular;
+  }
+  template <int N>
+  void Visit(const char* key, Eigen::Matrix<double, N, 1>* value,
+             Bound bound = Bound::kAny) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (!n.IsSequence() || n.size() != N)
+      Fail(key, "expected a list of " + std::to_string(N) + " numbers, got " +
+                    Text(n));
+    for (int i = 0; i < N; ++i) {
+      (*value)[i] = ToNumber(n[i], key);
+      CheckBound((*value)[i], bound, key);
+    }
+  }
+  void Visit(const char* key, std::vector<std::string>* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (!n.IsSequence()) Fail(key, "expected a list of names, got " + Text(n));
+    value->clear();
+    for (const auto& e : n) {
+      if (!e.IsScalar()) Fail(key, "expected a list of names");
+      value->push_back(e.Scalar());
+    }
+  }
+  // A nested struct with its own Serialize().
+  template <class T>
+  auto Visit(const char* key, T* value) -> decltype(Serialize(
+      static_cast<YamlLoader*>(nullptr), value)) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    YamlLoader child(n, file_, Key(key));
+    Serialize(&child, value);
+    child.Finish();
+  }
+  // A list of structs, each with its own Serialize().
+  template <class T>
+  void Visit(const char* key, std::vector<T>* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (!n.IsSequence()) Fail(key, "expected a list, got " + Text(n));
+    value->clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      T item;
+      YamlLoader child(n[i], file_, Key(key) + "[" + std::to_string(i) + "]");
+      if (!n[i].IsMap()) child.Fail("", "expected a mapping");
+      Serialize(&child, &item);
+      child.Finish();
+      value->push_back(item);
+    }
+  }
+
+  // Every key of the mapping must have been visited.
+  void Finish() const {
+    if (!node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!seen_.count(k)) Fail(k, "unknown key");
+    }
+  }
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    std::string where = key.empty() ? prefix_ : Key(key);
+    throw Error(file_ + ": " + (where.empty() ? "" : where + ": ") + what);
+  }
+
+ private:
+  // Marks key as known; false if it is absent or null (the default stays).
+  bool Take(const char* key, YAML::Node* out) {
+    seen_.insert(key);
+    if (!node_.IsMap()) return false;
+    YAML::Node n = node_[key];
+    if (!n.IsDefined() || n.IsNull()) return false;
+    *out = n;
+    return true;
+  }
+  std::string Key(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+  static std::string Text(const YAML::Node& n) {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a list";
+    if (n.IsMap()) return "a mapping";
+    return "nothing";
+  }
+  double ToNumber(const YAML::Node& n, const char* key) const {
+    if (!n.IsScalar()) Fail(key, "expected a number, got " + Text(n));
+    const std::string& s = n.Scalar();
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size())
+      Fail(key, "expected a number, got '" + s + "'");
+    if (!std::isfinite(v)) Fail(key, "expected a finite number, got '" + s + "'");
+    return v;
+  }
+  void CheckBound(double v, Bound bound, const char* key) const {
+    switch (bound) {
+      case Bound::kAny:
+        return;
+      case Bound::kNonNegative:
+        if (v < 0) Fail(key, "expected a number >= 0, got " + Num(v));
+        return;
+      case Bound::kPositive:
+        if (v <= 0) Fail(key, "expected a number > 0, got " + Num(v));
+        return;
+      case Bound::kUnit:
+        if (v < 0 || v > 1) Fail(key, "expected a number in [0, 1], got " + Num(v));
+        return;
+    }
+  }
+  static std::string Num(double v) {
+    std::string s = std::to_string(v);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+  }
+
+  YAML::Node node_;
+  std::string file_;
+  std::string prefix_;
+  std::set<std::string> seen_;
+};
+
+class YamlSaver {
+ public:
+  explicit YamlSaver(YAML::Emitter* out) : out_(out) {}
+
+  template <class T>
+  void Visit(const char* key, const T* value, Bound = Bound::kAny) {
+    *out_ << YAML::Key << key << YAML::Value;
+    Write(*value);
+  }
+  template <class T>
+  void Visit(const char* key, T* value, Bound b = Bound::kAny) {
+    Visit(key, static_cast<const T*>(value), b);
+  }
+
+ private:
+  void Write(double v) { *out_ << v; }
+  void Write(int v) { *out_ << v; }
+  void Write(bool v) { *out_ << v; }
+  void Write(const std::string& v) { *out_ << v; }
+  void Write(Priority p) { *out_ << PriorityName(p); }
+  template <int N>
+  void Write(const Eigen::Matrix<double, N, 1>& v) {
+    *out_ << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < N; ++i) *out_ << v[i];
+    *out_ << YAML::EndSeq;
+  }
+  void Write(const std::vector<std::string>& v) {
+    *out_ << YAML::Flow << v;
+  }
+  template <class T>
+  auto Write(const T& v) -> decltype(Serialize(static_cast<YamlSaver*>(nullptr),
+                                               const_cast<T*>(&v))) {
+    *out_ << YAML::BeginMap;
+    Serialize(this, const_cast<T*>(&v));
+    *out_ << YAML::EndMap;
+  }
+  template <class T>
+  void Write(const std::vector<T>& v) {
+    *out_ << YAML::BeginSeq;
+    for (const auto& e : v) Write(e);
+    *out_ << YAML::EndSeq;
+  }
+
+  YAML::Emitter* out_;
+};
+
+// Loads a YAML file, turning parse errors into one-line Errors.
+inline YAML::Node LoadYamlFile(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot open file");
+  } catch (const YAML::ParserException& e) {
+    throw Error(path + ": line " + std::to_string(e.mark.line + 1) +
+                ": not valid YAML: " + e.msg);
+  }
+}
+
+}  // namespace mstep
