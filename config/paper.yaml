@@ -10,18 +10,21 @@ momentum:                    # Sec. II, eq. (1)-(2)
 contact:                     # stage 1: admissible contact forces
   friction: 0.8              # μ of the friction pyramid, below the soles' 1.0 for margin
   priority_weight: 1000      # weight of the prioritised momentum over the other (≈ strict)
-  regularization: 1.0e-5     # ε on the corner forces, relative to the mean of ΦᵀW²Φ
+  regularization: 1.0e-2     # ε on the corner forces (weight of the lower-priority rows is 1)
 
 tasks:                       # stage 2: secondary objectives (weights relative to momentum)
   momentum_weight: 1.0
   upper_body_weight: 2.0     # default upper-body pose (the paper: upper body holds its pose)
   swing_foot_weight: 4.0     # swing foot to T_d
   posture_weight: 0.05       # weak pull of every joint to the default pose (null space)
+  pelvis_weight: 1.0         # pelvis upright, heading free: keeps the trunk up under angular priority
   regularization: 1.0e-4
   upper_body_kp: 200
   upper_body_kd: 28
   posture_kp: 60
   posture_kd: 15
+  pelvis_kp: 100
+  pelvis_kd: 20
   swing_kp: 400              # swing foot: stiff enough to reach s_proj in ~0.2 s
   swing_kd: 40
   swing_rot_kp: 300

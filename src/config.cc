@@ -33,11 +33,14 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("upper_body_weight", &c->upper_body_weight, Bound::kNonNegative);
   a->Visit("swing_foot_weight", &c->swing_foot_weight, Bound::kNonNegative);
   a->Visit("posture_weight", &c->posture_weight, Bound::kNonNegative);
+  a->Visit("pelvis_weight", &c->pelvis_weight, Bound::kNonNegative);
   a->Visit("regularization", &c->regularization, Bound::kPositive);
   a->Visit("upper_body_kp", &c->upper_body_kp, Bound::kNonNegative);
   a->Visit("upper_body_kd", &c->upper_body_kd, Bound::kNonNegative);
   a->Visit("posture_kp", &c->posture_kp, Bound::kNonNegative);
   a->Visit("posture_kd", &c->posture_kd, Bound::kNonNegative);
+  a->Visit("pelvis_kp", &c->pelvis_kp, Bound::kNonNegative);
+  a->Visit("pelvis_kd", &c->pelvis_kd, Bound::kNonNegative);
   a->Visit("swing_kp", &c->swing_kp, Bound::kNonNegative);
   a->Visit("swing_kd", &c->swing_kd, Bound::kNonNegative);
   a->Visit("swing_rot_kp", &c->swing_rot_kp, Bound::kNonNegative);

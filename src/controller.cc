@@ -93,6 +93,9 @@ Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
       momentum_(robot, config),
       gravity_(-robot.m()->opt.gravity[2]) {
   steps_.reserve(64);
+  outputs_.qacc.setZero(robot.nv());
+  outputs_.tau.setZero(robot.nv());
+  outputs_.ctrl.setZero(robot.m()->nu);
 }
 
 // s_des from the target indicator, kept within reach of the support foot and,

@@ -12,6 +12,7 @@ MomentumController::MomentumController(const RobotModel& robot,
       config_(config),
       nv_(robot.nv()),
       Phi_(6, 32),
+      WPhi_(6, 32),
       H1_(32, 32),
       g1_(32),
       beta_(32),
@@ -92,10 +93,14 @@ bool MomentumController::SolveContactForces(const RobotState& s,
   const int n = n_beta_;
   auto Phi = Phi_.leftCols(n);
   auto H = H1_.topLeftCorner(n, n);
-  H.noalias() = Phi.transpose() * w.cwiseAbs2().asDiagonal() * Phi;
-  const double eps = config_.contact.regularization * H.diagonal().mean();
-  H.diagonal().array() += eps;
-  g1_.head(n).noalias() = -(Phi.transpose() * w.cwiseAbs2().cwiseProduct(target));
+  auto WPhi = WPhi_.leftCols(n);
+  WPhi.noalias() = w.asDiagonal() * Phi;
+  H.noalias() = WPhi.transpose() * WPhi;
+  // ε is relative to the lower-priority rows (weight 1), so it never swamps them.
+  H.diagonal().array() += config_.contact.regularization;
+  const Vector6d w_target = w.cwiseProduct(target);
+  g1_.head(n).noalias() = WPhi.transpose() * w_target;
+  g1_.head(n) = -g1_.head(n);
   auto beta = beta_.head(n);
   const NnlsStatus status = nnls_.Solve(H, g1_.head(n), beta);
   if (!status.converged || !beta_.head(n).allFinite()) return false;
@@ -170,6 +175,21 @@ bool MomentumController::SolveJointAccelerations(const mjData* d,
   for (int j : robot_.upper_body_dofs) {
     H2_(j, j) += t.upper_body_weight;
     g2_[j] -= t.upper_body_weight * pd_[j];
+  }
+
+  // Pelvis upright (heading free): ‖R q̈_root,ω - a_d‖² with the root's
+  // angular dofs in the pelvis frame, so the task is diagonal in them.
+  if (t.pelvis_weight > 0) {
+    const Eigen::Matrix3d& R = s.pelvis_rotation;
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    const Eigen::AngleAxisd err(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * R.transpose());
+    const Eigen::Vector3d omega = R * s.qvel.segment<3>(3);
+    const Eigen::Vector3d a_d =
+        R.transpose() * (t.pelvis_kp * err.angle() * err.axis() - t.pelvis_kd * omega);
+    for (int i = 0; i < 3; ++i) {
+      H2_(3 + i, 3 + i) += t.pelvis_weight;
+      g2_[3 + i] -= t.pelvis_weight * a_d[i];
+    }
   }
 
   // Swing foot: a_s^d = K_p (T_d ⊖ T) + K_d (v_d - v).

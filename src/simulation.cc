@@ -85,6 +85,7 @@ void Simulation::Reset() {
   summary_ = RunSummary{};
   summary_.initial_com = Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * robot_.pelvis);
   in_collision_ = false;
+  fall_body_ = -1;
   push_force_.setZero();
 }
 
@@ -179,21 +180,19 @@ void Simulation::DetectFall() {
   if (summary_.fell) return;
   const mjModel* m = robot_.m();
   const mjData* d = data_.get();
-  std::string reason;
-  for (int c = 0; c < d->ncon && reason.empty(); ++c) {
+  int body = -1;
+  for (int c = 0; c < d->ncon && body < 0; ++c) {
     const int b1 = m->geom_bodyid[d->contact[c].geom1];
     const int b2 = m->geom_bodyid[d->contact[c].geom2];
     const int other = b1 == 0 ? b2 : b2 == 0 ? b1 : -1;
     if (other <= 0 || m->body_rootid[other] != robot_.pelvis) continue;
-    if (other != robot_.feet[0].body && other != robot_.feet[1].body)
-      reason = std::string(mj_id2name(m, mjOBJ_BODY, other)) + " touched the ground";
+    if (other != robot_.feet[0].body && other != robot_.feet[1].body) body = other;
   }
-  if (reason.empty() && d->xpos[3 * robot_.pelvis + 2] < 0.6 * robot_.standing_pelvis_height)
-    reason = "pelvis below 60 % of its standing height";
-  if (!reason.empty()) {
+  const bool low = d->xpos[3 * robot_.pelvis + 2] < 0.6 * robot_.standing_pelvis_height;
+  if (body >= 0 || low) {
     summary_.fell = true;
     summary_.fall_time = d->time;
-    summary_.fall_reason = reason;
+    fall_body_ = body;  // the reason is spelled out in Summary(), off the loop
   }
 }
 
@@ -226,6 +225,10 @@ RunSummary Simulation::Run() {
 
 RunSummary Simulation::Summary() const {
   RunSummary s = summary_;
+  if (s.fell)
+    s.fall_reason = fall_body_ >= 0 ? std::string(mj_id2name(robot_.m(), mjOBJ_BODY, fall_body_)) +
+                                          " touched the ground"
+                                    : "pelvis below 60 % of its standing height";
   s.steps = controller_->steps();
   s.solver_failures = controller_->solver_failures();
   s.sim_time = data_->time;
@@ -246,12 +249,21 @@ void Simulation::OpenLog(const std::string& path) {
              "left_fx,left_fy,left_fz,left_cop_x,left_cop_y,"
              "right_fx,right_fy,right_fz,right_cop_x,right_cop_y,"
              "phase,swing_foot,swing_x,swing_y,swing_z,s_des_x,s_des_y,"
-             "s_proj_x,s_proj_y,s_proj_z,push_x,push_y,push_z,root_residual,ok\n");
+             "s_proj_x,s_proj_y,s_proj_z,push_x,push_y,push_z,root_residual,ok,"
+             "plan_left_fx,plan_left_fz,plan_left_cop_x,plan_left_cop_y,"
+             "plan_right_fx,plan_right_fz,plan_right_cop_x,plan_right_cop_y,"
+             "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
+             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll\n");
 }
 
 void Simulation::CloseLog() {
   if (log_) std::fclose(log_);
   log_ = nullptr;
+}
+
+Eigen::Vector2d Simulation::TrunkTilt() const {
+  const double* R = data_->xmat + 9 * robot_.trunk;  // row-major; column 2 is the trunk's z
+  return {std::atan2(R[2], R[8]), std::atan2(-R[5], R[8])};
 }
 
 void Simulation::WriteLogRow() {
@@ -273,13 +285,24 @@ void Simulation::WriteLogRow() {
              lf.force.y(), lf.force.z(), opt(lf.contact, lf.cop.x()), opt(lf.contact, lf.cop.y()),
              rf.force.x(), rf.force.y(), rf.force.z(), opt(rf.contact, rf.cop.x()),
              opt(rf.contact, rf.cop.y()));
-  fmt::print(log_, "{},{},{},{},{},{},{},{},{},{},{:.2f},{:.2f},{:.2f},{:.4f},{:d}\n",
+  fmt::print(log_, "{},{},{},{},{},{},{},{},{},{},{:.2f},{:.2f},{:.2f},{:.4f},{:d},",
              PhaseName(t.phase), swinging || t.phase == Phase::kPreparatory ? SideName(t.swing) : "",
              opt(swinging, sw.x()), opt(swinging, sw.y()), opt(swinging, sw.z()),
              opt(t.has_step_target, t.s_des.x()), opt(t.has_step_target, t.s_des.y()),
              opt(swinging, t.s_proj.x()), opt(swinging, t.s_proj.y()),
              opt(swinging, t.s_proj.z()), push_force_.x(), push_force_.y(), push_force_.z(),
              controller_->outputs().root_residual, controller_->outputs().ok ? 1 : 0);
+  const MomentumOutputs& o = controller_->outputs();
+  const MomentumInputs& in = controller_->inputs();
+  for (const FootWrench& fw : o.feet)
+    fmt::print(log_, "{:.3f},{:.3f},{:.5f},{:.5f},", fw.force.x(), fw.force.z(), fw.cop.x(),
+               fw.cop.y());
+  fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", in.ldot_d.x(), in.ldot_d.y(),
+             in.ldot_d.z(), in.kdot_d.x(), in.kdot_d.y(), in.kdot_d.z());
+  fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", o.hdot_a[0], o.hdot_a[1],
+             o.hdot_a[2], o.hdot_a[3], o.hdot_a[4], o.hdot_a[5]);
+  const Eigen::Vector2d tilt = TrunkTilt();
+  fmt::print(log_, "{:.5f},{:.5f}\n", tilt.x(), tilt.y());
 }
 
 void WriteSummaryJson(const RunSummary& s, const std::string& path) {

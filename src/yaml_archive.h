@@ -159,8 +159,12 @@ class YamlLoader {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != s.size())
+    if (used == 0 || used != s.size()) {
+      // YAML's own spellings (.nan, .inf) parse, but are not finite.
+      if (YAML::convert<double>::decode(n, v) && !std::isfinite(v))
+        Fail(key, "expected a finite number, got '" + s + "'");
       Fail(key, "expected a number, got '" + s + "'");
+    }
     if (!std::isfinite(v)) Fail(key, "expected a finite number, got '" + s + "'");
     return v;
   }

@@ -1,5 +1,3 @@
-#include "mstep/nnls.h"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -10,6 +8,8 @@
 #include <limits>
 #include <random>
 #include <vector>
+
+#include "mstep/nnls.h"
 
 // Counts heap allocations so the no-allocation test can read the counter
 // before and after Solve(). Eigen allocates through malloc (not operator new)
@@ -101,7 +101,8 @@ Problem RandomProblem(std::mt19937& rng, int n, Kind kind) {
       VectorXd w2(6);
       for (int i = 0; i < 6; ++i) w2(i) = std::pow(LogUniform(rng, 0, 3), 2);
       const MatrixXd gram = phi.transpose() * w2.asDiagonal() * phi;
-      const double eps = LogUniform(rng, -8.0, -4.0) * gram.diagonal().maxCoeff();
+      const double eps =
+          LogUniform(rng, -8.0, -4.0) * gram.diagonal().maxCoeff();
       p.H = gram + eps * MatrixXd::Identity(n, n);
       const VectorXd b = 100.0 * RandomNormal(rng, 6, 1);
       p.g = -phi.transpose() * w2.asDiagonal() * b;
@@ -109,8 +110,8 @@ Problem RandomProblem(std::mt19937& rng, int n, Kind kind) {
     }
     case Kind::kIllConditioned: {
       // Random eigenvectors, eigenvalues log-spaced from 1 down to 1e-8.
-      const MatrixXd q =
-          Eigen::HouseholderQR<MatrixXd>(RandomNormal(rng, n, n)).householderQ();
+      const MatrixXd q = Eigen::HouseholderQR<MatrixXd>(RandomNormal(rng, n, n))
+                             .householderQ();
       VectorXd lambda(n);
       for (int i = 0; i < n; ++i) {
         lambda(i) = n == 1 ? 1.0 : std::pow(10.0, -8.0 * i / (n - 1));
@@ -207,9 +208,9 @@ TEST(NnlsTest, RandomProblemsSatisfyKkt) {
         const Problem p = RandomProblem(rng, n, kind);
         VectorXd x(n);
         const NnlsStatus status = solver.Solve(p.H, p.g, x);
-        SCOPED_TRACE(testing::Message() << "n=" << n << " kind="
-                                        << static_cast<int>(kind)
-                                        << " trial=" << trial);
+        SCOPED_TRACE(testing::Message()
+                     << "n=" << n << " kind=" << static_cast<int>(kind)
+                     << " trial=" << trial);
         EXPECT_TRUE(status.converged);
         EXPECT_TRUE(SatisfiesKkt(p, x));
         ++solved;
@@ -403,9 +404,9 @@ TEST(NnlsTest, WarmStartGivesSameSolution) {
   for (int n : {3, 12, 24, 32}) {
     for (Kind kind : {Kind::kWellConditioned, Kind::kContactLike}) {
       for (int trial = 0; trial < 5; ++trial) {
-        SCOPED_TRACE(testing::Message() << "n=" << n << " kind="
-                                        << static_cast<int>(kind)
-                                        << " trial=" << trial);
+        SCOPED_TRACE(testing::Message()
+                     << "n=" << n << " kind=" << static_cast<int>(kind)
+                     << " trial=" << trial);
         const Problem p = RandomProblem(rng, n, kind);
         VectorXd cold(n);
         const NnlsStatus cold_status = solver.Solve(p.H, p.g, cold);

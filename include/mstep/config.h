@@ -36,7 +36,7 @@ struct MomentumGains {
 struct ContactConfig {
   double friction = 0.8;  // μ of the linearised pyramid (MJCF soles: 1.0)
   double priority_weight = 1000.0;  // weight ratio, prioritised : other
-  double regularization = 1e-5;     // ε on the corner forces (relative)
+  double regularization = 1e-2;     // ε on the corner forces
 };
 
 // Stage 2: weights and PD gains of the secondary objectives.
@@ -45,9 +45,11 @@ struct TaskConfig {
   double upper_body_weight = 2.0;
   double swing_foot_weight = 4.0;
   double posture_weight = 0.05;
+  double pelvis_weight = 1.0;  // pelvis upright, heading free
   double regularization = 1e-4;
   double upper_body_kp = 200.0, upper_body_kd = 28.0;  // default pose hold
   double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
+  double pelvis_kp = 100.0, pelvis_kd = 20.0;
   double swing_kp = 400.0, swing_kd = 40.0;            // swing foot position
   double swing_rot_kp = 300.0, swing_rot_kd = 35.0;    // swing foot orientation
   double contact_kd = 20.0;  // a_c = -K v_c against soft-contact drift

@@ -78,7 +78,8 @@ class MomentumController {
   int nv_ = 0;
 
   // Stage 1 scratch.
-  Eigen::Matrix<double, 6, Eigen::Dynamic> Phi_;  // wrench per unit β
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Phi_;   // wrench per unit β
+  Eigen::Matrix<double, 6, Eigen::Dynamic> WPhi_;  // priority-weighted Φ
   Eigen::MatrixXd H1_;
   Eigen::VectorXd g1_, beta_;
   std::array<Eigen::Vector3d, 4> edges_;  // friction pyramid edges (world)

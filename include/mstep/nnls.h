@@ -73,8 +73,8 @@ class NnlsSolver {
   // Upper Cholesky factor R (H_PP = R'R) in passive order; column j holds
   // row j of the lower factor, so every inner product runs down a column.
   Eigen::MatrixXd factor_;
-  Eigen::VectorXd z_;       // Subproblem solution, in passive order.
-  Eigen::VectorXd w_;       // Negative gradient -(Hx + g).
+  Eigen::VectorXd z_;         // Subproblem solution, in passive order.
+  Eigen::VectorXd w_;         // Negative gradient -(Hx + g).
   std::vector<int> passive_;  // Passive indices, in factor order.
   std::vector<std::uint8_t> is_passive_;
   std::vector<std::uint8_t> is_excluded_;  // Rejected for this outer step.

@@ -68,6 +68,8 @@ class Simulation {
   const MeasuredFoot& measured(Side s) const { return measured_[Index(s)]; }
   const Eigen::Vector3d& push_force() const { return push_force_; }
   bool fallen() const { return summary_.fell; }
+  // Trunk pitch (forward +) and roll (leftward +) from the vertical (rad).
+  Eigen::Vector2d TrunkTilt() const;
 
   // An extra push (viewer, tools) from now on.
   void AddPush(const Push& push);
@@ -93,6 +95,7 @@ class Simulation {
   Eigen::Vector3d push_force_ = Eigen::Vector3d::Zero();
   std::vector<std::array<bool, 2>> leg_of_body_;  // body -> {left leg, right leg}
   bool in_collision_ = false;
+  int fall_body_ = -1;
   RunSummary summary_;
   std::FILE* log_ = nullptr;
 };

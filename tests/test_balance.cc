@@ -1,0 +1,110 @@
+// Postural balance and its indicators: the support polygon, the CoP of a
+// momentum rate against the CoP of the forces that make it, and the priority's
+// effect on the trunk (hip strategy) during the same push.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "mstep/balance.h"
+#include "test_util.h"
+
+namespace mstep {
+namespace {
+
+RobotState FeetAt(const Eigen::Vector2d& left, const Eigen::Vector2d& right) {
+  RobotState s(6);
+  const Eigen::Vector2d pos[2] = {left, right};
+  for (int side = 0; side < 2; ++side) {
+    FootState& f = s.feet[side];
+    f.position = Eigen::Vector3d(pos[side].x(), pos[side].y(), 0);
+    const double hx = 0.11, hy = 0.045;
+    f.corners = {f.position + Eigen::Vector3d(hx, hy, 0), f.position + Eigen::Vector3d(hx, -hy, 0),
+                 f.position + Eigen::Vector3d(-hx, -hy, 0), f.position + Eigen::Vector3d(-hx, hy, 0)};
+  }
+  return s;
+}
+
+TEST(SupportPolygon, HullOfBothSoles) {
+  const RobotState s = FeetAt({0, 0.1}, {0, -0.1});
+  const SupportPolygon both = ComputeSupportPolygon(s, {true, true});
+  EXPECT_EQ(both.size, 4);  // two side-by-side soles: one rectangle
+  EXPECT_TRUE(both.Contains({0, 0}));
+  EXPECT_TRUE(both.Contains({0.10, 0.14}));
+  EXPECT_FALSE(both.Contains({0.12, 0}));
+  EXPECT_FALSE(both.Contains({0, 0.15}));
+  // Scaled to 70 % about the centroid.
+  EXPECT_TRUE(both.Contains({0.07, 0}, 0.7));
+  EXPECT_FALSE(both.Contains({0.08, 0}, 0.7));
+  const SupportPolygon left = ComputeSupportPolygon(s, {true, false});
+  EXPECT_EQ(left.size, 4);
+  EXPECT_TRUE(left.Contains({0, 0.1}));
+  EXPECT_FALSE(left.Contains({0, 0}));
+  // Staggered feet: a hexagon.
+  const SupportPolygon stagger = ComputeSupportPolygon(FeetAt({0.3, 0.1}, {0, -0.1}), {true, true});
+  EXPECT_EQ(stagger.size, 6);
+  EXPECT_TRUE(stagger.Contains({0.15, 0}));
+}
+
+TEST(DesiredCop, IsTheCopOfTheWrenchThatMakesTheRate) {
+  // A force f at a ground point p: l̇ = f + m g, k̇ = (p - r_G) × f.
+  const double m = 56, g = 9.81;
+  const Eigen::Vector3d com(0.02, -0.03, 0.87);
+  const Eigen::Vector3d p(0.1, 0.05, 0.0);
+  const Eigen::Vector3d f(-40, 25, 600);
+  const Eigen::Vector3d ldot = f + m * Eigen::Vector3d(0, 0, -g);
+  const Eigen::Vector3d kdot = (p - com).cross(f);
+  const Eigen::Vector2d cop = CopOfMomentumRate(com, ldot, kdot, m, g, 0.0);
+  EXPECT_NEAR(cop.x(), p.x(), 1e-12);
+  EXPECT_NEAR(cop.y(), p.y(), 1e-12);
+  // Eq. 9-10: with l̇ = -d_l l, k̇ = -d_k k.
+  RobotState s(6);
+  s.com = com;
+  s.l = Eigen::Vector3d(10, -5, 1);
+  s.k = Eigen::Vector3d(0.5, 2, -1);
+  const Eigen::Vector2d pd = DesiredCop(s, m, g, 0.0, IndicatorGains{4, 25});
+  const Eigen::Vector2d ref = CopOfMomentumRate(com, -4 * s.l, -25 * s.k, m, g, 0.0);
+  EXPECT_NEAR((pd - ref).norm(), 0, 1e-12);
+  // A forward momentum puts the desired CoP ahead of the CoM, more so with d_l.
+  s.l = Eigen::Vector3d(20, 0, 0);
+  s.k.setZero();
+  EXPECT_GT(DesiredCop(s, m, g, 0, {2, 2}).x(), com.x());
+  EXPECT_GT(DesiredCop(s, m, g, 0, {4, 4}).x(), DesiredCop(s, m, g, 0, {2, 2}).x());
+}
+
+struct PushResponse {
+  double max_trunk_pitch = 0;   // rad, either way
+  double max_com_travel = 0;    // m, horizontal
+  double max_angular_momentum = 0;
+};
+
+PushResponse RespondTo(Priority priority) {
+  Scenario s = test::PushScenario(80, 0.2, 0, false, 2.5);
+  s.options.priority = PriorityName(priority);
+  Simulation sim(s);
+  PushResponse r;
+  const Eigen::Vector3d start = sim.state().com;
+  while (sim.d()->time < s.sim_time) {
+    sim.Step();
+    EXPECT_FALSE(sim.fallen());
+    r.max_trunk_pitch = std::max(r.max_trunk_pitch, std::abs(sim.TrunkTilt().x()));
+    r.max_com_travel = std::max(r.max_com_travel, (sim.state().com - start).head<2>().norm());
+    r.max_angular_momentum = std::max(r.max_angular_momentum, sim.state().k.norm());
+  }
+  return r;
+}
+
+TEST(PosturalBalance, LinearPriorityYieldsTheTrunkAngularKeepsItUpright) {
+  const PushResponse linear = RespondTo(Priority::kLinear);
+  const PushResponse angular = RespondTo(Priority::kAngular);
+  RecordProperty("trunk_pitch_linear_deg", std::to_string(linear.max_trunk_pitch * 180 / M_PI));
+  RecordProperty("trunk_pitch_angular_deg", std::to_string(angular.max_trunk_pitch * 180 / M_PI));
+  // Hip strategy: the trunk bends into the push, the CoM is held closer.
+  EXPECT_GT(linear.max_trunk_pitch, 1.5 * angular.max_trunk_pitch);
+  EXPECT_GT(linear.max_angular_momentum, 1.5 * angular.max_angular_momentum);
+  // Angular priority lets the linear momentum go: the CoM travels farther.
+  EXPECT_GT(angular.max_com_travel, 1.3 * linear.max_com_travel);
+}
+
+}  // namespace
+}  // namespace mstep

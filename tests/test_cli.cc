@@ -1,0 +1,82 @@
+// The command line: outputs written where asked, bad input exits with 2 and
+// one line on stderr.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result RunCli(const std::string& args) {
+  const std::string cmd = std::string(MSTEP_BINARY) + " " + args + " 2>&1";
+  Result r{0, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (std::fgets(buf, sizeof(buf), p)) r.out += buf;
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Temp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+
+TEST(Cli, PushWritesSummaryAndLog) {
+  const std::string out = Temp("cli_push");
+  const Result r = RunCli("push --force 30 --duration 0.2 --heading 0 --time 0.2 --sim-time 1 "
+                       "--no-stepping --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string summary = Read(out + "/summary.json");
+  for (const char* key : {"\"fell\": false", "\"fall_time\": null", "\"recovered\"", "\"steps\"",
+                          "\"foot_collisions\"", "\"max_com_speed\"", "\"initial_com\"",
+                          "\"final_com\"", "\"solver_failures\": 0", "\"sim_time\"", "\"wall_time\""})
+    EXPECT_NE(summary.find(key), std::string::npos) << key << " in\n" << summary;
+  const std::string log = Read(out + "/log.csv");
+  EXPECT_EQ(log.rfind("time,com_x", 0), 0u);
+  int rows = 0;
+  for (char c : log) rows += c == '\n';
+  EXPECT_EQ(rows, 1 + 1000);  // header and one row a 1 ms tick
+  EXPECT_NE(Read(out + "/controller.yaml").find("gamma_lp"), std::string::npos);
+}
+
+TEST(Cli, BadInputExitsWithTwoAndOneLine) {
+  auto expect_bad = [](const std::string& args, const std::string& needle) {
+    const Result r = RunCli(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(needle), std::string::npos) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  };
+  const std::string out = " --out " + Temp("cli_bad");
+  expect_bad("push --force 30 --duration -1 --heading 0" + out, "--duration: expected a number >= 0");
+  expect_bad("push --force nan --duration 1 --heading 0" + out, "--force");
+  expect_bad("push --force 30 --duration 1 --heading 0 --controller /no/such.yaml" + out,
+             "/no/such.yaml");
+  expect_bad("push --force 30 --duration 1 --heading 0 --priority up" + out, "--priority");
+  expect_bad("run /no/scenario.yaml" + out, "/no/scenario.yaml: cannot open file");
+  const std::string bad = Temp("cli_bad.yaml");
+  std::ofstream(bad) << "pushes:\n  - {time: 1, duration: 0.5, force: 10, heading: 3}\n";
+  expect_bad("run " + bad + out, "pushes[0].heading: unknown key");
+  expect_bad("fly", "mstep: error:");
+}
+
+TEST(Cli, BenchPrintsJson) {
+  const Result r = RunCli("bench --json --samples 200");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"controller_tick_us\": "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"mj_step_us\": "), std::string::npos) << r.out;
+}
+
+}  // namespace

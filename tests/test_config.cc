@@ -1,0 +1,122 @@
+// Loading configuration and scenarios: the defaults are the paper's, every
+// bad input is a one-line error naming the file and the key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "mstep/config.h"
+#include "test_util.h"
+
+namespace mstep {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+void ExpectError(const std::function<void()>& load, const std::string& file,
+                 const std::string& needle) {
+  try {
+    load();
+    ADD_FAILURE() << "no error; expected: " << needle;
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_NE(msg.find(file), std::string::npos) << msg;
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg;
+  }
+}
+
+TEST(ControllerConfig, ShippedFileHoldsThePapersValues) {
+  const ControllerConfig c = LoadControllerConfig(test::ConfigPath());
+  EXPECT_EQ(c.stepping.trigger.d_l, 4);
+  EXPECT_EQ(c.stepping.trigger.d_k, 4);
+  EXPECT_EQ(c.stepping.lift.d_l, 2);
+  EXPECT_EQ(c.stepping.lift.d_k, 2);
+  EXPECT_EQ(c.stepping.target.d_l, 4);
+  EXPECT_EQ(c.stepping.target.d_k, 25);
+  EXPECT_EQ(c.stepping.lift_polygon_scale, 0.7);
+  EXPECT_EQ(c.stepping.lift_length_scale, 0.8);
+  EXPECT_EQ(c.stepping.landing_distance, 0.02);
+  EXPECT_EQ(c.stepping_priority, Priority::kAngular);
+  // The struct defaults and the file agree: an empty file gives the same.
+  const ControllerConfig d = LoadControllerConfig(Write("empty.yaml", "{}\n"));
+  EXPECT_EQ(ToYaml(c), ToYaml(d));
+}
+
+TEST(ControllerConfig, SavedYamlLoadsBackTheSame) {
+  ControllerConfig c;
+  c.momentum.gamma_lp = Eigen::Vector3d(1, 2, 3);
+  c.stepping.alpha = 0.123;
+  c.balance_priority = Priority::kAngular;
+  const std::string path = Write("roundtrip.yaml", ToYaml(c));
+  EXPECT_EQ(ToYaml(LoadControllerConfig(path)), ToYaml(c));
+}
+
+TEST(ControllerConfig, BadInputIsAnError) {
+  const std::string f = "bad_controller.yaml";
+  auto load = [&](const std::string& text) {
+    const std::string p = Write(f, text);
+    return [p] { LoadControllerConfig(p); };
+  };
+  ExpectError(load("momentum: {gamma_lp: [1, 2]}\n"), f, "momentum.gamma_lp: expected a list of 3");
+  ExpectError(load("momentum: {gamma_xx: 1}\n"), f, "momentum.gamma_xx: unknown key");
+  ExpectError(load("contact: {friction: -1}\n"), f, "contact.friction: expected a number > 0");
+  ExpectError(load("contact: {friction: .nan}\n"), f, "expected a finite number");
+  ExpectError(load("contact: {friction: fast}\n"), f, "expected a number, got 'fast'");
+  ExpectError(load("balance_priority: sideways\n"), f, "balance_priority: expected linear or angular");
+  ExpectError(load("stepping: {lift_polygon_scale: 1.5}\n"), f, "in [0, 1]");
+  ExpectError(load("stepping: [1, 2]\n"), f, "stepping: expected a mapping");
+  ExpectError(load("momentum: {gamma_lp: [1, 2, 3]\n"), f, "not valid YAML");
+  ExpectError([] { LoadControllerConfig("/nonexistent/gains.yaml"); }, "/nonexistent/gains.yaml",
+              "cannot open file");
+}
+
+TEST(Scenario, LoadsPushesBoxesAndOptions) {
+  const std::string p = Write("scenario.yaml",
+                              "sim_time: 3\n"
+                              "pushes:\n  - {time: 1, duration: 0.5, force: 120, heading_deg: 45, "
+                              "body: pelvis, point: [0, 0, 0.1]}\n"
+                              "boxes:\n  - {time: 2, mass: 4, size: [0.3, 0.3, 0.3], speed: 6, "
+                              "heading_deg: 180, height: 1.1}\n"
+                              "options: {stepping: false, collision_avoidance: false, priority: angular}\n");
+  const Scenario s = LoadScenario(p);
+  EXPECT_EQ(s.sim_time, 3);
+  ASSERT_EQ(s.pushes.size(), 1u);
+  EXPECT_EQ(s.pushes[0].force, 120);
+  EXPECT_EQ(s.pushes[0].heading_deg, 45);
+  EXPECT_EQ(s.pushes[0].body, "pelvis");
+  EXPECT_EQ(s.pushes[0].point.z(), 0.1);
+  ASSERT_EQ(s.boxes.size(), 1u);
+  EXPECT_EQ(s.boxes[0].mass, 4);
+  EXPECT_FALSE(s.options.stepping);
+  EXPECT_FALSE(s.options.collision_avoidance);
+  EXPECT_EQ(s.options.priority, "angular");
+  EXPECT_EQ(s.robot, DefaultRobotPath());
+}
+
+TEST(Scenario, BadInputIsAnError) {
+  const std::string f = "bad_scenario.yaml";
+  auto load = [&](const std::string& text) {
+    const std::string p = Write(f, text);
+    return [p] { LoadScenario(p); };
+  };
+  ExpectError(load("pushes:\n  - {time: 1, duration: -0.5, force: 10}\n"), f,
+              "pushes[0].duration: expected a number >= 0");
+  ExpectError(load("pushes:\n  - {time: 1, duration: 0.5, force: 10, colour: red}\n"), f,
+              "pushes[0].colour: unknown key");
+  ExpectError(load("pushes: 3\n"), f, "pushes: expected a list");
+  ExpectError(load("sim_time: -1\n"), f, "sim_time: expected a number > 0");
+  ExpectError(load("sim_time: ten\n"), f, "sim_time: expected a number");
+  ExpectError(load("pushes:\n  - {force: .inf}\n"), f, "pushes[0].force: expected a finite number");
+  ExpectError(load("boxes:\n  - {mass: 0}\n"), f, "boxes[0].mass: expected a number > 0");
+  ExpectError(load("options: {stepping: maybe}\n"), f, "options.stepping: expected true or false");
+  ExpectError(load("options: {priority: up}\n"), f, "options.priority: expected linear or angular");
+  ExpectError(load("robot: nowhere.yaml\n"), f, "robot: file not found");
+  ExpectError(load("wind: 3\n"), f, "wind: unknown key");
+}
+
+}  // namespace
+}  // namespace mstep

@@ -1,0 +1,188 @@
+// The three stages of the momentum controller: constraints met, dynamics
+// consistent, commanded accelerations realised by the simulation, no NaN, no
+// allocation in the tick.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "mstep/balance.h"
+#include "mstep/momentum_controller.h"
+#include "test_util.h"
+
+// Counts heap allocations while armed. Eigen allocates through malloc (and
+// libstdc++'s operator new calls it too), so malloc itself is wrapped through
+// glibc's __libc_malloc; elsewhere, or under a sanitizer, the test is skipped.
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+#define MSTEP_COUNT_MALLOC 1
+#endif
+static std::atomic<bool> g_count_allocations{false};
+static std::atomic<long> g_allocations{0};
+#if defined(MSTEP_COUNT_MALLOC)
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* malloc(std::size_t size) noexcept {
+  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
+  return __libc_malloc(size);
+}
+#endif
+
+namespace mstep {
+namespace {
+
+class MomentumControllerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sim_ = std::make_unique<Simulation>(test::BaseScenario(2.0));
+  }
+  // Steps the quiet standing robot a while, then computes one tick by hand.
+  void Settle(double seconds) {
+    while (sim_->d()->time < seconds) sim_->Step();
+  }
+  std::unique_ptr<Simulation> sim_;
+};
+
+TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
+  Settle(0.3);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  mj_step1(robot.m(), d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  MomentumController mc(robot, config);
+  // A demanding desired rate: forward and sideways, some twist.
+  MomentumInputs in = PosturalBalance(robot, s, config, Priority::kLinear);
+  in.ldot_d += Eigen::Vector3d(60, -40, 10);
+  in.kdot_d += Eigen::Vector3d(3, -5, 2);
+  MomentumOutputs out;
+  ASSERT_TRUE(mc.Compute(d, s, in, &out));
+  Eigen::Map<const Eigen::VectorXd> qvel(d->qvel, robot.nv());
+  // Momentum rate realised: A q̈ + Ȧq̇ = ḣ_a (a hard constraint).
+  EXPECT_LT((s.A * out.qacc + s.A_dot_qvel - out.hdot_a).norm(), 1e-6 * out.hdot_a.norm());
+  // Feet held: J q̈ + J̇q̇ = -K v.
+  for (const FootState& f : s.feet) {
+    const Vector6d a = f.jacobian * out.qacc + f.bias;
+    EXPECT_LT((a + config.tasks.contact_kd * f.velocity).norm(), 1e-6);
+  }
+  // Stage 3: the free joint needs no force when stages 1 and 2 agree.
+  EXPECT_LT(out.root_residual, 1e-6 * robot.mass * 9.81);
+  // Stage 1: each foot's force inside its pyramid and CoP inside its sole.
+  const double mu = config.contact.friction;
+  for (int side = 0; side < 2; ++side) {
+    const FootWrench& fw = out.feet[side];
+    EXPECT_GT(fw.force.z(), 0);
+    EXPECT_LE(std::abs(fw.force.x()) + std::abs(fw.force.y()), mu * fw.force.z() * (1 + 1e-9));
+    const Eigen::Vector3d local = s.feet[side].rotation.transpose() * (fw.cop - s.feet[side].position);
+    EXPECT_LE(std::abs(local.x()), robot.feet[side].length / 2 + 1e-9);
+    EXPECT_LE(std::abs(local.y()), robot.feet[side].width / 2 + 1e-9);
+  }
+  // Torques within the motor limits.
+  for (int a = 0; a < robot.m()->nu; ++a) {
+    EXPECT_GE(out.ctrl[a], robot.m()->actuator_ctrlrange[2 * a]);
+    EXPECT_LE(out.ctrl[a], robot.m()->actuator_ctrlrange[2 * a + 1]);
+  }
+}
+
+TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
+  Settle(0.1);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  mj_step1(robot.m(), d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  MomentumController mc(robot, config);
+  // 300 N backward with no moment is not admissible (CoP far ahead of the toes).
+  MomentumInputs in;
+  in.ldot_d = Eigen::Vector3d(-300, 0, 0);
+  in.kdot_d.setZero();
+  MomentumOutputs lin, ang;
+  in.priority = Priority::kLinear;
+  ASSERT_TRUE(mc.Compute(d, s, in, &lin));
+  in.priority = Priority::kAngular;
+  ASSERT_TRUE(mc.Compute(d, s, in, &ang));
+  const double m = robot.mass;
+  const Eigen::Vector3d ldot_lin = lin.hdot_a.head<3>() - m * Eigen::Vector3d(0, 0, -9.81);
+  EXPECT_NEAR(lin.hdot_a[0], -300, 1.0);          // linear kept
+  EXPECT_GT(std::abs(lin.hdot_a[4]), 20.0);       // angular sacrificed
+  EXPECT_LT(ang.hdot_a.tail<3>().norm(), 1.0);    // angular kept
+  EXPECT_GT(ang.hdot_a[0], -200);                 // linear sacrificed
+  (void)ldot_lin;
+}
+
+TEST_F(MomentumControllerTest, SimulatedAccelerationFollowsCommandWhileStanding) {
+  Settle(0.5);
+  const RobotModel& robot = sim_->robot();
+  std::vector<double> worst(robot.nv(), 0.0);
+  for (int i = 0; i < 200; ++i) {
+    sim_->Step();
+    const Eigen::VectorXd& commanded = sim_->controller().outputs().qacc;
+    Eigen::Map<const Eigen::VectorXd> simulated(sim_->d()->qacc, robot.nv());
+    for (int j = 0; j < robot.nv(); ++j)
+      worst[j] = std::max(worst[j], std::abs(simulated[j] - commanded[j]));
+  }
+  // The robot's body (root, legs above the ankles, upper body) moves as
+  // commanded; the light feet chatter in MuJoCo's soft contact, so the ankle
+  // dofs are left out (their accelerations are large but their motion tiny).
+  std::vector<bool> ankle(robot.nv(), false);
+  for (const char* name : {"ankle_left", "ankle_right"}) {
+    const int j = mj_name2id(robot.m(), mjOBJ_JOINT, name);
+    ASSERT_GE(j, 0);
+    for (int k = 0; k < 3; ++k) ankle[robot.m()->jnt_dofadr[j] + k] = true;
+  }
+  for (int j = 0; j < robot.nv(); ++j)
+    if (!ankle[j]) EXPECT_LT(worst[j], 0.05) << "dof " << j << ": largest |q̈_sim - q̈_cmd|";
+  test::ExpectNoMujocoWarnings(sim_->d());
+}
+
+TEST_F(MomentumControllerTest, NonFiniteInputFallsBackWithoutNaN) {
+  Settle(0.1);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  mj_step1(robot.m(), d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  MomentumController mc(robot, LoadControllerConfig(test::ConfigPath()));
+  MomentumInputs in;
+  in.ldot_d = Eigen::Vector3d(std::nan(""), 0, 0);
+  MomentumOutputs out;
+  EXPECT_FALSE(mc.Compute(d, s, in, &out));
+  EXPECT_FALSE(out.ok);
+  EXPECT_TRUE(out.ctrl.allFinite());
+  // A corrupted state (NaN velocity) also gives finite torques.
+  in.ldot_d.setZero();
+  s.A_dot_qvel[0] = std::nan("");
+  EXPECT_FALSE(mc.Compute(d, s, in, &out));
+  EXPECT_TRUE(out.ctrl.allFinite());
+}
+
+TEST_F(MomentumControllerTest, TickDoesNotAllocate) {
+#if !defined(MSTEP_COUNT_MALLOC)
+  GTEST_SKIP() << "malloc counting needs glibc without sanitizers";
+#endif
+  // The counter sees an ordinary Eigen allocation.
+  g_allocations = 0;
+  g_count_allocations = true;
+  Eigen::VectorXd probe(1000);
+  g_count_allocations = false;
+  ASSERT_GT(g_allocations.load(), 0);
+  probe.setZero();
+  // A push that makes the robot step: balance and stepping phases both run.
+  sim_->AddPush(Push{0.2, 0.4, 150.0, 30.0, "", Eigen::Vector3d::Zero()});
+  for (int i = 0; i < 1500 && !sim_->fallen(); ++i) {
+    g_allocations = 0;
+    g_count_allocations = true;
+    sim_->Step();  // robot state, controller tick, physics
+    g_count_allocations = false;
+    ASSERT_EQ(g_allocations.load(), 0)
+        << "tick " << i << " in " << PhaseName(sim_->controller().phase());
+  }
+}
+
+}  // namespace
+}  // namespace mstep
