@@ -1,7 +1,7 @@
 // mstep: reactive stepping of a pushed humanoid, from the command line.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -30,13 +30,13 @@ int RunScenario(const Scenario& scenario, const std::string& out_dir) {
   const RunSummary s = sim.Run();
   sim.CloseLog();
   WriteSummaryJson(s, out_dir + "/summary.json");
-  fmt::print("{}: {} after {:.2f} s simulated, {} step(s), max CoM speed {:.2f} m/s\n",
-             out_dir, s.fell ? fmt::format("fell at {:.2f} s ({})", s.fall_time, s.fall_reason)
-                             : (s.recovered ? "recovered" : "standing, not yet at rest"),
+  fmt::print("{}: {} after {:.2f} s simulated, {} step(s), max CoM speed {:.2f} m/s\n", out_dir,
+             s.fell ? fmt::format("fell at {:.2f} s ({})", s.fall_time, s.fall_reason)
+                    : (s.recovered ? "recovered" : "standing, not yet at rest"),
              s.sim_time, s.steps.size(), s.max_com_speed);
   for (const StepRecord& st : s.steps)
-    fmt::print("  step {:5s} lift {:.3f} s  land {:.3f} s  length {:.3f} m\n",
-               SideName(st.foot), st.lift_time, st.land_time, st.length);
+    fmt::print("  step {:5s} lift {:.3f} s  land {:.3f} s  length {:.3f} m\n", SideName(st.foot),
+               st.lift_time, st.land_time, st.length);
   fmt::print("results in {}/summary.json and {}/log.csv\n", out_dir, out_dir);
   return 0;
 }
@@ -92,8 +92,10 @@ int main(int argc, char** argv) {
   try {
     if (*run) return RunScenario(LoadScenario(scenario_path), out_dir);
     if (*push) {
-      for (auto [name, v] : {std::pair{"--force", force}, {"--duration", duration},
-                             {"--heading", heading}, {"--time", push_time},
+      for (auto [name, v] : {std::pair{"--force", force},
+                             {"--duration", duration},
+                             {"--heading", heading},
+                             {"--time", push_time},
                              {"--sim-time", sim_time}})
         Require(std::isfinite(v), std::string("push: ") + name + ": expected a finite number");
       Require(force >= 0, "push: --force: expected a number >= 0");

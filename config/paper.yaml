@@ -15,9 +15,9 @@ contact:                     # stage 1: admissible contact forces
 tasks:                       # stage 2: secondary objectives (weights relative to momentum)
   momentum_weight: 1.0
   upper_body_weight: 2.0     # default upper-body pose (the paper: upper body holds its pose)
-  swing_foot_weight: 4.0     # swing foot to T_d
+  swing_foot_weight: 400     # swing foot to T_d
   posture_weight: 0.05       # weak pull of every joint to the default pose (null space)
-  pelvis_weight: 1.0         # pelvis upright, heading free: keeps the trunk up under angular priority
+  pelvis_weight: 10.0        # pelvis upright, heading free: keeps the trunk up under angular priority
   regularization: 1.0e-4
   upper_body_kp: 200
   upper_body_kd: 28
@@ -25,10 +25,10 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   posture_kd: 15
   pelvis_kp: 100
   pelvis_kd: 20
-  swing_kp: 400              # swing foot: stiff enough to reach s_proj in ~0.2 s
-  swing_kd: 40
-  swing_rot_kp: 300
-  swing_rot_kd: 35
+  swing_kp: 150              # swing foot: reaches s_proj in ~0.25 s without overshoot
+  swing_kd: 25               # ≈ 2√kp, critically damped
+  swing_rot_kp: 150
+  swing_rot_kd: 25
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
 
 balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
@@ -42,6 +42,7 @@ stepping:                    # Sec. III-IV
   alpha: 0.06                  # eq. (4) CoM shift toward the support foot (m): ~2/3 of the half stance width
   lift_length_scale: 0.8       # paper: L = 80 % of the CoM-support foot distance while lifting
   landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
+  max_lift_time: 0.25          # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air
   l0: 0.14                     # collision triangle half base (m): sole half width + shank radius + margin
   ld: 0.35                     # collision triangle height (m)
   max_step_length: 0.8         # s_des kept within this of the support foot (m): leg reach

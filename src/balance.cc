@@ -15,15 +15,13 @@ bool SupportPolygon::Contains(const Eigen::Vector2d& p, double scale) const {
   if (size < 3) return false;
   for (int i = 0; i < size; ++i) {
     const Eigen::Vector2d a = centroid + scale * (vertices[i] - centroid);
-    const Eigen::Vector2d b =
-        centroid + scale * (vertices[(i + 1) % size] - centroid);
+    const Eigen::Vector2d b = centroid + scale * (vertices[(i + 1) % size] - centroid);
     if (Cross(b - a, p - a) < 0) return false;
   }
   return true;
 }
 
-SupportPolygon ComputeSupportPolygon(const RobotState& s,
-                                     const std::array<bool, 2>& support) {
+SupportPolygon ComputeSupportPolygon(const RobotState& s, const std::array<bool, 2>& support) {
   std::array<Eigen::Vector2d, 8> pts;
   int n = 0;
   for (int side = 0; side < 2; ++side)
@@ -55,32 +53,26 @@ SupportPolygon ComputeSupportPolygon(const RobotState& s,
   return poly;
 }
 
-Eigen::Vector2d CopOfMomentumRate(const Eigen::Vector3d& com,
-                                  const Eigen::Vector3d& ldot,
-                                  const Eigen::Vector3d& kdot, double mass,
-                                  double gravity, double ground_z) {
+Eigen::Vector2d CopOfMomentumRate(const Eigen::Vector3d& com, const Eigen::Vector3d& ldot,
+                                  const Eigen::Vector3d& kdot, double mass, double gravity,
+                                  double ground_z) {
   const double fz = std::max(ldot.z() + mass * gravity, 1e-3 * mass * gravity);
   const double h = com.z() - ground_z;
-  return {com.x() - (h * ldot.x() + kdot.y()) / fz,
-          com.y() + (kdot.x() - h * ldot.y()) / fz};
+  return {com.x() - (h * ldot.x() + kdot.y()) / fz, com.y() + (kdot.x() - h * ldot.y()) / fz};
 }
 
-Eigen::Vector2d DesiredCop(const RobotState& s, double mass, double gravity,
-                           double ground_z, const IndicatorGains& gains) {
-  return CopOfMomentumRate(s.com, -gains.d_l * s.l, -gains.d_k * s.k, mass,
-                           gravity, ground_z);
+Eigen::Vector2d DesiredCop(const RobotState& s, double mass, double gravity, double ground_z,
+                           const IndicatorGains& gains) {
+  return CopOfMomentumRate(s.com, -gains.d_l * s.l, -gains.d_k * s.k, mass, gravity, ground_z);
 }
 
 Eigen::Vector3d DesiredLinearMomentumRate(const MomentumGains& g, double mass,
-                                          const Eigen::Vector3d& r_Gd,
-                                          const RobotState& s,
+                                          const Eigen::Vector3d& r_Gd, const RobotState& s,
                                           const Eigen::Vector3d& l_d) {
-  return mass * g.gamma_lp.cwiseProduct(r_Gd - s.com) +
-         g.gamma_ld.cwiseProduct(l_d - s.l);
+  return mass * g.gamma_lp.cwiseProduct(r_Gd - s.com) + g.gamma_ld.cwiseProduct(l_d - s.l);
 }
 
-Eigen::Vector3d DesiredAngularMomentumRate(const MomentumGains& g,
-                                           const RobotState& s,
+Eigen::Vector3d DesiredAngularMomentumRate(const MomentumGains& g, const RobotState& s,
                                            const Eigen::Vector3d& k_d) {
   return g.gamma_kd.cwiseProduct(k_d - s.k);
 }
@@ -94,8 +86,8 @@ MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,
                                const ControllerConfig& config, Priority priority) {
   MomentumInputs in;
   const Eigen::Vector3d r_Gd = MidFeetCom(s, robot.standing_com_height);
-  in.ldot_d = DesiredLinearMomentumRate(config.momentum, robot.mass, r_Gd, s,
-                                        Eigen::Vector3d::Zero());
+  in.ldot_d =
+      DesiredLinearMomentumRate(config.momentum, robot.mass, r_Gd, s, Eigen::Vector3d::Zero());
   in.kdot_d = DesiredAngularMomentumRate(config.momentum, s, Eigen::Vector3d::Zero());
   in.priority = priority;
   in.support = {true, true};

@@ -63,6 +63,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("alpha", &c->alpha, Bound::kNonNegative);
   a->Visit("lift_length_scale", &c->lift_length_scale, Bound::kPositive);
   a->Visit("landing_distance", &c->landing_distance, Bound::kPositive);
+  a->Visit("max_lift_time", &c->max_lift_time, Bound::kPositive);
   a->Visit("l0", &c->l0, Bound::kNonNegative);
   a->Visit("ld", &c->ld, Bound::kNonNegative);
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
@@ -129,9 +130,7 @@ Priority ParsePriority(const std::string& text, const std::string& where) {
   throw Error(where + ": expected linear or angular, got '" + text + "'");
 }
 
-const char* PriorityName(Priority p) {
-  return p == Priority::kLinear ? "linear" : "angular";
-}
+const char* PriorityName(Priority p) { return p == Priority::kLinear ? "linear" : "angular"; }
 
 ControllerConfig LoadControllerConfig(const std::string& path) {
   YamlLoader loader(LoadYamlFile(path), path);
@@ -154,11 +153,9 @@ Scenario LoadScenario(const std::string& path) {
   Scenario s;
   Serialize(&loader, &s);
   loader.Finish();
-  if (!s.options.priority.empty())
-    ParsePriority(s.options.priority, path + ": options.priority");
+  if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
-  s.controller =
-      s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
+  s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
   for (const std::string* f : {&s.robot, &s.controller}) {
     if (!fs::exists(*f))
       throw Error(path + ": " + (f == &s.robot ? "robot" : "controller") +

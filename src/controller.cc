@@ -25,9 +25,8 @@ const char* PhaseName(Phase p) {
 Phase NextPhase(Phase current, const PhaseSignals& s) {
   switch (current) {
     case Phase::kBalance:
-      return s.stepping_enabled && s.settled && s.trigger_outside
-                 ? Phase::kPreparatory
-                 : Phase::kBalance;
+      return s.stepping_enabled && s.settled && s.trigger_outside ? Phase::kPreparatory
+                                                                  : Phase::kBalance;
     case Phase::kPreparatory:
       if (s.lift_outside) return Phase::kLifting;
       return s.recovered ? Phase::kBalance : Phase::kPreparatory;
@@ -43,6 +42,8 @@ Phase NextPhase(Phase current, const PhaseSignals& s) {
 }
 
 namespace {
+constexpr double kLiftClearance = 0.01;  // m above the support sole
+
 double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
@@ -54,14 +55,13 @@ Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d
 }
 }  // namespace
 
-bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
-                        double l0, double ld, Eigen::Vector2d* s_des) {
+bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
+                        double ld, Eigen::Vector2d* s_des) {
   const Eigen::Vector2d axis = support - swing;
   if (axis.norm() < 1e-9 || l0 <= 0 || ld <= 0) return false;
   const Eigen::Vector2d u = axis.normalized();
   const Eigen::Vector2d n(-u.y(), u.x());
-  const std::array<Eigen::Vector2d, 3> tri = {support + l0 * n, support - l0 * n,
-                                              support + ld * u};
+  const std::array<Eigen::Vector2d, 3> tri = {support + l0 * n, support - l0 * n, support + ld * u};
   // Inside if on the same side of all three edges.
   const double s0 = Cross2(tri[1] - tri[0], *s_des - tri[0]);
   const double s1 = Cross2(tri[2] - tri[1], *s_des - tri[1]);
@@ -146,8 +146,7 @@ void Controller::SteppingInputs(const RobotState& s) {
     // Fig. 6: s_proj at L from the CoM toward s_des.
     const double reach = (s.com - sup.position).norm();
     const double L = phase_ == Phase::kLifting ? c.lift_length_scale * reach : reach;
-    const Eigen::Vector3d s_des3(telemetry_.s_des.x(), telemetry_.s_des.y(),
-                                 sup.position.z());
+    const Eigen::Vector3d s_des3(telemetry_.s_des.x(), telemetry_.s_des.y(), sup.position.z());
     telemetry_.s_proj = ProjectStepTarget(s.com, s_des3, L);
     in.swing_position_d = telemetry_.s_proj;
     // Level sole, heading as the support foot's.
@@ -185,6 +184,7 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     last_touchdown_ = s.time;
   }
   phase_ = next;
+  phase_start_ = s.time;
 }
 
 void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
@@ -206,14 +206,17 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   sig.stepping_enabled = options_.stepping;
   sig.trigger_outside = !t.polygon.Contains(t.p_trigger);
   sig.settled = s.time - last_touchdown_ >= c.settle_time;
-  sig.lift_outside = phase_ == Phase::kPreparatory &&
-                     !t.polygon.Contains(t.p_lift, c.lift_polygon_scale);
+  sig.lift_outside =
+      phase_ == Phase::kPreparatory && !t.polygon.Contains(t.p_lift, c.lift_polygon_scale);
   sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
   if (single) {
     const FootState& sw = s.foot(swing_);
-    if (!sw.contact) swing_lifted_ = true;
+    // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.
+    if (!sw.contact && sw.position.z() > s.foot(Other(swing_)).position.z() + kLiftClearance)
+      swing_lifted_ = true;
     sig.touchdown = swing_lifted_ && sw.contact;
-    sig.near_target = (sw.position - t.s_proj).norm() < c.landing_distance;
+    sig.near_target = (sw.position - t.s_proj).norm() < c.landing_distance ||
+                      (phase_ == Phase::kLifting && s.time - phase_start_ >= c.max_lift_time);
   }
   EnterPhase(NextPhase(phase_, sig), s);
   t.phase = phase_;

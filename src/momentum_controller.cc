@@ -6,8 +6,7 @@
 
 namespace mstep {
 
-MomentumController::MomentumController(const RobotModel& robot,
-                                       const ControllerConfig& config)
+MomentumController::MomentumController(const RobotModel& robot, const ControllerConfig& config)
     : robot_(robot),
       config_(config),
       nv_(robot.nv()),
@@ -39,17 +38,15 @@ MomentumController::MomentumController(const RobotModel& robot,
   tmp_nv_.setZero();
 }
 
-bool MomentumController::Compute(const mjData* d, const RobotState& state,
-                                 const MomentumInputs& in, MomentumOutputs* out) {
+bool MomentumController::Compute(const mjData* d, const RobotState& state, const MomentumInputs& in,
+                                 MomentumOutputs* out) {
   if (out->qacc.size() != nv_) {  // first use: size once
     out->qacc.setZero(nv_);
     out->tau.setZero(nv_);
     out->ctrl.setZero(robot_.m()->nu);
   }
-  out->ok = in.ldot_d.allFinite() && in.kdot_d.allFinite() &&
-            SolveContactForces(state, in, out) &&
-            SolveJointAccelerations(d, state, in, out) &&
-            ComputeTorques(d, state, out);
+  out->ok = in.ldot_d.allFinite() && in.kdot_d.allFinite() && SolveContactForces(state, in, out) &&
+            SolveJointAccelerations(d, state, in, out) && ComputeTorques(d, state, out);
   if (!out->ok) FallbackCommand(d, out);
   return out->ok;
 }
@@ -57,13 +54,12 @@ bool MomentumController::Compute(const mjData* d, const RobotState& state,
 // Stage 1: corner forces β >= 0 on each support sole's friction pyramid, so
 // that every force is in its cone and every CoP in its sole, with the wrench
 // Φβ closest to [l̇_d - m g; k̇_d] under the priority weighting.
-bool MomentumController::SolveContactForces(const RobotState& s,
-                                            const MomentumInputs& in,
+bool MomentumController::SolveContactForces(const RobotState& s, const MomentumInputs& in,
                                             MomentumOutputs* out) {
   const double m = robot_.mass;
-  const Eigen::Vector3d mg = m * Eigen::Vector3d(robot_.m()->opt.gravity[0],
-                                                 robot_.m()->opt.gravity[1],
-                                                 robot_.m()->opt.gravity[2]);
+  const Eigen::Vector3d mg =
+      m * Eigen::Vector3d(robot_.m()->opt.gravity[0], robot_.m()->opt.gravity[1],
+                          robot_.m()->opt.gravity[2]);
   n_beta_ = 0;
   for (int side = 0; side < 2; ++side) {
     beta_offset_[side] = -1;
@@ -126,8 +122,7 @@ bool MomentumController::SolveContactForces(const RobotState& s,
   return true;
 }
 
-void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp,
-                                                 double kd,
+void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp, double kd,
                                                  Eigen::VectorXd* qacc_d) const {
   const mjModel* m = robot_.m();
   for (int j = 0; j < m->njnt; ++j) {
@@ -140,13 +135,11 @@ void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp,
       case mjJNT_BALL: {
         double err[3];
         mju_subQuat(err, robot_.default_qpos.data() + adr, d->qpos + adr);
-        for (int i = 0; i < 3; ++i)
-          (*qacc_d)[dof + i] = kp * err[i] - kd * d->qvel[dof + i];
+        for (int i = 0; i < 3; ++i) (*qacc_d)[dof + i] = kp * err[i] - kd * d->qvel[dof + i];
         break;
       }
       default:
-        (*qacc_d)[dof] =
-            kp * (robot_.default_qpos[adr] - d->qpos[adr]) - kd * d->qvel[dof];
+        (*qacc_d)[dof] = kp * (robot_.default_qpos[adr] - d->qpos[adr]) - kd * d->qvel[dof];
     }
   }
 }
@@ -154,10 +147,8 @@ void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp,
 // Stage 2: q̈ minimising the weighted momentum, upper-body, swing-foot and
 // posture errors, with each support foot's acceleration held (J_c q̈ + J̇_c q̇
 // = -K v_c), solved through the KKT system's Schur complement.
-bool MomentumController::SolveJointAccelerations(const mjData* d,
-                                                 const RobotState& s,
-                                                 const MomentumInputs& in,
-                                                 MomentumOutputs* out) {
+bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotState& s,
+                                                 const MomentumInputs& in, MomentumOutputs* out) {
   const TaskConfig& t = config_.tasks;
   // Momentum, as a soft objective beside the hard constraint below:
   // ‖A q̈ + Ȧq̇ - ḣ_a‖² keeps H well conditioned along the momentum rows.
@@ -250,8 +241,7 @@ bool MomentumController::ComputeTorques(const mjData* d, const RobotState& s,
   const mjModel* m = robot_.m();
   tmp_nv_.head(nv_) = out->qacc;
   mj_mulM(m, d, Mqacc_.data(), tmp_nv_.data());
-  for (int j = 0; j < nv_; ++j)
-    out->tau[j] = Mqacc_[j] + d->qfrc_bias[j] - d->qfrc_passive[j];
+  for (int j = 0; j < nv_; ++j) out->tau[j] = Mqacc_[j] + d->qfrc_bias[j] - d->qfrc_passive[j];
   for (int side = 0; side < 2; ++side) {
     const FootWrench& fw = out->feet[side];
     const Matrix6Xd& J = s.feet[side].jacobian;

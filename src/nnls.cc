@@ -68,8 +68,7 @@ NnlsStatus NnlsSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
         x(i) = 0.0;
       }
     }
-    if (num_passive_ > 0 &&
-        InnerLoop(H, g, x, false) == InnerResult::kFactorFailed) {
+    if (num_passive_ > 0 && InnerLoop(H, g, x, false) == InnerResult::kFactorFailed) {
       ClearPassive(n);
       x.setZero();
     }
@@ -86,8 +85,7 @@ NnlsStatus NnlsSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       w_.head(n) -= H.col(j) * x(j);
       x_max = std::max(x_max, x(j));
     }
-    const double threshold =
-        options_.tolerance * std::max(g_max, h_max * x_max);
+    const double threshold = options_.tolerance * std::max(g_max, h_max * x_max);
 
     int candidate = -1;
     double best = threshold;
@@ -122,10 +120,9 @@ NnlsStatus NnlsSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   }
 }
 
-NnlsSolver::InnerResult NnlsSolver::InnerLoop(
-    const Eigen::Ref<const Eigen::MatrixXd>& H,
-    const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> x,
-    bool check_added) {
+NnlsSolver::InnerResult NnlsSolver::InnerLoop(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                              const Eigen::Ref<const Eigen::VectorXd>& g,
+                                              Eigen::Ref<Eigen::VectorXd> x, bool check_added) {
   while (true) {
     if (!ExtendFactor(H)) return InnerResult::kFactorFailed;
     SolvePassive(g);

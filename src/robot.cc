@@ -76,8 +76,7 @@ MjModelPtr LoadMjcf(const std::string& path, const std::string& extra) {
   if (at == std::string::npos) throw Error(path + ": no </worldbody> in the MJCF");
   text.insert(at, extra);
   // The keyframes hold the robot's qpos only; the composed model has more.
-  for (std::size_t k = text.find("<keyframe"); k != std::string::npos;
-       k = text.find("<keyframe")) {
+  for (std::size_t k = text.find("<keyframe"); k != std::string::npos; k = text.find("<keyframe")) {
     const std::size_t end = text.find("</keyframe>", k);
     if (end == std::string::npos) break;
     text.erase(k, end + 11 - k);
@@ -104,8 +103,7 @@ int BodyId(const mjModel* m, const std::string& name, const std::string& file,
 
 }  // namespace
 
-RobotModel LoadRobot(const std::string& description_path,
-                     const std::string& extra_worldbody) {
+RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody) {
   const std::string& file = description_path;
   YamlLoader loader(LoadYamlFile(file), file);
   RobotDescription desc;
@@ -122,25 +120,23 @@ RobotModel LoadRobot(const std::string& description_path,
 
   RobotModel robot;
   robot.description_path = file;
-  robot.mjcf_path =
-      (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
+  robot.mjcf_path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
   if (!fs::exists(robot.mjcf_path))
     throw Error(file + ": mjcf: file not found: " + robot.mjcf_path);
   MjModelPtr base = LoadMjcf(robot.mjcf_path, "");
   const int key = mj_name2id(base.get(), mjOBJ_KEY, desc.default_pose_key.c_str());
   if (key < 0)
-    throw Error(file + ": default_pose_key: no keyframe named '" +
-                desc.default_pose_key + "' in the MJCF");
+    throw Error(file + ": default_pose_key: no keyframe named '" + desc.default_pose_key +
+                "' in the MJCF");
   const Eigen::VectorXd key_qpos =
       Eigen::Map<const Eigen::VectorXd>(base->key_qpos + key * base->nq, base->nq);
-  robot.model = extra_worldbody.empty() ? std::move(base)
-                                        : LoadMjcf(robot.mjcf_path, extra_worldbody);
+  robot.model =
+      extra_worldbody.empty() ? std::move(base) : LoadMjcf(robot.mjcf_path, extra_worldbody);
   const mjModel* m = robot.model.get();
 
   robot.pelvis = BodyId(m, desc.pelvis, file, "pelvis");
   robot.trunk = BodyId(m, desc.trunk, file, "trunk");
-  if (m->body_jntnum[robot.pelvis] < 1 ||
-      m->jnt_type[m->body_jntadr[robot.pelvis]] != mjJNT_FREE ||
+  if (m->body_jntnum[robot.pelvis] < 1 || m->jnt_type[m->body_jntadr[robot.pelvis]] != mjJNT_FREE ||
       m->jnt_dofadr[m->body_jntadr[robot.pelvis]] != 0)
     throw Error(file + ": pelvis: body '" + desc.pelvis +
                 "' must carry the model's first joint, a free joint");
@@ -156,18 +152,16 @@ RobotModel LoadRobot(const std::string& description_path,
     if (f.length <= 0 || f.width <= 0)
       throw Error(file + ": " + key + ".sole_size: expected two numbers > 0");
     const double hx = f.length / 2, hy = f.width / 2;
-    f.corners = {f.sole_center + Eigen::Vector3d(hx, hy, 0),
-                 f.sole_center + Eigen::Vector3d(hx, -hy, 0),
-                 f.sole_center + Eigen::Vector3d(-hx, -hy, 0),
-                 f.sole_center + Eigen::Vector3d(-hx, hy, 0)};
+    f.corners = {
+        f.sole_center + Eigen::Vector3d(hx, hy, 0), f.sole_center + Eigen::Vector3d(hx, -hy, 0),
+        f.sole_center + Eigen::Vector3d(-hx, -hy, 0), f.sole_center + Eigen::Vector3d(-hx, hy, 0)};
   }
 
   // The robot's dofs are those of the pelvis' tree; they must come first.
   int nv_robot = 0;
   for (int j = 0; j < m->nv; ++j) {
     if (m->body_rootid[m->dof_bodyid[j]] == robot.pelvis) {
-      if (j != nv_robot)
-        throw Error(robot.mjcf_path + ": the robot's joints must come first");
+      if (j != nv_robot) throw Error(robot.mjcf_path + ": the robot's joints must come first");
       ++nv_robot;
     }
   }
@@ -176,8 +170,7 @@ RobotModel LoadRobot(const std::string& description_path,
 
   for (const std::string& name : desc.upper_body_joints) {
     const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
-    if (j < 0)
-      throw Error(file + ": upper_body_joints: no joint named '" + name + "'");
+    if (j < 0) throw Error(file + ": upper_body_joints: no joint named '" + name + "'");
     int n = m->jnt_type[j] == mjJNT_BALL ? 3 : m->jnt_type[j] == mjJNT_FREE ? 6 : 1;
     for (int k = 0; k < n; ++k) robot.upper_body_dofs.push_back(m->jnt_dofadr[j] + k);
   }
@@ -211,7 +204,8 @@ RobotModel LoadRobot(const std::string& description_path,
     double limit = std::numeric_limits<double>::infinity();
     if (m->actuator_ctrllimited[a])
       limit = std::max(std::abs(m->actuator_ctrlrange[2 * a]),
-                       std::abs(m->actuator_ctrlrange[2 * a + 1])) * std::abs(gear);
+                       std::abs(m->actuator_ctrlrange[2 * a + 1])) *
+              std::abs(gear);
     robot.torque_limit[dof] = limit;
   }
   for (int j = 6; j < nv_robot; ++j)
@@ -220,8 +214,7 @@ RobotModel LoadRobot(const std::string& description_path,
   return robot;
 }
 
-RobotState::RobotState(int nv)
-    : A(6, nv), qvel(nv) {
+RobotState::RobotState(int nv) : A(6, nv), qvel(nv) {
   for (auto& f : feet) f.jacobian.resize(6, nv);
 }
 
@@ -240,8 +233,8 @@ RobotStateWorkspace::RobotStateWorkspace(const RobotModel& robot)
 }
 
 void ComputeCentroidalMomentumMatrix(const mjModel* m, const mjData* d, double mass,
-                                     const Eigen::Ref<const RowMatrixXd>& M,
-                                     Matrix6Xd* A, Vector6d* A_dot_qvel) {
+                                     const Eigen::Ref<const RowMatrixXd>& M, Matrix6Xd* A,
+                                     Vector6d* A_dot_qvel) {
   // The free root's 6 motion axes S (com-based, [angular; linear]) span all
   // spatial directions: its rows of M q̈ + qfrc_bias are Sᵀ times the whole
   // body's spatial momentum rate about the CoM, so A = S⁻ᵀ M_root.
@@ -257,8 +250,8 @@ void ComputeCentroidalMomentumMatrix(const mjModel* m, const mjData* d, double m
   A_dot_qvel->tail<3>() = f.head<3>();
 }
 
-void ComputeRobotState(const RobotModel& robot, const mjData* d,
-                       RobotStateWorkspace* ws, RobotState* s) {
+void ComputeRobotState(const RobotModel& robot, const mjData* d, RobotStateWorkspace* ws,
+                       RobotState* s) {
   const mjModel* m = robot.m();
   const int n = robot.nv();
   s->time = d->time;

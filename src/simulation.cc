@@ -16,9 +16,7 @@ constexpr double kBoxLaunchDistance = 1.0;  // m from the trunk at release
 constexpr double kRestSpeed = 0.1;          // CoM speed counted as at rest (m/s)
 constexpr double kAfterFall = 0.5;          // simulated after a fall (s)
 
-Eigen::Vector3d Heading(double deg) {
-  return {std::cos(deg * kDeg), std::sin(deg * kDeg), 0.0};
-}
+Eigen::Vector3d Heading(double deg) { return {std::cos(deg * kDeg), std::sin(deg * kDeg), 0.0}; }
 }  // namespace
 
 std::string BoxesMjcf(const std::vector<Box>& boxes) {
@@ -30,8 +28,7 @@ std::string BoxesMjcf(const std::vector<Box>& boxes) {
         "<body name=\"box{0}\" pos=\"{1} 0 {2}\"><freejoint name=\"box{0}\"/>"
         "<geom type=\"box\" size=\"{3} {4} {5}\" mass=\"{6}\" contype=\"1\" "
         "conaffinity=\"7\" rgba=\"0.85 0.55 0.2 1\"/></body>\n",
-        i, 50.0 + 5.0 * i, b.size.z() / 2, b.size.x() / 2, b.size.y() / 2,
-        b.size.z() / 2, b.mass);
+        i, 50.0 + 5.0 * i, b.size.z() / 2, b.size.x() / 2, b.size.y() / 2, b.size.z() / 2, b.mass);
   }
   return xml;
 }
@@ -103,8 +100,7 @@ void Simulation::ApplyPerturbations() {
     const int body = p.body.empty() ? robot_.trunk : mj_name2id(m, mjOBJ_BODY, p.body.c_str());
     const Eigen::Vector3d f = p.force * Heading(p.heading_deg);
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * body);
-    const Eigen::Vector3d at =
-        Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) + R * p.point;
+    const Eigen::Vector3d at = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) + R * p.point;
     const Eigen::Vector3d arm = at - Eigen::Map<const Eigen::Vector3d>(d->xipos + 3 * body);
     Eigen::Map<Eigen::Vector3d>(d->xfrc_applied + 6 * body) += f;
     Eigen::Map<Eigen::Vector3d>(d->xfrc_applied + 6 * body + 3) += arm.cross(f);
@@ -234,8 +230,7 @@ RunSummary Simulation::Summary() const {
   s.sim_time = data_->time;
   s.final_com = state_.com;
   s.recovered = !s.fell && measured_[0].contact && measured_[1].contact &&
-                controller_->phase() == Phase::kBalance &&
-                state_.com_vel.norm() < kRestSpeed;
+                controller_->phase() == Phase::kBalance && state_.com_vel.norm() < kRestSpeed;
   return s;
 }
 
@@ -277,21 +272,21 @@ void Simulation::WriteLogRow() {
   fmt::print(log_,
              "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.4f},{:.4f},{:.4f},{:.4f},"
              "{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},",
-             s.time, s.com.x(), s.com.y(), s.com.z(), s.com_vel.x(), s.com_vel.y(),
-             s.com_vel.z(), s.l.x(), s.l.y(), s.l.z(), s.k.x(), s.k.y(), s.k.z(), cop_.x(),
-             cop_.y(), t.p_trigger.x(), t.p_trigger.y(), t.p_lift.x(), t.p_lift.y(),
-             t.p_target.x(), t.p_target.y());
+             s.time, s.com.x(), s.com.y(), s.com.z(), s.com_vel.x(), s.com_vel.y(), s.com_vel.z(),
+             s.l.x(), s.l.y(), s.l.z(), s.k.x(), s.k.y(), s.k.z(), cop_.x(), cop_.y(),
+             t.p_trigger.x(), t.p_trigger.y(), t.p_lift.x(), t.p_lift.y(), t.p_target.x(),
+             t.p_target.y());
   fmt::print(log_, "{:.3f},{:.3f},{:.3f},{},{},{:.3f},{:.3f},{:.3f},{},{},", lf.force.x(),
              lf.force.y(), lf.force.z(), opt(lf.contact, lf.cop.x()), opt(lf.contact, lf.cop.y()),
              rf.force.x(), rf.force.y(), rf.force.z(), opt(rf.contact, rf.cop.x()),
              opt(rf.contact, rf.cop.y()));
-  fmt::print(log_, "{},{},{},{},{},{},{},{},{},{},{:.2f},{:.2f},{:.2f},{:.4f},{:d},",
-             PhaseName(t.phase), swinging || t.phase == Phase::kPreparatory ? SideName(t.swing) : "",
-             opt(swinging, sw.x()), opt(swinging, sw.y()), opt(swinging, sw.z()),
-             opt(t.has_step_target, t.s_des.x()), opt(t.has_step_target, t.s_des.y()),
-             opt(swinging, t.s_proj.x()), opt(swinging, t.s_proj.y()),
-             opt(swinging, t.s_proj.z()), push_force_.x(), push_force_.y(), push_force_.z(),
-             controller_->outputs().root_residual, controller_->outputs().ok ? 1 : 0);
+  fmt::print(
+      log_, "{},{},{},{},{},{},{},{},{},{},{:.2f},{:.2f},{:.2f},{:.4f},{:d},", PhaseName(t.phase),
+      swinging || t.phase == Phase::kPreparatory ? SideName(t.swing) : "", opt(swinging, sw.x()),
+      opt(swinging, sw.y()), opt(swinging, sw.z()), opt(t.has_step_target, t.s_des.x()),
+      opt(t.has_step_target, t.s_des.y()), opt(swinging, t.s_proj.x()), opt(swinging, t.s_proj.y()),
+      opt(swinging, t.s_proj.z()), push_force_.x(), push_force_.y(), push_force_.z(),
+      controller_->outputs().root_residual, controller_->outputs().ok ? 1 : 0);
   const MomentumOutputs& o = controller_->outputs();
   const MomentumInputs& in = controller_->inputs();
   for (const FootWrench& fw : o.feet)
@@ -322,7 +317,8 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
     out << (i ? ",\n" : "\n")
         << fmt::format(
                "    {{\"foot\": \"{}\", \"lift_time\": {:.4f}, \"land_time\": {}, "
-               "\"lift_pos\": [{:.5f}, {:.5f}], \"land_pos\": [{:.5f}, {:.5f}], \"length\": {:.5f}}}",
+               "\"lift_pos\": [{:.5f}, {:.5f}], \"land_pos\": [{:.5f}, {:.5f}], \"length\": "
+               "{:.5f}}}",
                SideName(st.foot), st.lift_time,
                st.land_time >= 0 ? fmt::format("{:.4f}", st.land_time) : "null", st.lift_pos.x(),
                st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length);

@@ -47,9 +47,12 @@ class YamlLoader {
     bool ok = n.IsScalar();
     if (ok) {
       const std::string& s = n.Scalar();
-      if (s == "true") *value = true;
-      else if (s == "false") *value = false;
-      else ok = false;
+      if (s == "true")
+        *value = true;
+      else if (s == "false")
+        *value = false;
+      else
+        ok = false;
     }
     if (!ok) Fail(key, "expected true or false, got " + Text(n));
   }
@@ -67,13 +70,11 @@ class YamlLoader {
     *value = n.Scalar() == "linear" ? Priority::kLinear : Priority::kAngular;
   }
   template <int N>
-  void Visit(const char* key, Eigen::Matrix<double, N, 1>* value,
-             Bound bound = Bound::kAny) {
+  void Visit(const char* key, Eigen::Matrix<double, N, 1>* value, Bound bound = Bound::kAny) {
     YAML::Node n;
     if (!Take(key, &n)) return;
     if (!n.IsSequence() || n.size() != N)
-      Fail(key, "expected a list of " + std::to_string(N) + " numbers, got " +
-                    Text(n));
+      Fail(key, "expected a list of " + std::to_string(N) + " numbers, got " + Text(n));
     for (int i = 0; i < N; ++i) {
       (*value)[i] = ToNumber(n[i], key);
       CheckBound((*value)[i], bound, key);
@@ -91,8 +92,8 @@ class YamlLoader {
   }
   // A nested struct with its own Serialize().
   template <class T>
-  auto Visit(const char* key, T* value) -> decltype(Serialize(
-      static_cast<YamlLoader*>(nullptr), value)) {
+  auto Visit(const char* key, T* value)
+      -> decltype(Serialize(static_cast<YamlLoader*>(nullptr), value)) {
     YAML::Node n;
     if (!Take(key, &n)) return;
     YamlLoader child(n, file_, Key(key));
@@ -222,12 +223,10 @@ class YamlSaver {
     for (int i = 0; i < N; ++i) *out_ << v[i];
     *out_ << YAML::EndSeq;
   }
-  void Write(const std::vector<std::string>& v) {
-    *out_ << YAML::Flow << v;
-  }
+  void Write(const std::vector<std::string>& v) { *out_ << YAML::Flow << v; }
   template <class T>
-  auto Write(const T& v) -> decltype(Serialize(static_cast<YamlSaver*>(nullptr),
-                                               const_cast<T*>(&v))) {
+  auto Write(const T& v)
+      -> decltype(Serialize(static_cast<YamlSaver*>(nullptr), const_cast<T*>(&v))) {
     *out_ << YAML::BeginMap;
     Serialize(this, const_cast<T*>(&v));
     *out_ << YAML::EndMap;
@@ -249,8 +248,7 @@ inline YAML::Node LoadYamlFile(const std::string& path) {
   } catch (const YAML::BadFile&) {
     throw Error(path + ": cannot open file");
   } catch (const YAML::ParserException& e) {
-    throw Error(path + ": line " + std::to_string(e.mark.line + 1) +
-                ": not valid YAML: " + e.msg);
+    throw Error(path + ": line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
 }
 

@@ -20,7 +20,8 @@ RobotState FeetAt(const Eigen::Vector2d& left, const Eigen::Vector2d& right) {
     f.position = Eigen::Vector3d(pos[side].x(), pos[side].y(), 0);
     const double hx = 0.11, hy = 0.045;
     f.corners = {f.position + Eigen::Vector3d(hx, hy, 0), f.position + Eigen::Vector3d(hx, -hy, 0),
-                 f.position + Eigen::Vector3d(-hx, -hy, 0), f.position + Eigen::Vector3d(-hx, hy, 0)};
+                 f.position + Eigen::Vector3d(-hx, -hy, 0),
+                 f.position + Eigen::Vector3d(-hx, hy, 0)};
   }
   return s;
 }
@@ -73,8 +74,8 @@ TEST(DesiredCop, IsTheCopOfTheWrenchThatMakesTheRate) {
 }
 
 struct PushResponse {
-  double max_trunk_pitch = 0;   // rad, either way
-  double max_com_travel = 0;    // m, horizontal
+  double max_trunk_pitch = 0;  // rad, either way
+  double max_com_travel = 0;   // m, horizontal
   double max_angular_momentum = 0;
 };
 

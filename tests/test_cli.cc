@@ -36,13 +36,16 @@ std::string Temp(const std::string& name) { return ::testing::TempDir() + "/" + 
 
 TEST(Cli, PushWritesSummaryAndLog) {
   const std::string out = Temp("cli_push");
-  const Result r = RunCli("push --force 30 --duration 0.2 --heading 0 --time 0.2 --sim-time 1 "
-                       "--no-stepping --out " + out);
+  const Result r = RunCli(
+      "push --force 30 --duration 0.2 --heading 0 --time 0.2 --sim-time 1 "
+      "--no-stepping --out " +
+      out);
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string summary = Read(out + "/summary.json");
-  for (const char* key : {"\"fell\": false", "\"fall_time\": null", "\"recovered\"", "\"steps\"",
-                          "\"foot_collisions\"", "\"max_com_speed\"", "\"initial_com\"",
-                          "\"final_com\"", "\"solver_failures\": 0", "\"sim_time\"", "\"wall_time\""})
+  for (const char* key :
+       {"\"fell\": false", "\"fall_time\": null", "\"recovered\"", "\"steps\"",
+        "\"foot_collisions\"", "\"max_com_speed\"", "\"initial_com\"", "\"final_com\"",
+        "\"solver_failures\": 0", "\"sim_time\"", "\"wall_time\""})
     EXPECT_NE(summary.find(key), std::string::npos) << key << " in\n" << summary;
   const std::string log = Read(out + "/log.csv");
   EXPECT_EQ(log.rfind("time,com_x", 0), 0u);
@@ -60,7 +63,8 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   };
   const std::string out = " --out " + Temp("cli_bad");
-  expect_bad("push --force 30 --duration -1 --heading 0" + out, "--duration: expected a number >= 0");
+  expect_bad("push --force 30 --duration -1 --heading 0" + out,
+             "--duration: expected a number >= 0");
   expect_bad("push --force nan --duration 1 --heading 0" + out, "--force");
   expect_bad("push --force 30 --duration 1 --heading 0 --controller /no/such.yaml" + out,
              "/no/such.yaml");

@@ -66,7 +66,8 @@ TEST(ControllerConfig, BadInputIsAnError) {
   ExpectError(load("contact: {friction: -1}\n"), f, "contact.friction: expected a number > 0");
   ExpectError(load("contact: {friction: .nan}\n"), f, "expected a finite number");
   ExpectError(load("contact: {friction: fast}\n"), f, "expected a number, got 'fast'");
-  ExpectError(load("balance_priority: sideways\n"), f, "balance_priority: expected linear or angular");
+  ExpectError(load("balance_priority: sideways\n"), f,
+              "balance_priority: expected linear or angular");
   ExpectError(load("stepping: {lift_polygon_scale: 1.5}\n"), f, "in [0, 1]");
   ExpectError(load("stepping: [1, 2]\n"), f, "stepping: expected a mapping");
   ExpectError(load("momentum: {gamma_lp: [1, 2, 3]\n"), f, "not valid YAML");
@@ -75,13 +76,14 @@ TEST(ControllerConfig, BadInputIsAnError) {
 }
 
 TEST(Scenario, LoadsPushesBoxesAndOptions) {
-  const std::string p = Write("scenario.yaml",
-                              "sim_time: 3\n"
-                              "pushes:\n  - {time: 1, duration: 0.5, force: 120, heading_deg: 45, "
-                              "body: pelvis, point: [0, 0, 0.1]}\n"
-                              "boxes:\n  - {time: 2, mass: 4, size: [0.3, 0.3, 0.3], speed: 6, "
-                              "heading_deg: 180, height: 1.1}\n"
-                              "options: {stepping: false, collision_avoidance: false, priority: angular}\n");
+  const std::string p =
+      Write("scenario.yaml",
+            "sim_time: 3\n"
+            "pushes:\n  - {time: 1, duration: 0.5, force: 120, heading_deg: 45, "
+            "body: pelvis, point: [0, 0, 0.1]}\n"
+            "boxes:\n  - {time: 2, mass: 4, size: [0.3, 0.3, 0.3], speed: 6, "
+            "heading_deg: 180, height: 1.1}\n"
+            "options: {stepping: false, collision_avoidance: false, priority: angular}\n");
   const Scenario s = LoadScenario(p);
   EXPECT_EQ(s.sim_time, 3);
   ASSERT_EQ(s.pushes.size(), 1u);

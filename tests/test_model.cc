@@ -93,10 +93,17 @@ TEST_F(HumanoidModelTest, JointTypes) {
   int nfree = 0, nball = 0, nhinge = 0;
   for (int j = 0; j < m->njnt; ++j) {
     switch (m->jnt_type[j]) {
-      case mjJNT_FREE: ++nfree; break;
-      case mjJNT_BALL: ++nball; break;
-      case mjJNT_HINGE: ++nhinge; break;
-      default: ADD_FAILURE() << "unexpected joint type for " << mj_id2name(m, mjOBJ_JOINT, j);
+      case mjJNT_FREE:
+        ++nfree;
+        break;
+      case mjJNT_BALL:
+        ++nball;
+        break;
+      case mjJNT_HINGE:
+        ++nhinge;
+        break;
+      default:
+        ADD_FAILURE() << "unexpected joint type for " << mj_id2name(m, mjOBJ_JOINT, j);
     }
   }
   EXPECT_EQ(nfree, 1);
@@ -108,15 +115,15 @@ TEST_F(HumanoidModelTest, JointTypes) {
   EXPECT_EQ(m->jnt_type[root], mjJNT_FREE);
   EXPECT_EQ(m->jnt_bodyid[root], Id(mjOBJ_BODY, "pelvis"));
 
-  for (const char* name : {"waist", "chest", "neck", "shoulder_left", "shoulder_right",
-                           "hip_left", "hip_right", "ankle_left", "ankle_right"}) {
+  for (const char* name : {"waist", "chest", "neck", "shoulder_left", "shoulder_right", "hip_left",
+                           "hip_right", "ankle_left", "ankle_right"}) {
     const int j = Id(mjOBJ_JOINT, name);
     if (j >= 0) {
       EXPECT_EQ(m->jnt_type[j], mjJNT_BALL) << name;
     }
   }
-  for (const char* name : {"elbow_left", "elbow_right", "wrist_left", "wrist_right",
-                           "knee_left", "knee_right"}) {
+  for (const char* name :
+       {"elbow_left", "elbow_right", "wrist_left", "wrist_right", "knee_left", "knee_right"}) {
     const int j = Id(mjOBJ_JOINT, name);
     if (j >= 0) {
       EXPECT_EQ(m->jnt_type[j], mjJNT_HINGE) << name;
@@ -202,9 +209,8 @@ TEST_F(HumanoidModelTest, LegsCanCollideWithEachOther) {
     const char* b;
   };
   const Pair pairs[] = {
-      {"thigh_left", "thigh_right"}, {"shank_left", "shank_right"},
-      {"sole_left", "sole_right"},   {"sole_left", "shank_right"},
-      {"sole_right", "shank_left"},  {"thigh_left", "shank_right"},
+      {"thigh_left", "thigh_right"}, {"shank_left", "shank_right"}, {"sole_left", "sole_right"},
+      {"sole_left", "shank_right"},  {"sole_right", "shank_left"},  {"thigh_left", "shank_right"},
   };
   for (const Pair& p : pairs) {
     const int a = Id(mjOBJ_GEOM, p.a);
@@ -241,7 +247,8 @@ TEST_F(HumanoidModelTest, CrossedLegsProduceLegLegContact) {
   auto is_leg = [&](int g, const char* side) {
     const std::string n = mj_id2name(m, mjOBJ_GEOM, g) ? mj_id2name(m, mjOBJ_GEOM, g) : "";
     const std::string suffix = std::string("_") + side;
-    return n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+    return n.size() > suffix.size() &&
+           n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
            (n.rfind("thigh", 0) == 0 || n.rfind("shank", 0) == 0 || n.rfind("sole", 0) == 0);
   };
   int leg_leg = 0;

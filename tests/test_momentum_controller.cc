@@ -33,9 +33,7 @@ namespace {
 
 class MomentumControllerTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    sim_ = std::make_unique<Simulation>(test::BaseScenario(2.0));
-  }
+  void SetUp() override { sim_ = std::make_unique<Simulation>(test::BaseScenario(2.0)); }
   // Steps the quiet standing robot a while, then computes one tick by hand.
   void Settle(double seconds) {
     while (sim_->d()->time < seconds) sim_->Step();
@@ -75,7 +73,8 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
     const FootWrench& fw = out.feet[side];
     EXPECT_GT(fw.force.z(), 0);
     EXPECT_LE(std::abs(fw.force.x()) + std::abs(fw.force.y()), mu * fw.force.z() * (1 + 1e-9));
-    const Eigen::Vector3d local = s.feet[side].rotation.transpose() * (fw.cop - s.feet[side].position);
+    const Eigen::Vector3d local =
+        s.feet[side].rotation.transpose() * (fw.cop - s.feet[side].position);
     EXPECT_LE(std::abs(local.x()), robot.feet[side].length / 2 + 1e-9);
     EXPECT_LE(std::abs(local.y()), robot.feet[side].width / 2 + 1e-9);
   }
@@ -107,10 +106,10 @@ TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
   ASSERT_TRUE(mc.Compute(d, s, in, &ang));
   const double m = robot.mass;
   const Eigen::Vector3d ldot_lin = lin.hdot_a.head<3>() - m * Eigen::Vector3d(0, 0, -9.81);
-  EXPECT_NEAR(lin.hdot_a[0], -300, 1.0);          // linear kept
-  EXPECT_GT(std::abs(lin.hdot_a[4]), 20.0);       // angular sacrificed
-  EXPECT_LT(ang.hdot_a.tail<3>().norm(), 1.0);    // angular kept
-  EXPECT_GT(ang.hdot_a[0], -200);                 // linear sacrificed
+  EXPECT_NEAR(lin.hdot_a[0], -300, 1.0);        // linear kept
+  EXPECT_GT(std::abs(lin.hdot_a[4]), 20.0);     // angular sacrificed
+  EXPECT_LT(ang.hdot_a.tail<3>().norm(), 1.0);  // angular kept
+  EXPECT_GT(ang.hdot_a[0], -200);               // linear sacrificed
   (void)ldot_lin;
 }
 

@@ -55,15 +55,12 @@ struct Problem {
 };
 
 // Returns 0.5 x'Hx + g'x.
-double Objective(const Problem& p, const VectorXd& x) {
-  return 0.5 * x.dot(p.H * x) + p.g.dot(x);
-}
+double Objective(const Problem& p, const VectorXd& x) { return 0.5 * x.dot(p.H * x) + p.g.dot(x); }
 
 // Returns the magnitude of the terms in w = Hx + g, the yardstick for
 // rounding errors in the gradient.
 double GradientScale(const Problem& p, const VectorXd& x) {
-  return p.g.lpNorm<Eigen::Infinity>() +
-         p.H.cwiseAbs().maxCoeff() * x.lpNorm<Eigen::Infinity>();
+  return p.g.lpNorm<Eigen::Infinity>() + p.H.cwiseAbs().maxCoeff() * x.lpNorm<Eigen::Infinity>();
 }
 
 // Returns a matrix of independent standard normal entries.
@@ -101,8 +98,7 @@ Problem RandomProblem(std::mt19937& rng, int n, Kind kind) {
       VectorXd w2(6);
       for (int i = 0; i < 6; ++i) w2(i) = std::pow(LogUniform(rng, 0, 3), 2);
       const MatrixXd gram = phi.transpose() * w2.asDiagonal() * phi;
-      const double eps =
-          LogUniform(rng, -8.0, -4.0) * gram.diagonal().maxCoeff();
+      const double eps = LogUniform(rng, -8.0, -4.0) * gram.diagonal().maxCoeff();
       p.H = gram + eps * MatrixXd::Identity(n, n);
       const VectorXd b = 100.0 * RandomNormal(rng, 6, 1);
       p.g = -phi.transpose() * w2.asDiagonal() * b;
@@ -110,8 +106,7 @@ Problem RandomProblem(std::mt19937& rng, int n, Kind kind) {
     }
     case Kind::kIllConditioned: {
       // Random eigenvectors, eigenvalues log-spaced from 1 down to 1e-8.
-      const MatrixXd q = Eigen::HouseholderQR<MatrixXd>(RandomNormal(rng, n, n))
-                             .householderQ();
+      const MatrixXd q = Eigen::HouseholderQR<MatrixXd>(RandomNormal(rng, n, n)).householderQ();
       VectorXd lambda(n);
       for (int i = 0; i < n; ++i) {
         lambda(i) = n == 1 ? 1.0 : std::pow(10.0, -8.0 * i / (n - 1));
@@ -147,8 +142,7 @@ Problem RandomProblem(std::mt19937& rng, int n, Kind kind) {
 // of H. rel_tol = 1e-9 is thus 10x the stopping tolerance and ~1e4 x the
 // rounding level at n = 32, while a wrong active set or a wrong step gives
 // violations of order one in these units.
-testing::AssertionResult SatisfiesKkt(const Problem& p, const VectorXd& x,
-                                      double rel_tol = 1e-9) {
+testing::AssertionResult SatisfiesKkt(const Problem& p, const VectorXd& x, double rel_tol = 1e-9) {
   if (!x.allFinite()) return testing::AssertionFailure() << "non-finite x";
   const VectorXd w = p.H * x + p.g;
   const double tol = rel_tol * GradientScale(p, x);
@@ -158,12 +152,10 @@ testing::AssertionResult SatisfiesKkt(const Problem& p, const VectorXd& x,
       return testing::AssertionFailure() << "x(" << i << ") = " << x(i);
     }
     if (w(i) < -tol) {
-      return testing::AssertionFailure()
-             << "w(" << i << ") = " << w(i) << " < -" << tol;
+      return testing::AssertionFailure() << "w(" << i << ") = " << w(i) << " < -" << tol;
     }
     if (std::abs(x(i) * w(i)) > tol * x_max) {
-      return testing::AssertionFailure()
-             << "x(" << i << ") * w(" << i << ") = " << x(i) * w(i);
+      return testing::AssertionFailure() << "x(" << i << ") * w(" << i << ") = " << x(i) * w(i);
     }
   }
   return testing::AssertionSuccess();
@@ -202,15 +194,14 @@ TEST(NnlsTest, RandomProblemsSatisfyKkt) {
   NnlsSolver solver(32);
   int solved = 0;
   for (int n = 1; n <= 32; ++n) {
-    for (Kind kind : {Kind::kWellConditioned, Kind::kContactLike,
-                      Kind::kIllConditioned, Kind::kLowRank}) {
+    for (Kind kind :
+         {Kind::kWellConditioned, Kind::kContactLike, Kind::kIllConditioned, Kind::kLowRank}) {
       for (int trial = 0; trial < 10; ++trial) {
         const Problem p = RandomProblem(rng, n, kind);
         VectorXd x(n);
         const NnlsStatus status = solver.Solve(p.H, p.g, x);
         SCOPED_TRACE(testing::Message()
-                     << "n=" << n << " kind=" << static_cast<int>(kind)
-                     << " trial=" << trial);
+                     << "n=" << n << " kind=" << static_cast<int>(kind) << " trial=" << trial);
         EXPECT_TRUE(status.converged);
         EXPECT_TRUE(SatisfiesKkt(p, x));
         ++solved;
@@ -224,8 +215,8 @@ TEST(NnlsTest, MatchesBruteForceOnSmallProblems) {
   std::mt19937 rng(777);
   NnlsSolver solver(8);
   for (int n = 1; n <= 8; ++n) {
-    for (Kind kind : {Kind::kWellConditioned, Kind::kContactLike,
-                      Kind::kIllConditioned, Kind::kLowRank}) {
+    for (Kind kind :
+         {Kind::kWellConditioned, Kind::kContactLike, Kind::kIllConditioned, Kind::kLowRank}) {
       for (int trial = 0; trial < 10; ++trial) {
         const Problem p = RandomProblem(rng, n, kind);
         VectorXd x(n);
@@ -234,12 +225,10 @@ TEST(NnlsTest, MatchesBruteForceOnSmallProblems) {
         // |f| is bounded by the sizes of its terms; rounding in either
         // evaluation is ~eps times that, and a wrong active set costs a
         // relative amount of order one.
-        const double f_scale = std::abs(p.g.dot(x)) +
-                               p.H.cwiseAbs().maxCoeff() * x.squaredNorm() +
+        const double f_scale = std::abs(p.g.dot(x)) + p.H.cwiseAbs().maxCoeff() * x.squaredNorm() +
                                std::numeric_limits<double>::min();
         EXPECT_NEAR(Objective(p, x), best, 1e-9 * f_scale)
-            << "n=" << n << " kind=" << static_cast<int>(kind)
-            << " trial=" << trial;
+            << "n=" << n << " kind=" << static_cast<int>(kind) << " trial=" << trial;
       }
     }
   }
@@ -405,8 +394,7 @@ TEST(NnlsTest, WarmStartGivesSameSolution) {
     for (Kind kind : {Kind::kWellConditioned, Kind::kContactLike}) {
       for (int trial = 0; trial < 5; ++trial) {
         SCOPED_TRACE(testing::Message()
-                     << "n=" << n << " kind=" << static_cast<int>(kind)
-                     << " trial=" << trial);
+                     << "n=" << n << " kind=" << static_cast<int>(kind) << " trial=" << trial);
         const Problem p = RandomProblem(rng, n, kind);
         VectorXd cold(n);
         const NnlsStatus cold_status = solver.Solve(p.H, p.g, cold);
@@ -426,8 +414,7 @@ TEST(NnlsTest, WarmStartGivesSameSolution) {
         x = VectorXd::Random(n) * cold.lpNorm<Eigen::Infinity>();
         EXPECT_TRUE(solver.Solve(p.H, p.g, x, true).converged);
         EXPECT_TRUE(SatisfiesKkt(p, x));
-        EXPECT_NEAR(Objective(p, x), Objective(p, cold),
-                    1e-9 * std::abs(Objective(p, cold)));
+        EXPECT_NEAR(Objective(p, x), Objective(p, cold), 1e-9 * std::abs(Objective(p, cold)));
         if (kind == Kind::kWellConditioned) {
           EXPECT_TRUE(x.isApprox(cold, 1e-8));
         }
@@ -462,8 +449,8 @@ MatrixXd FootWrenchMap() {
     for (double sy : {-1.0, 1.0}) {
       const Eigen::Vector3d r(sx * kHalfLength, sy * kHalfWidth, -kHeight);
       for (const Eigen::Vector3d& edge :
-           {Eigen::Vector3d(kMu, 0, 1), Eigen::Vector3d(-kMu, 0, 1),
-            Eigen::Vector3d(0, kMu, 1), Eigen::Vector3d(0, -kMu, 1)}) {
+           {Eigen::Vector3d(kMu, 0, 1), Eigen::Vector3d(-kMu, 0, 1), Eigen::Vector3d(0, kMu, 1),
+            Eigen::Vector3d(0, -kMu, 1)}) {
         const Eigen::Vector3d f = edge.normalized();
         phi.col(column).head<3>() = f;
         phi.col(column).tail<3>() = r.cross(f);
@@ -476,12 +463,11 @@ MatrixXd FootWrenchMap() {
 
 // Builds H = Phi' W^2 Phi + eps I, g = -Phi' W^2 b with eps relative to the
 // largest diagonal entry of the Gram part.
-Problem WrenchProblem(const MatrixXd& phi, const VectorXd& w2,
-                      const VectorXd& b, double ridge_ratio) {
+Problem WrenchProblem(const MatrixXd& phi, const VectorXd& w2, const VectorXd& b,
+                      double ridge_ratio) {
   const MatrixXd gram = phi.transpose() * w2.asDiagonal() * phi;
   const int n = static_cast<int>(phi.cols());
-  return Problem{gram + ridge_ratio * gram.diagonal().maxCoeff() *
-                            MatrixXd::Identity(n, n),
+  return Problem{gram + ridge_ratio * gram.diagonal().maxCoeff() * MatrixXd::Identity(n, n),
                  -phi.transpose() * w2.asDiagonal() * b};
 }
 
@@ -500,8 +486,7 @@ TEST(NnlsTest, ContactForcesSupportBodyWeight) {
     EXPECT_TRUE(status.converged);
     EXPECT_LE(status.iterations, 32);
     EXPECT_TRUE(SatisfiesKkt(p, x));
-    EXPECT_LE((phi * x - b).norm(), 1e-6 * b.norm())
-        << "ridge_ratio=" << ridge_ratio;
+    EXPECT_LE((phi * x - b).norm(), 1e-6 * b.norm()) << "ridge_ratio=" << ridge_ratio;
 
     VectorXd warm = x;
     const NnlsStatus warm_status = solver.Solve(p.H, p.g, warm, true);
@@ -549,13 +534,13 @@ TEST(NnlsTest, SolveDoesNotAllocate) {
   std::mt19937 rng(9);
   NnlsSolver solver(32);
   std::vector<Problem> problems;
-  for (Kind kind : {Kind::kWellConditioned, Kind::kContactLike,
-                    Kind::kIllConditioned, Kind::kLowRank}) {
+  for (Kind kind :
+       {Kind::kWellConditioned, Kind::kContactLike, Kind::kIllConditioned, Kind::kLowRank}) {
     problems.push_back(RandomProblem(rng, 32, kind));
     problems.push_back(RandomProblem(rng, 17, kind));
   }
-  problems.push_back(WrenchProblem(FootWrenchMap(), VectorXd::Ones(6),
-                                   VectorXd::Unit(6, 2) * 549.4, 1e-8));
+  problems.push_back(
+      WrenchProblem(FootWrenchMap(), VectorXd::Ones(6), VectorXd::Unit(6, 2) * 549.4, 1e-8));
   Problem nan_problem = problems.front();
   nan_problem.H(0, 0) = kNaN;
   problems.push_back(nan_problem);

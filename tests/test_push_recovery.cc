@@ -42,7 +42,12 @@ TEST_P(PushInPlace, SurvivedWithSteppingOff) {
 INSTANTIATE_TEST_SUITE_P(Issue, PushInPlace,
                          ::testing::Values(InPlacePush{40, 0.2, 0}, InPlacePush{40, 0.2, 180},
                                            InPlacePush{30, 0.2, 90}, InPlacePush{30, 0.2, -90},
-                                           InPlacePush{100, 0.2, 0}, InPlacePush{60, 0.2, 90}));
+                                           InPlacePush{100, 0.2, 0}, InPlacePush{60, 0.2, 90}),
+                         [](const ::testing::TestParamInfo<InPlacePush>& info) {
+                           const InPlacePush& p = info.param;
+                           return "F" + std::to_string(static_cast<int>(p.force)) + "N_heading" +
+                                  std::to_string(static_cast<int>(p.heading + 360) % 360);
+                         });
 
 }  // namespace
 }  // namespace mstep

@@ -131,7 +131,8 @@ TEST_F(RobotTest, DescriptionErrorsNameFileAndKey) {
   };
   const std::string mjcf = MSTEP_SOURCE_DIR "/models/humanoid56.xml";
   const std::string good =
-      "mjcf: " + mjcf + "\ndefault_pose_key: stand\npelvis: pelvis\ntrunk: chest\n"
+      "mjcf: " + mjcf +
+      "\ndefault_pose_key: stand\npelvis: pelvis\ntrunk: chest\n"
       "feet:\n  left: {body: foot_left, sole_center: [0.05, 0, -0.0585], sole_size: [0.22, 0.09]}\n"
       "  right: {body: foot_right, sole_center: [0.05, 0, -0.0585], sole_size: [0.22, 0.09]}\n";
   EXPECT_NO_THROW(LoadRobot(write("good.yaml", good)));

@@ -23,8 +23,8 @@ inline Scenario BaseScenario(double sim_time) {
   return s;
 }
 
-inline Scenario PushScenario(double force, double duration, double heading_deg,
-                             bool stepping, double sim_time = 4.0) {
+inline Scenario PushScenario(double force, double duration, double heading_deg, bool stepping,
+                             double sim_time = 4.0) {
   Scenario s = BaseScenario(sim_time);
   s.pushes.push_back(Push{1.0, duration, force, heading_deg, "", Eigen::Vector3d::Zero()});
   s.options.stepping = stepping;
@@ -33,8 +33,7 @@ inline Scenario PushScenario(double force, double duration, double heading_deg,
 
 // Fails the current test on any MuJoCo warning.
 inline void ExpectNoMujocoWarnings(const mjData* d) {
-  for (int i = 0; i < mjNWARNING; ++i)
-    EXPECT_EQ(d->warning[i].number, 0) << "MuJoCo warning " << i;
+  for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(d->warning[i].number, 0) << "MuJoCo warning " << i;
 }
 
 }  // namespace mstep::test

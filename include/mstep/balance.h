@@ -21,29 +21,25 @@ struct SupportPolygon {
   bool Contains(const Eigen::Vector2d& p, double scale = 1.0) const;
 };
 
-SupportPolygon ComputeSupportPolygon(const RobotState& s,
-                                     const std::array<bool, 2>& support);
+SupportPolygon ComputeSupportPolygon(const RobotState& s, const std::array<bool, 2>& support);
 
 // CoP of the momentum rate (l̇, k̇) on the ground at height ground_z
 // (eq. 7-8 in z-up form).
-Eigen::Vector2d CopOfMomentumRate(const Eigen::Vector3d& com,
-                                  const Eigen::Vector3d& ldot,
-                                  const Eigen::Vector3d& kdot, double mass,
-                                  double gravity, double ground_z);
+Eigen::Vector2d CopOfMomentumRate(const Eigen::Vector3d& com, const Eigen::Vector3d& ldot,
+                                  const Eigen::Vector3d& kdot, double mass, double gravity,
+                                  double ground_z);
 
 // Desired CoP, eq. (9)-(10): the CoP of l̇ = -d_l l, k̇ = -d_k k.
-Eigen::Vector2d DesiredCop(const RobotState& s, double mass, double gravity,
-                           double ground_z, const IndicatorGains& gains);
+Eigen::Vector2d DesiredCop(const RobotState& s, double mass, double gravity, double ground_z,
+                           const IndicatorGains& gains);
 
 // Eq. (1): l̇_d = Γ_lp m (r_Gd - r_G) + Γ_ld (l_d - l).
 Eigen::Vector3d DesiredLinearMomentumRate(const MomentumGains& g, double mass,
-                                          const Eigen::Vector3d& r_Gd,
-                                          const RobotState& s,
+                                          const Eigen::Vector3d& r_Gd, const RobotState& s,
                                           const Eigen::Vector3d& l_d);
 
 // Eq. (2): k̇_d = Γ_kd (k_d - k).
-Eigen::Vector3d DesiredAngularMomentumRate(const MomentumGains& g,
-                                           const RobotState& s,
+Eigen::Vector3d DesiredAngularMomentumRate(const MomentumGains& g, const RobotState& s,
                                            const Eigen::Vector3d& k_d);
 
 // r*_Gd: over the middle of the two soles, at the given height.

@@ -34,7 +34,7 @@ struct MomentumGains {
 
 // Stage 1: admissible contact forces.
 struct ContactConfig {
-  double friction = 0.8;  // μ of the linearised pyramid (MJCF soles: 1.0)
+  double friction = 0.8;            // μ of the linearised pyramid (MJCF soles: 1.0)
   double priority_weight = 1000.0;  // weight ratio, prioritised : other
   double regularization = 1e-2;     // ε on the corner forces
 };
@@ -43,16 +43,16 @@ struct ContactConfig {
 struct TaskConfig {
   double momentum_weight = 1.0;
   double upper_body_weight = 2.0;
-  double swing_foot_weight = 4.0;
+  double swing_foot_weight = 400.0;
   double posture_weight = 0.05;
-  double pelvis_weight = 1.0;  // pelvis upright, heading free
+  double pelvis_weight = 10.0;  // pelvis upright, heading free
   double regularization = 1e-4;
   double upper_body_kp = 200.0, upper_body_kd = 28.0;  // default pose hold
   double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
   double pelvis_kp = 100.0, pelvis_kd = 20.0;
-  double swing_kp = 400.0, swing_kd = 40.0;            // swing foot position
-  double swing_rot_kp = 300.0, swing_rot_kd = 35.0;    // swing foot orientation
-  double contact_kd = 20.0;  // a_c = -K v_c against soft-contact drift
+  double swing_kp = 150.0, swing_kd = 25.0;          // swing foot position
+  double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
+  double contact_kd = 20.0;                          // a_c = -K v_c against soft-contact drift
 };
 
 // A desired-CoP indicator's gains (eq. 9-10).
@@ -70,8 +70,9 @@ struct SteppingConfig {
   double alpha = 0.06;               // CoM shift toward the support foot, eq. 4 (m)
   double lift_length_scale = 0.8;    // paper: L = 80 % while lifting
   double landing_distance = 0.02;    // paper: 2 cm to s_proj
-  double l0 = 0.14;  // collision avoidance: half base of the triangle (m)
-  double ld = 0.35;  // collision avoidance: height of the triangle (m)
+  double max_lift_time = 0.25;       // or this long in the lifting phase (s)
+  double l0 = 0.14;                  // collision avoidance: half base of the triangle (m)
+  double ld = 0.35;                  // collision avoidance: height of the triangle (m)
   double max_step_length = 0.8;      // s_des is kept this close to the support foot (m)
   double settle_time = 0.15;         // after touchdown, before deciding again (s)
 };
@@ -82,7 +83,7 @@ struct ControllerConfig {
   ContactConfig contact;
   TaskConfig tasks;
   SteppingConfig stepping;
-  Priority balance_priority = Priority::kLinear;  // postural balance
+  Priority balance_priority = Priority::kLinear;    // postural balance
   Priority stepping_priority = Priority::kAngular;  // paper: while stepping
 };
 
@@ -90,20 +91,20 @@ struct ControllerConfig {
 struct Push {
   double time = 0.0;
   double duration = 0.0;
-  double force = 0.0;         // N
-  double heading_deg = 0.0;   // 0 = robot's forward (+x), 90 = its left (+y)
-  std::string body;           // empty: the robot's trunk
+  double force = 0.0;                               // N
+  double heading_deg = 0.0;                         // 0 = robot's forward (+x), 90 = its left (+y)
+  std::string body;                                 // empty: the robot's trunk
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // in the body frame (m)
 };
 
 // A box thrown at the robot.
 struct Box {
-  double time = 0.0;         // when it is released (s)
-  double mass = 3.0;         // kg
+  double time = 0.0;                    // when it is released (s)
+  double mass = 3.0;                    // kg
   Eigen::Vector3d size{0.2, 0.2, 0.2};  // edge lengths (m)
-  double speed = 5.0;        // m/s along heading
-  double heading_deg = 0.0;  // direction of travel; 180 flies toward -x
-  double height = 1.1;       // release height = impact height (m)
+  double speed = 5.0;                   // m/s along heading
+  double heading_deg = 0.0;             // direction of travel; 180 flies toward -x
+  double height = 1.1;                  // release height = impact height (m)
 };
 
 struct ScenarioOptions {

@@ -24,9 +24,9 @@ struct PhaseSignals {
   bool trigger_outside = false;  // trigger indicator outside the support polygon
   bool settled = true;           // settle_time passed since the last touchdown
   bool lift_outside = false;     // lift indicator outside the scaled polygon
-  bool near_target = false;      // swing foot within landing_distance of s_proj
-  bool touchdown = false;        // swing foot touched the ground after lifting off
-  bool recovered = false;        // back inside: preparatory phase abandoned
+  bool near_target = false;  // swing foot within landing_distance of s_proj (or lifted long enough)
+  bool touchdown = false;    // swing foot touched the ground after lifting off
+  bool recovered = false;    // back inside: preparatory phase abandoned
 };
 
 // The one transition function of the phase machine.
@@ -68,12 +68,12 @@ struct ControllerTelemetry {
 // Collision avoidance (Sec. III-D): moves s_des out of the isosceles
 // triangle with base 2 L_0 at the support foot's centre, height L_d along the
 // line from the swing foot's ground point through it. Returns true if moved.
-bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
-                        double l0, double ld, Eigen::Vector2d* s_des);
+bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
+                        double ld, Eigen::Vector2d* s_des);
 
 // s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
-Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com,
-                                  const Eigen::Vector3d& s_des, double L);
+Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
+                                  double L);
 
 class Controller {
  public:
@@ -109,6 +109,7 @@ class Controller {
 
   // The stepping state: the phase, its swing foot and when things happened.
   Phase phase_ = Phase::kBalance;
+  double phase_start_ = 0.0;
   Side swing_ = Side::kRight;
   bool swing_lifted_ = false;
   double last_touchdown_ = -1e9;

@@ -29,19 +29,19 @@ struct MomentumInputs {
 
 // Per-foot result of stage 1.
 struct FootWrench {
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // GRF (N)
-  Eigen::Vector3d cop = Eigen::Vector3d::Zero();    // CoP on the sole (m)
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // GRF (N)
+  Eigen::Vector3d cop = Eigen::Vector3d::Zero();     // CoP on the sole (m)
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // about the sole centre
 };
 
 struct MomentumOutputs {
   Vector6d hdot_a = Vector6d::Zero();  // admissible [l̇; k̇] (stage 1)
   std::array<FootWrench, 2> feet;
-  Eigen::VectorXd qacc;    // q̈ (stage 2), nv
-  Eigen::VectorXd tau;     // generalised forces (stage 3), nv
-  Eigen::VectorXd ctrl;    // motor commands, nu, clamped
+  Eigen::VectorXd qacc;        // q̈ (stage 2), nv
+  Eigen::VectorXd tau;         // generalised forces (stage 3), nv
+  Eigen::VectorXd ctrl;        // motor commands, nu, clamped
   double root_residual = 0.0;  // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
-  bool ok = false;  // false: a stage failed and ctrl holds the fallback
+  bool ok = false;             // false: a stage failed and ctrl holds the fallback
 };
 
 // Workspace and the three stages. Holds no state between ticks: every member
@@ -52,8 +52,8 @@ class MomentumController {
 
   // Runs the three stages; on failure fills ctrl with a joint-space PD hold
   // of the default pose and returns false. Never allocates, never emits NaN.
-  bool Compute(const mjData* d, const RobotState& state,
-               const MomentumInputs& in, MomentumOutputs* out);
+  bool Compute(const mjData* d, const RobotState& state, const MomentumInputs& in,
+               MomentumOutputs* out);
 
   // Desired upper-body and posture accelerations: PD to the default pose.
   void DefaultPoseAcceleration(const mjData* d, double kp, double kd,
@@ -67,8 +67,7 @@ class MomentumController {
  private:
   bool SolveContactForces(const RobotState& s, const MomentumInputs& in,
                           MomentumOutputs* out);  // stage 1
-  bool SolveJointAccelerations(const mjData* d, const RobotState& s,
-                               const MomentumInputs& in,
+  bool SolveJointAccelerations(const mjData* d, const RobotState& s, const MomentumInputs& in,
                                MomentumOutputs* out);  // stage 2
   bool ComputeTorques(const mjData* d, const RobotState& s,
                       MomentumOutputs* out);  // stage 3

@@ -42,8 +42,8 @@ class NnlsSolver {
   // Solves the problem; H: n x n, g: n, x: n (output; also the warm start if
   // warm_start is true). Requires n <= max_size.
   NnlsStatus Solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
-                   const Eigen::Ref<const Eigen::VectorXd>& g,
-                   Eigen::Ref<Eigen::VectorXd> x, bool warm_start = false);
+                   const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> x,
+                   bool warm_start = false);
 
   // Returns the largest problem size Solve() accepts.
   int max_size() const { return max_size_; }
@@ -53,8 +53,8 @@ class NnlsSolver {
 
   // Runs the inner (step-back) loop until x is stationary on the passive set.
   InnerResult InnerLoop(const Eigen::Ref<const Eigen::MatrixXd>& H,
-                        const Eigen::Ref<const Eigen::VectorXd>& g,
-                        Eigen::Ref<Eigen::VectorXd> x, bool check_added);
+                        const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> x,
+                        bool check_added);
 
   // Extends the Cholesky factor of H_PP to the whole passive set.
   bool ExtendFactor(const Eigen::Ref<const Eigen::MatrixXd>& H);

@@ -24,8 +24,7 @@ using MjDataPtr = std::unique_ptr<mjData, MjDataDeleter>;
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
-using RowMatrixXd =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 enum class Side { kLeft = 0, kRight = 1 };
 inline int Index(Side s) { return static_cast<int>(s); }
@@ -36,8 +35,8 @@ struct FootModel {
   std::string body_name;
   int body = -1;
   Eigen::Vector3d sole_center = Eigen::Vector3d::Zero();  // in the foot frame
-  double length = 0.0;  // sole rectangle along the foot's x (m)
-  double width = 0.0;   // along its y (m)
+  double length = 0.0;                                    // sole rectangle along the foot's x (m)
+  double width = 0.0;                                     // along its y (m)
   // Corners of the sole in the foot frame: (+x+y, +x-y, -x-y, -x+y).
   std::array<Eigen::Vector3d, 4> corners;
 };
@@ -51,12 +50,12 @@ struct RobotModel {
   int trunk = -1;
   std::array<FootModel, 2> feet;
   double mass = 0.0;
-  Eigen::VectorXd default_qpos;      // nq, the standing pose
-  std::vector<int> upper_body_dofs;  // dof indices of the upper body joints
-  std::vector<int> actuator_dof;     // nu: the dof each motor drives
-  std::vector<double> actuator_gear;    // nu
-  Eigen::VectorXd torque_limit;      // nv; 0 for the free root
-  double standing_com_height = 0.0;  // CoM height in the default pose
+  Eigen::VectorXd default_qpos;       // nq, the standing pose
+  std::vector<int> upper_body_dofs;   // dof indices of the upper body joints
+  std::vector<int> actuator_dof;      // nu: the dof each motor drives
+  std::vector<double> actuator_gear;  // nu
+  Eigen::VectorXd torque_limit;       // nv; 0 for the free root
+  double standing_com_height = 0.0;   // CoM height in the default pose
   double standing_pelvis_height = 0.0;
 
   const mjModel* m() const { return model.get(); }
@@ -66,19 +65,18 @@ struct RobotModel {
 
 // Loads a robot description YAML and the MJCF it names. extra_worldbody is
 // MJCF inserted into <worldbody> (for thrown boxes). Throws Error.
-RobotModel LoadRobot(const std::string& description_path,
-                     const std::string& extra_worldbody = "");
+RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody = "");
 
 // Per-foot kinematics at the sole centre.
 struct FootState {
-  Eigen::Vector3d position;     // sole centre, world
-  Eigen::Matrix3d rotation;     // foot frame in world
-  Vector6d velocity;            // [linear at sole centre; angular], world
-  Matrix6Xd jacobian;           // 6 x nv, rows as velocity
-  Vector6d bias;                // J̇q̇: the foot's acceleration at q̈ = 0
+  Eigen::Vector3d position;                // sole centre, world
+  Eigen::Matrix3d rotation;                // foot frame in world
+  Vector6d velocity;                       // [linear at sole centre; angular], world
+  Matrix6Xd jacobian;                      // 6 x nv, rows as velocity
+  Vector6d bias;                           // J̇q̇: the foot's acceleration at q̈ = 0
   std::array<Eigen::Vector3d, 4> corners;  // sole corners, world
-  bool contact = false;         // sole touches the ground
-  double normal_force = 0.0;    // MuJoCo's contact normal force (N)
+  bool contact = false;                    // sole touches the ground
+  double normal_force = 0.0;               // MuJoCo's contact normal force (N)
 };
 
 // What the controllers read each tick, computed once from mjData.
@@ -102,20 +100,19 @@ struct RobotState {
 // Scratch for ComputeRobotState, sized once.
 struct RobotStateWorkspace {
   explicit RobotStateWorkspace(const RobotModel& robot);
-  RowMatrixXd M;           // nv x nv
-  RowMatrixXd jacp, jacr;  // 3 x nv
+  RowMatrixXd M;                             // nv x nv
+  RowMatrixXd jacp, jacr;                    // 3 x nv
   std::vector<std::vector<int>> foot_chain;  // dofs from each foot to the root
 };
 
 // Fills state from d, which must hold mj_step1's (or mj_forward's) results.
-void ComputeRobotState(const RobotModel& robot, const mjData* d,
-                       RobotStateWorkspace* ws, RobotState* state);
+void ComputeRobotState(const RobotModel& robot, const mjData* d, RobotStateWorkspace* ws,
+                       RobotState* state);
 
 // Centroidal momentum matrix A (rows [l; k]) and Ȧq̇ from M's free-joint rows
 // and qfrc_bias (the root's Newton-Euler equation), as used by ComputeRobotState.
-void ComputeCentroidalMomentumMatrix(const mjModel* m, const mjData* d,
-                                     double mass,
-                                     const Eigen::Ref<const RowMatrixXd>& M,
-                                     Matrix6Xd* A, Vector6d* A_dot_qvel);
+void ComputeCentroidalMomentumMatrix(const mjModel* m, const mjData* d, double mass,
+                                     const Eigen::Ref<const RowMatrixXd>& M, Matrix6Xd* A,
+                                     Vector6d* A_dot_qvel);
 
 }  // namespace mstep
