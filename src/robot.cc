@@ -165,6 +165,7 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
       ++nv_robot;
     }
   }
+  robot.nv_robot = nv_robot;
   for (int b = 1; b < m->nbody; ++b)
     if (m->body_rootid[b] == robot.pelvis) robot.mass += m->body_mass[b];
 

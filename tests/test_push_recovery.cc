@@ -51,3 +51,34 @@ INSTANTIATE_TEST_SUITE_P(Issue, PushInPlace,
 
 }  // namespace
 }  // namespace mstep
+
+namespace mstep {
+namespace {
+
+TEST(Boxes, ComposedIntoTheModelAndHitTheTrunk) {
+  Scenario s = test::BaseScenario(1.5);
+  s.boxes.push_back(Box{0.5, 4.0, Eigen::Vector3d(0.25, 0.25, 0.25), 6.0, 180.0, 1.1});
+  Simulation sim(s);
+  const mjModel* m = sim.m();
+  const int box = mj_name2id(m, mjOBJ_BODY, "box0");
+  ASSERT_GT(box, 0);
+  EXPECT_EQ(sim.robot().nv(), 39);  // the box's dofs are not the robot's
+  bool hit = false;
+  double min_vx = 0;
+  while (sim.d()->time < s.sim_time) {
+    sim.Step();
+    for (int c = 0; c < sim.d()->ncon; ++c) {
+      const int b1 = m->geom_bodyid[sim.d()->contact[c].geom1];
+      const int b2 = m->geom_bodyid[sim.d()->contact[c].geom2];
+      const int other = b1 == box ? b2 : b2 == box ? b1 : -1;
+      if (other > 0 && m->body_rootid[other] == sim.robot().pelvis) hit = true;
+    }
+    min_vx = std::min(min_vx, sim.state().com_vel.x());
+  }
+  EXPECT_TRUE(hit);
+  // Thrown toward -x: the robot is knocked backward.
+  EXPECT_LT(min_vx, -0.02);
+}
+
+}  // namespace
+}  // namespace mstep

@@ -48,6 +48,7 @@ struct RobotModel {
   std::string mjcf_path;
   int pelvis = -1;
   int trunk = -1;
+  int nv_robot = 0;  // the robot's dofs, first in the model (boxes come after)
   std::array<FootModel, 2> feet;
   double mass = 0.0;
   Eigen::VectorXd default_qpos;       // nq, the standing pose
@@ -59,7 +60,7 @@ struct RobotModel {
   double standing_pelvis_height = 0.0;
 
   const mjModel* m() const { return model.get(); }
-  int nv() const { return model->nv; }
+  int nv() const { return nv_robot; }
   const FootModel& foot(Side s) const { return feet[Index(s)]; }
 };
 
