@@ -33,23 +33,33 @@ namespace {
 
 class MomentumControllerTest : public ::testing::Test {
  protected:
-  void SetUp() override { sim_ = std::make_unique<Simulation>(test::BaseScenario(2.0)); }
-  // Steps the quiet standing robot a while, then computes one tick by hand.
+  void SetUp() override {
+    sim_ = std::make_unique<Simulation>(test::BaseScenario(2.0));
+    config_ = LoadControllerConfig(test::ConfigPath());
+  }
+  // Steps the quiet standing robot a while.
   void Settle(double seconds) {
     while (sim_->d()->time < seconds) sim_->Step();
   }
+  // Settles, then prepares one tick by hand: mj_step1 and the robot state.
+  RobotState SettleAndReadState(double seconds) {
+    Settle(seconds);
+    const RobotModel& robot = sim_->robot();
+    mj_step1(robot.m(), sim_->d());
+    RobotStateWorkspace ws(robot);
+    RobotState s(robot.nv());
+    ComputeRobotState(robot, sim_->d(), &ws, &s);
+    return s;
+  }
   std::unique_ptr<Simulation> sim_;
+  ControllerConfig config_;
 };
 
 TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
-  Settle(0.3);
+  RobotState s = SettleAndReadState(0.3);
   const RobotModel& robot = sim_->robot();
   mjData* d = sim_->d();
-  mj_step1(robot.m(), d);
-  RobotStateWorkspace ws(robot);
-  RobotState s(robot.nv());
-  ComputeRobotState(robot, d, &ws, &s);
-  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  const ControllerConfig& config = config_;
   MomentumController mc(robot, config);
   // A demanding desired rate: forward and sideways, some twist.
   MomentumInputs in = PosturalBalance(robot, s, config, Priority::kLinear);
@@ -86,14 +96,10 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
 }
 
 TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
-  Settle(0.1);
+  RobotState s = SettleAndReadState(0.1);
   const RobotModel& robot = sim_->robot();
   mjData* d = sim_->d();
-  mj_step1(robot.m(), d);
-  RobotStateWorkspace ws(robot);
-  RobotState s(robot.nv());
-  ComputeRobotState(robot, d, &ws, &s);
-  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  const ControllerConfig& config = config_;
   MomentumController mc(robot, config);
   // 300 N backward with no moment is not admissible (CoP far ahead of the toes).
   MomentumInputs in;
@@ -139,14 +145,10 @@ TEST_F(MomentumControllerTest, SimulatedAccelerationFollowsCommandWhileStanding)
 }
 
 TEST_F(MomentumControllerTest, NonFiniteInputFallsBackWithoutNaN) {
-  Settle(0.1);
+  RobotState s = SettleAndReadState(0.1);
   const RobotModel& robot = sim_->robot();
   mjData* d = sim_->d();
-  mj_step1(robot.m(), d);
-  RobotStateWorkspace ws(robot);
-  RobotState s(robot.nv());
-  ComputeRobotState(robot, d, &ws, &s);
-  MomentumController mc(robot, LoadControllerConfig(test::ConfigPath()));
+  MomentumController mc(robot, config_);
   MomentumInputs in;
   in.ldot_d = Eigen::Vector3d(std::nan(""), 0, 0);
   MomentumOutputs out;
