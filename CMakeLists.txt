@@ -20,7 +20,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(glfw3 QUIET)
+find_package(glfw3 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 
@@ -38,9 +38,14 @@ target_link_libraries(mstep PUBLIC mujoco::mujoco Eigen3::Eigen yaml-cpp fmt::fm
 target_compile_definitions(mstep PRIVATE MSTEP_DATA_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(mstep PRIVATE -Wall -Wextra)
 
-add_executable(mstep_cli apps/mstep.cc apps/bench.cc)
+# Rendering: MuJoCo's mjv/mjr in a GLFW context (hidden for offscreen video).
+add_library(mstep_render src/render.cc)
+target_include_directories(mstep_render PUBLIC include)
+target_link_libraries(mstep_render PUBLIC mstep glfw)
+
+add_executable(mstep_cli apps/mstep.cc apps/bench.cc apps/render_command.cc)
 set_target_properties(mstep_cli PROPERTIES OUTPUT_NAME mstep)
-target_link_libraries(mstep_cli PRIVATE mstep CLI11::CLI11)
+target_link_libraries(mstep_cli PRIVATE mstep mstep_render CLI11::CLI11)
 
 enable_testing()
 include(GoogleTest)

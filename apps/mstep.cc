@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "bench.h"
+#include "render_command.h"
 #include "mstep/config.h"
 #include "mstep/simulation.h"
 
@@ -73,6 +74,17 @@ int main(int argc, char** argv) {
   push->add_option("--controller", controller, "Controller gains YAML");
   push->add_option("--out", out_dir, "Output folder")->required();
 
+  std::string render_scenario;
+  RenderOptions render_options;
+  auto* render = app.add_subcommand("render", "Render a scenario to MP4, key frames and a strip");
+  render->add_option("scenario", render_scenario, "Scenario YAML")->required();
+  render->add_option("--out", out_dir, "Output folder")->required();
+  render->add_option("--fps", render_options.fps, "Frames per second")->check(CLI::Range(1, 240));
+  render->add_option("--width", render_options.width, "Frame width")->check(CLI::Range(64, 1280));
+  render->add_option("--height", render_options.height, "Frame height")->check(CLI::Range(64, 720));
+  render->add_option("--keyframes", render_options.keyframes, "Key frames in the strip")
+      ->check(CLI::Range(1, 20));
+
   BenchOptions bench_options;
   auto* bench = app.add_subcommand("bench", "Time the controller tick against mj_step");
   bench->add_flag("--json", bench_options.json, "Print JSON");
@@ -116,6 +128,15 @@ int main(int argc, char** argv) {
       return RunScenario(s, out_dir);
     }
     if (*bench) return RunBench(bench_options);
+    if (*render) {
+      const Scenario s = LoadScenario(render_scenario);
+      std::error_code ec;
+      fs::create_directories(out_dir, ec);
+      if (ec) throw Error(out_dir + ": cannot create the output folder: " + ec.message());
+      const int frames = RenderScenario(s, out_dir, render_options);
+      fmt::print("{}: {} frames in video.mp4, key frames and strip.png\n", out_dir, frames);
+      return 0;
+    }
   } catch (const Error& e) {
     fmt::print(stderr, "mstep: error: {}\n", e.what());
     return 2;

@@ -29,6 +29,7 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   swing_kd: 25               # ≈ 2√kp, critically damped
   swing_rot_kp: 150
   swing_rot_kd: 25
+  swing_max_acc: 40          # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded)
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
 
 balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
@@ -39,11 +40,18 @@ stepping:                    # Sec. III-IV
   lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
   target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
   lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
+  lift_unload: 0.1             # ... and once the planned load on the swing foot is below 10 % of the weight: a loaded foot cannot lift, and a strong push can send p_l out before the CoM shift of eq. (4) has begun
+  max_preparatory_time: 0.3    # s: lift after this long in the preparatory phase regardless
+  lift_clearance: 0.03         # m: the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor
   alpha: 0.06                  # eq. (4) CoM shift toward the support foot (m): ~2/3 of the half stance width
   lift_length_scale: 0.8       # paper: L = 80 % of the CoM-support foot distance while lifting
   landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
+  land_on_ground: true         # landing: L = ‖r_G - support foot‖ (paper), but at least ‖r_G - s_des‖: with a bent support knee the paper's L leaves the foot above the ground
+  hold_com_height: false       # paper: r_Gd at the current CoM height and l_d = l, so the CoM drops as it falls into the step
+  swing_follows_com: true      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
   max_lift_time: 0.25          # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air
   l0: 0.14                     # collision triangle half base (m): sole half width + shank radius + margin
   ld: 0.35                     # collision triangle height (m)
   max_step_length: 0.8         # s_des kept within this of the support foot (m): leg reach
+  min_step_width: 0.15         # s_des at least this far from the support foot on the swing side (m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs
   settle_time: 0.15            # after touchdown, before deciding to step again (s)

@@ -45,6 +45,7 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("swing_kd", &c->swing_kd, Bound::kNonNegative);
   a->Visit("swing_rot_kp", &c->swing_rot_kp, Bound::kNonNegative);
   a->Visit("swing_rot_kd", &c->swing_rot_kd, Bound::kNonNegative);
+  a->Visit("swing_max_acc", &c->swing_max_acc, Bound::kNonNegative);
   a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
 }
 
@@ -60,13 +61,20 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("lift", &c->lift);
   a->Visit("target", &c->target);
   a->Visit("lift_polygon_scale", &c->lift_polygon_scale, Bound::kUnit);
+  a->Visit("lift_unload", &c->lift_unload, Bound::kUnit);
+  a->Visit("max_preparatory_time", &c->max_preparatory_time, Bound::kPositive);
+  a->Visit("lift_clearance", &c->lift_clearance, Bound::kNonNegative);
   a->Visit("alpha", &c->alpha, Bound::kNonNegative);
   a->Visit("lift_length_scale", &c->lift_length_scale, Bound::kPositive);
   a->Visit("landing_distance", &c->landing_distance, Bound::kPositive);
   a->Visit("max_lift_time", &c->max_lift_time, Bound::kPositive);
+  a->Visit("land_on_ground", &c->land_on_ground);
+  a->Visit("hold_com_height", &c->hold_com_height);
+  a->Visit("swing_follows_com", &c->swing_follows_com);
   a->Visit("l0", &c->l0, Bound::kNonNegative);
   a->Visit("ld", &c->ld, Bound::kNonNegative);
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
+  a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
 }
 

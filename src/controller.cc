@@ -28,7 +28,7 @@ Phase NextPhase(Phase current, const PhaseSignals& s) {
       return s.stepping_enabled && s.settled && s.trigger_outside ? Phase::kPreparatory
                                                                   : Phase::kBalance;
     case Phase::kPreparatory:
-      if (s.lift_outside) return Phase::kLifting;
+      if (s.lift_outside && s.swing_unloaded) return Phase::kLifting;
       return s.recovered ? Phase::kBalance : Phase::kPreparatory;
     case Phase::kLifting:
       if (s.touchdown) return Phase::kBalance;
@@ -107,6 +107,15 @@ void Controller::StepTarget(const RobotState& s) {
   const Eigen::Vector2d reach = s_des - sup;
   const double max_len = config_.stepping.max_step_length;
   if (reach.norm() > max_len) s_des = sup + max_len * reach.normalized();
+  // Keep a stance width on the swing foot's own side (a forward push puts
+  // s_des on the midline); clearly across the support foot is a crossover step.
+  const double w = config_.stepping.min_step_width;
+  if (w > 0) {
+    Eigen::Vector2d lateral = s.foot(support).rotation.col(1).head<2>().normalized();
+    if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
+    const double d = (s_des - sup).dot(lateral);
+    if (d > -0.5 * w && d < w) s_des += (w - d) * lateral;
+  }
   telemetry_.s_des_raw = s_des;
   telemetry_.avoidance_active =
       options_.collision_avoidance &&
@@ -125,11 +134,12 @@ void Controller::SteppingInputs(const RobotState& s) {
   in.priority = config_.stepping_priority;
   in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s, Eigen::Vector3d::Zero());
 
-  // r*_Gd over the middle of the feet; the height is held at the standing
-  // CoM height (the horizontal motion is the passive part).
-  Eigen::Vector3d r_Gd = MidFeetCom(s, robot_.standing_com_height);
-  // l_d = l horizontally (eq. 3 and 5): no damping of the push's momentum.
-  Eigen::Vector3d l_d(s.l.x(), s.l.y(), 0.0);
+  // r*_Gd over the middle of the feet at the current CoM height, and l_d = l
+  // (eq. 3-6): the momentum the push gave is accepted, not damped. Optionally
+  // the height is held at the standing CoM height instead.
+  Eigen::Vector3d r_Gd = MidFeetCom(s, c.hold_com_height ? robot_.standing_com_height : s.com.z());
+  Eigen::Vector3d l_d = s.l;
+  if (c.hold_com_height) l_d.z() = 0;
   if (phase_ == Phase::kPreparatory) {
     // Eq. 4: shift toward the support foot along the pelvis' lateral axis.
     Eigen::Vector3d s_lat = s.pelvis_rotation.col(1);
@@ -145,15 +155,24 @@ void Controller::SteppingInputs(const RobotState& s) {
     in.swing = swing_;
     // Fig. 6: s_proj at L from the CoM toward s_des.
     const double reach = (s.com - sup.position).norm();
-    const double L = phase_ == Phase::kLifting ? c.lift_length_scale * reach : reach;
     const Eigen::Vector3d s_des3(telemetry_.s_des.x(), telemetry_.s_des.y(), sup.position.z());
+    double L = phase_ == Phase::kLifting ? c.lift_length_scale * reach : reach;
+    // Landing on a bent support leg, s_proj at the support foot's distance can
+    // stay above the ground; aim at least at the ground (s_des itself).
+    if (phase_ == Phase::kLanding && c.land_on_ground) L = std::max(L, (s_des3 - s.com).norm());
     telemetry_.s_proj = ProjectStepTarget(s.com, s_des3, L);
     in.swing_position_d = telemetry_.s_proj;
+    // Lift-off first: a sole still on the ground would be dragged by friction.
+    const FootState& sw = s.foot(swing_);
+    if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + c.lift_clearance)
+      in.swing_position_d.head<2>() = sw.position.head<2>();
     // Level sole, heading as the support foot's.
     const Eigen::Vector3d fwd = sup.rotation.col(0);
     const double yaw = std::atan2(fwd.y(), fwd.x());
     in.swing_rotation_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    // v_d: the paper's 0, or the target's own velocity, which moves with the CoM.
     in.swing_velocity_d.setZero();
+    if (c.swing_follows_com) in.swing_velocity_d.head<2>() = s.com_vel.head<2>();
   }
   telemetry_.r_Gd = r_Gd;
   in.ldot_d = DesiredLinearMomentumRate(config_.momentum, robot_.mass, r_Gd, s, l_d);
@@ -209,6 +228,11 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   sig.lift_outside =
       phase_ == Phase::kPreparatory && !t.polygon.Contains(t.p_lift, c.lift_polygon_scale);
   sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
+  // A loaded foot cannot lift: wait until the CoM shift has moved the planned
+  // load onto the support foot (or the preparatory phase has lasted long enough).
+  sig.swing_unloaded = phase_ != Phase::kPreparatory ||
+                       outputs_.feet[Index(swing_)].force.z() < c.lift_unload * m * gravity_ ||
+                       s.time - phase_start_ >= c.max_preparatory_time;
   if (single) {
     const FootState& sw = s.foot(swing_);
     // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.

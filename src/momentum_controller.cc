@@ -192,6 +192,10 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
                     t.swing_kd * (in.swing_velocity_d.head<3>() - f.velocity.head<3>());
     a_s.tail<3>() = t.swing_rot_kp * rot_err.angle() * rot_err.axis() +
                     t.swing_rot_kd * (in.swing_velocity_d.tail<3>() - f.velocity.tail<3>());
+    // Bounded demand: a far target must not ask more than the legs can give.
+    const double n = a_s.head<3>().norm();
+    if (t.swing_max_acc > 0 && n > t.swing_max_acc) a_s.head<3>() *= t.swing_max_acc / n;
+    out->swing_acc_d = a_s;
     a_s -= f.bias;
     H2_.noalias() += t.swing_foot_weight * f.jacobian.transpose() * f.jacobian;
     g2_.noalias() -= t.swing_foot_weight * (f.jacobian.transpose() * a_s);
@@ -232,6 +236,10 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
   llt_s.solveInPlace(lambda);
   out->qacc = qacc0_;
   out->qacc.noalias() -= Y * lambda;
+  if (in.has_swing) {
+    const FootState& f = s.foot(in.swing);
+    out->swing_acc = f.jacobian * out->qacc + f.bias;
+  }
   return out->qacc.allFinite();
 }
 
@@ -250,11 +258,14 @@ bool MomentumController::ComputeTorques(const mjData* d, const RobotState& s,
   }
   if (!out->tau.allFinite()) return false;
   out->root_residual = out->tau.head<6>().norm();
+  out->saturated = 0;
   for (int a = 0; a < m->nu; ++a) {
-    double u = out->tau[robot_.actuator_dof[a]] / robot_.actuator_gear[a];
-    if (m->actuator_ctrllimited[a])
-      u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+    const double u = out->tau[robot_.actuator_dof[a]] / robot_.actuator_gear[a];
     out->ctrl[a] = u;
+    if (m->actuator_ctrllimited[a]) {
+      out->ctrl[a] = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+      out->saturated += out->ctrl[a] != u;
+    }
   }
   return true;
 }

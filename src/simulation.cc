@@ -248,7 +248,7 @@ void Simulation::OpenLog(const std::string& path) {
              "plan_left_fx,plan_left_fz,plan_left_cop_x,plan_left_cop_y,"
              "plan_right_fx,plan_right_fz,plan_right_cop_x,plan_right_cop_y,"
              "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
-             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll\n");
+             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,saturated\n");
 }
 
 void Simulation::CloseLog() {
@@ -297,7 +297,7 @@ void Simulation::WriteLogRow() {
   fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", o.hdot_a[0], o.hdot_a[1],
              o.hdot_a[2], o.hdot_a[3], o.hdot_a[4], o.hdot_a[5]);
   const Eigen::Vector2d tilt = TrunkTilt();
-  fmt::print(log_, "{:.5f},{:.5f}\n", tilt.x(), tilt.y());
+  fmt::print(log_, "{:.5f},{:.5f},{}\n", tilt.x(), tilt.y(), o.saturated);
 }
 
 void WriteSummaryJson(const RunSummary& s, const std::string& path) {

@@ -52,6 +52,7 @@ struct TaskConfig {
   double pelvis_kp = 100.0, pelvis_kd = 20.0;
   double swing_kp = 150.0, swing_kd = 25.0;          // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
+  double swing_max_acc = 40.0;  // bound on the swing foot's desired acceleration (m/s²)
   double contact_kd = 20.0;                          // a_c = -K v_c against soft-contact drift
 };
 
@@ -67,13 +68,20 @@ struct SteppingConfig {
   IndicatorGains lift{2.0, 2.0};     // paper: foot lifting timing
   IndicatorGains target{4.0, 25.0};  // paper: target stepping point
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
+  double lift_unload = 0.1;          // lift once the swing foot's planned load is below this × m g
+  double max_preparatory_time = 0.3; // ... or after this long (s)
+  double lift_clearance = 0.03;      // the sole rises this high before moving toward s_proj (m)
   double alpha = 0.06;               // CoM shift toward the support foot, eq. 4 (m)
   double lift_length_scale = 0.8;    // paper: L = 80 % while lifting
   double landing_distance = 0.02;    // paper: 2 cm to s_proj
   double max_lift_time = 0.25;       // or this long in the lifting phase (s)
+  bool land_on_ground = true;        // landing: L at least reaches s_des on the ground
+  bool hold_com_height = false;      // hold the standing CoM height while stepping (paper: no)
+  bool swing_follows_com = true;     // v_d = horizontal CoM velocity (paper: v_d = 0)
   double l0 = 0.14;                  // collision avoidance: half base of the triangle (m)
   double ld = 0.35;                  // collision avoidance: height of the triangle (m)
   double max_step_length = 0.8;      // s_des is kept this close to the support foot (m)
+  double min_step_width = 0.15;      // s_des kept this far to the swing foot's side (m)
   double settle_time = 0.15;         // after touchdown, before deciding again (s)
 };
 

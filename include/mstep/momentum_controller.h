@@ -41,6 +41,9 @@ struct MomentumOutputs {
   Eigen::VectorXd tau;         // generalised forces (stage 3), nv
   Eigen::VectorXd ctrl;        // motor commands, nu, clamped
   double root_residual = 0.0;  // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
+  int saturated = 0;           // motors clamped at their limits this tick
+  Vector6d swing_acc_d = Vector6d::Zero();  // swing foot: desired acceleration
+  Vector6d swing_acc = Vector6d::Zero();    // swing foot: planned acceleration
   bool ok = false;             // false: a stage failed and ctrl holds the fallback
 };
 

@@ -63,6 +63,9 @@ class Simulation {
   mjData* d() { return data_.get(); }
   const mjData* d() const { return data_.get(); }
   Controller& controller() { return *controller_; }
+  const Controller& controller() const { return *controller_; }
+  // Measured CoP of all ground contacts of the feet, last step.
+  const Eigen::Vector2d& cop() const { return cop_; }
   const RobotState& state() const { return state_; }
   const Scenario& scenario() const { return scenario_; }
   const MeasuredFoot& measured(Side s) const { return measured_[Index(s)]; }

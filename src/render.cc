@@ -1,0 +1,218 @@
+#include "mstep/render.h"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <stdexcept>
+#include <thread>
+
+namespace mstep {
+
+namespace {
+
+void AddGeom(mjvScene* scn, int type, const double size[3], const double pos[3],
+             const float rgba[4]) {
+  if (scn->ngeom >= scn->maxgeom) return;
+  mjvGeom* g = scn->geoms + scn->ngeom++;
+  const double mat[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  mjv_initGeom(g, type, size, pos, mat, rgba);
+  g->category = mjCAT_DECOR;
+}
+
+void AddPoint(mjvScene* scn, const Eigen::Vector2d& p, double z, double r, const float rgba[4]) {
+  const double size[3] = {r, r, r};
+  const double pos[3] = {p.x(), p.y(), z};
+  AddGeom(scn, mjGEOM_SPHERE, size, pos, rgba);
+}
+
+void AddSegment(mjvScene* scn, int type, double width, const Eigen::Vector3d& a,
+                const Eigen::Vector3d& b, const float rgba[4]) {
+  if (scn->ngeom >= scn->maxgeom) return;
+  mjvGeom* g = scn->geoms + scn->ngeom;
+  const double zero[3] = {0, 0, 0};
+  const double mat[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  mjv_initGeom(g, type, zero, zero, mat, rgba);
+  mjv_makeConnector(g, type, width, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+  g->category = mjCAT_DECOR;
+  ++scn->ngeom;
+}
+
+constexpr float kPolygon[4] = {1.0f, 1.0f, 1.0f, 0.9f};
+constexpr float kCop[4] = {0.9f, 0.1f, 0.1f, 1.0f};
+constexpr float kTrigger[4] = {1.0f, 0.55f, 0.0f, 1.0f};
+constexpr float kLift[4] = {1.0f, 0.95f, 0.1f, 1.0f};
+constexpr float kTarget[4] = {0.85f, 0.2f, 0.85f, 1.0f};
+constexpr float kSdes[4] = {0.1f, 0.85f, 0.2f, 1.0f};
+constexpr float kSproj[4] = {0.1f, 0.8f, 0.9f, 1.0f};
+constexpr float kPush[4] = {0.95f, 0.2f, 0.1f, 1.0f};
+
+}  // namespace
+
+void AddDecorations(const Simulation& sim, mjvScene* scn) {
+  const ControllerTelemetry& t = sim.controller().telemetry();
+  const double z = 0.003;
+  const SupportPolygon& poly = t.polygon;
+  for (int i = 0; i < poly.size; ++i) {
+    const Eigen::Vector2d a = poly.vertices[i], b = poly.vertices[(i + 1) % poly.size];
+    AddSegment(scn, mjGEOM_CAPSULE, 0.004, {a.x(), a.y(), z}, {b.x(), b.y(), z}, kPolygon);
+  }
+  AddPoint(scn, sim.cop(), z, 0.015, kCop);
+  AddPoint(scn, t.p_trigger, z, 0.012, kTrigger);
+  AddPoint(scn, t.p_lift, z, 0.012, kLift);
+  AddPoint(scn, t.p_target, z, 0.012, kTarget);
+  if (t.has_step_target) AddPoint(scn, t.s_des, z, 0.02, kSdes);
+  const Phase ph = t.phase;
+  if (ph == Phase::kLifting || ph == Phase::kLanding) {
+    const double size[3] = {0.02, 0.02, 0.02};
+    AddGeom(scn, mjGEOM_SPHERE, size, t.s_proj.data(), kSproj);
+  }
+  const Eigen::Vector3d f = sim.push_force();
+  if (f.norm() > 1e-6) {
+    const mjData* d = sim.d();
+    const int trunk = sim.robot().trunk;
+    const Eigen::Vector3d at(d->xipos[3 * trunk], d->xipos[3 * trunk + 1], d->xipos[3 * trunk + 2]);
+    AddSegment(scn, mjGEOM_ARROW, 0.02, at - f / 200.0, at, kPush);
+  }
+}
+
+std::string StatusText(const Simulation& sim) {
+  const ControllerTelemetry& t = sim.controller().telemetry();
+  const Eigen::Vector3d f = sim.push_force();
+  std::string s = fmt::format("time {:.2f} s\nphase {}", sim.d()->time, PhaseName(t.phase));
+  if (t.phase != Phase::kBalance) s += fmt::format(" ({} swing)", SideName(t.swing));
+  s += fmt::format("\nsteps {}", sim.controller().steps().size());
+  if (f.norm() > 1e-6)
+    s += fmt::format("\npush {:.0f} N at {:.0f} deg", f.norm(),
+                     std::atan2(f.y(), f.x()) * 180 / M_PI);
+  if (sim.fallen()) s += "\nFELL";
+  return s;
+}
+
+bool EnsureDisplay(std::string* reason) {
+  const char* display = std::getenv("DISPLAY");
+  if (display && *display) return true;
+  for (int n = 99; n >= 90; --n) {
+    const std::string lock = fmt::format("/tmp/.X{}-lock", n);
+    if (access(lock.c_str(), F_OK) == 0) continue;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string name = fmt::format(":{}", n);
+      execlp("Xvfb", "Xvfb", name.c_str(), "-screen", "0", "1920x1080x24", "-nolisten", "tcp",
+             static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    if (pid < 0) break;
+    for (int i = 0; i < 50 && access(lock.c_str(), F_OK) != 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) != 0) continue;  // Xvfb exited
+    setenv("DISPLAY", fmt::format(":{}", n).c_str(), 1);
+    return true;
+  }
+  *reason = "no display: set DISPLAY, or install Xvfb (scripts/setup.sh does)";
+  return false;
+}
+
+Renderer::Renderer(const mjModel* m, int width, int height, bool visible, const char* title)
+    : m_(m), width_(width), height_(height), visible_(visible) {
+  if (!glfwInit()) throw Error("render: cannot initialise GLFW (is there a display?)");
+  glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_DOUBLEBUFFER, visible ? GLFW_TRUE : GLFW_FALSE);
+  window_ = glfwCreateWindow(width, height, title, nullptr, nullptr);
+  if (!window_) throw Error("render: cannot create an OpenGL window");
+  glfwMakeContextCurrent(window_);
+  glfwSwapInterval(visible ? 1 : 0);
+  mjv_defaultCamera(&cam_);
+  mjv_defaultOption(&opt_);
+  mjv_defaultScene(&scn_);
+  mjv_defaultPerturb(&pert_);
+  mjr_defaultContext(&con_);
+  mjv_makeScene(m, &scn_, 2000);
+  mjr_makeContext(m, &con_, mjFONTSCALE_150);
+  if (!visible) {
+    mjr_setBuffer(mjFB_OFFSCREEN, &con_);
+    if (con_.currentBuffer != mjFB_OFFSCREEN)
+      throw Error("render: no offscreen buffer (raise <visual><global offwidth/offheight>)");
+    width_ = std::min(width_, con_.offWidth);
+    height_ = std::min(height_, con_.offHeight);
+  }
+  cam_.type = mjCAMERA_FREE;
+  cam_.distance = 3.2;
+  cam_.azimuth = 120;
+  cam_.elevation = -15;
+  rgb_.resize(3 * width_ * height_);
+  flipped_.resize(rgb_.size());
+}
+
+Renderer::~Renderer() {
+  mjv_freeScene(&scn_);
+  mjr_freeContext(&con_);
+  if (window_) glfwDestroyWindow(window_);
+}
+
+void Renderer::FollowRobot(const Simulation& sim) {
+  const Eigen::Vector3d& com = sim.state().com;
+  cam_.lookat[0] = com.x();
+  cam_.lookat[1] = com.y();
+  cam_.lookat[2] = 0.75;
+}
+
+void Renderer::Draw(Simulation& sim, const std::string& overlay) {
+  glfwMakeContextCurrent(window_);
+  int w = width_, h = height_;
+  if (visible_) glfwGetFramebufferSize(window_, &w, &h);
+  const mjrRect viewport = {0, 0, w, h};
+  mjv_updateScene(m_, sim.d(), &opt_, &pert_, &cam_, mjCAT_ALL, &scn_);
+  AddDecorations(sim, &scn_);
+  mjr_render(viewport, &scn_, &con_);
+  if (!overlay.empty())
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, overlay.c_str(), nullptr, &con_);
+}
+
+const std::vector<unsigned char>& Renderer::Capture(Simulation& sim, const std::string& overlay) {
+  Draw(sim, overlay);
+  const mjrRect viewport = {0, 0, width_, height_};
+  mjr_readPixels(flipped_.data(), nullptr, viewport, &con_);
+  const int row = 3 * width_;
+  for (int y = 0; y < height_; ++y)
+    std::copy(flipped_.begin() + (height_ - 1 - y) * row, flipped_.begin() + (height_ - y) * row,
+              rgb_.begin() + y * row);
+  return rgb_;
+}
+
+VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps)
+    : width_(width), height_(height) {
+  const std::string cmd = fmt::format(
+      "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s {}x{} -r {} -i - "
+      "-c:v libx264 -pix_fmt yuv420p -preset veryfast -crf 23 '{}'",
+      width, height, fps, path);
+  pipe_ = popen(cmd.c_str(), "w");
+  if (!pipe_) throw Error(path + ": cannot start ffmpeg");
+}
+
+VideoWriter::~VideoWriter() {
+  if (pipe_) pclose(pipe_);
+}
+
+void VideoWriter::Write(const std::vector<unsigned char>& rgb) {
+  if (rgb.size() != static_cast<std::size_t>(3 * width_ * height_)) return;
+  std::fwrite(rgb.data(), 1, rgb.size(), pipe_);
+  ++frames_;
+}
+
+void WritePng(const std::string& path, const std::vector<unsigned char>& rgb, int width,
+              int height) {
+  const std::string cmd = fmt::format(
+      "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s {}x{} -i - -frames:v 1 '{}'", width,
+      height, path);
+  std::FILE* p = popen(cmd.c_str(), "w");
+  if (!p) throw Error(path + ": cannot start ffmpeg");
+  std::fwrite(rgb.data(), 1, rgb.size(), p);
+  if (pclose(p) != 0) throw Error(path + ": ffmpeg could not write the image");
+}
+
+}  // namespace mstep
