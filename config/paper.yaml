@@ -11,6 +11,7 @@ contact:                     # stage 1: admissible contact forces
   friction: 0.8              # μ of the friction pyramid, below the soles' 1.0 for margin
   priority_weight: 1000      # weight of the prioritised momentum over the other (≈ strict)
   regularization: 1.0e-2     # ε on the corner forces (weight of the lower-priority rows is 1)
+  sole_margin: 0.01          # m: planned CoPs stay this far inside the sole edges; a CoP on the very edge tips the foot in MuJoCo's soft contact
 
 tasks:                       # stage 2: secondary objectives (weights relative to momentum)
   momentum_weight: 1.0
@@ -25,14 +26,16 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   posture_kd: 15
   pelvis_kp: 100
   pelvis_kd: 20
-  swing_kp: 150              # swing foot: reaches s_proj in ~0.25 s without overshoot
-  swing_kd: 25               # ≈ 2√kp, critically damped
+  swing_kp: 500              # swing foot: reaches s_proj in ~0.25 s without overshoot
+  swing_kd: 45               # ≈ 2√kp, critically damped
   swing_rot_kp: 150
   swing_rot_kd: 25
   swing_max_acc: 40          # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded)
+  contact_kp: 100            # a_c also turns a support sole that rolls onto an edge back flat
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
 
 balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
+balance_priority_stepping: angular  # postural balance when stepping is available: the trunk stays upright (the hip strategy folds it by 0.3 rad or more before a step, and the step then fails); a push beyond the ankle strategy is taken by a step
 stepping_priority: angular   # paper: angular first while stepping (trunk upright)
 
 stepping:                    # Sec. III-IV
@@ -40,18 +43,20 @@ stepping:                    # Sec. III-IV
   lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
   target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
   lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
-  lift_unload: 0.1             # ... and once the planned load on the swing foot is below 10 % of the weight: a loaded foot cannot lift, and a strong push can send p_l out before the CoM shift of eq. (4) has begun
+  lift_unload: 1.0             # ... and once the planned load on the swing foot is below 10 % of the weight: a loaded foot cannot lift, and a strong push can send p_l out before the CoM shift of eq. (4) has begun
   max_preparatory_time: 0.3    # s: lift after this long in the preparatory phase regardless
   lift_clearance: 0.03         # m: the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor
   alpha: 0.06                  # eq. (4) CoM shift toward the support foot (m): ~2/3 of the half stance width
   lift_length_scale: 0.8       # paper: L = 80 % of the CoM-support foot distance while lifting
   landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
   land_on_ground: true         # landing: L = ‖r_G - support foot‖ (paper), but at least ‖r_G - s_des‖: with a bent support knee the paper's L leaves the foot above the ground
-  hold_com_height: false       # paper: r_Gd at the current CoM height and l_d = l, so the CoM drops as it falls into the step
-  swing_follows_com: true      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
-  max_lift_time: 0.25          # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air
-  l0: 0.14                     # collision triangle half base (m): sole half width + shank radius + margin
-  ld: 0.35                     # collision triangle height (m)
+  leg_use: 0.95                # the CoM height target while stepping lets both legs reach across the stride to s_des at this fraction of their length (paper: current height; ours must drop for a long step)
+  swing_follows_com: false      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
+  max_lift_time: 0.15          # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air
+  max_landing_time: 0.2        # s: a landing still in the air after this plants the foot where it is; the next step takes the rest
+  l0: 0.2                      # collision triangle half base (m): sole half width + shank radius + margin
+  ld: 0.8                      # collision triangle height (m)
   max_step_length: 0.8         # s_des kept within this of the support foot (m): leg reach
   min_step_width: 0.15         # s_des at least this far from the support foot on the swing side (m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs
   settle_time: 0.15            # after touchdown, before deciding to step again (s)
+  recovery_time: 1.0           # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet

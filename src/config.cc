@@ -25,6 +25,7 @@ void Serialize(A* a, ContactConfig* c) {
   a->Visit("friction", &c->friction, Bound::kPositive);
   a->Visit("priority_weight", &c->priority_weight, Bound::kPositive);
   a->Visit("regularization", &c->regularization, Bound::kPositive);
+  a->Visit("sole_margin", &c->sole_margin, Bound::kNonNegative);
 }
 
 template <class A>
@@ -46,6 +47,7 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("swing_rot_kp", &c->swing_rot_kp, Bound::kNonNegative);
   a->Visit("swing_rot_kd", &c->swing_rot_kd, Bound::kNonNegative);
   a->Visit("swing_max_acc", &c->swing_max_acc, Bound::kNonNegative);
+  a->Visit("contact_kp", &c->contact_kp, Bound::kNonNegative);
   a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
 }
 
@@ -68,14 +70,16 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("lift_length_scale", &c->lift_length_scale, Bound::kPositive);
   a->Visit("landing_distance", &c->landing_distance, Bound::kPositive);
   a->Visit("max_lift_time", &c->max_lift_time, Bound::kPositive);
+  a->Visit("max_landing_time", &c->max_landing_time, Bound::kPositive);
   a->Visit("land_on_ground", &c->land_on_ground);
-  a->Visit("hold_com_height", &c->hold_com_height);
+  a->Visit("leg_use", &c->leg_use, Bound::kUnit);
   a->Visit("swing_follows_com", &c->swing_follows_com);
   a->Visit("l0", &c->l0, Bound::kNonNegative);
   a->Visit("ld", &c->ld, Bound::kNonNegative);
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
   a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
+  a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);
 }
 
 template <class A>
@@ -85,6 +89,7 @@ void Serialize(A* a, ControllerConfig* c) {
   a->Visit("tasks", &c->tasks);
   a->Visit("stepping", &c->stepping);
   a->Visit("balance_priority", &c->balance_priority);
+  a->Visit("balance_priority_stepping", &c->balance_priority_stepping);
   a->Visit("stepping_priority", &c->stepping_priority);
 }
 

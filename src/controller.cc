@@ -134,12 +134,17 @@ void Controller::SteppingInputs(const RobotState& s) {
   in.priority = config_.stepping_priority;
   in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s, Eigen::Vector3d::Zero());
 
-  // r*_Gd over the middle of the feet at the current CoM height, and l_d = l
-  // (eq. 3-6): the momentum the push gave is accepted, not damped. Optionally
-  // the height is held at the standing CoM height instead.
-  Eigen::Vector3d r_Gd = MidFeetCom(s, c.hold_com_height ? robot_.standing_com_height : s.com.z());
-  Eigen::Vector3d l_d = s.l;
-  if (c.hold_com_height) l_d.z() = 0;
+  // r*_Gd over the middle of the feet and l_d = l horizontally (eq. 3-6): the
+  // momentum the push gave is accepted, not damped. The paper holds the
+  // current CoM height; here the height is that at which both legs reach
+  // across the stride to s_des (lower for a longer step), so the legs are
+  // never asked to reach beyond their length.
+  const double stride = (telemetry_.s_des - sup.position.head<2>()).norm();
+  const double reach = c.leg_use * robot_.leg_length;
+  const double hip = std::sqrt(std::max(reach * reach - 0.25 * stride * stride, 0.0));
+  const double drop = std::max(0.0, robot_.standing_hip_height - hip);
+  Eigen::Vector3d r_Gd = MidFeetCom(s, robot_.standing_com_height - drop);
+  Eigen::Vector3d l_d(s.l.x(), s.l.y(), 0.0);
   if (phase_ == Phase::kPreparatory) {
     // Eq. 4: shift toward the support foot along the pelvis' lateral axis.
     Eigen::Vector3d s_lat = s.pelvis_rotation.col(1);
@@ -162,8 +167,12 @@ void Controller::SteppingInputs(const RobotState& s) {
     if (phase_ == Phase::kLanding && c.land_on_ground) L = std::max(L, (s_des3 - s.com).norm());
     telemetry_.s_proj = ProjectStepTarget(s.com, s_des3, L);
     in.swing_position_d = telemetry_.s_proj;
-    // Lift-off first: a sole still on the ground would be dragged by friction.
     const FootState& sw = s.foot(swing_);
+    // A landing that cannot catch a target running ahead plants the foot where
+    // it is; the next step takes what momentum is left.
+    if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time)
+      in.swing_position_d << sw.position.x(), sw.position.y(), sup.position.z() - 0.05;
+    // Lift-off first: a sole still on the ground would be dragged by friction.
     if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + c.lift_clearance)
       in.swing_position_d.head<2>() = sw.position.head<2>();
     // Level sole, heading as the support foot's.
@@ -230,7 +239,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
   // A loaded foot cannot lift: wait until the CoM shift has moved the planned
   // load onto the support foot (or the preparatory phase has lasted long enough).
-  sig.swing_unloaded = phase_ != Phase::kPreparatory ||
+  sig.swing_unloaded = phase_ != Phase::kPreparatory || c.lift_unload >= 1.0 ||
                        outputs_.feet[Index(swing_)].force.z() < c.lift_unload * m * gravity_ ||
                        s.time - phase_start_ >= c.max_preparatory_time;
   if (single) {
@@ -247,7 +256,11 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   t.swing = swing_;
 
   if (phase_ == Phase::kBalance) {
-    inputs_ = PosturalBalance(robot_, s, config_, options_.balance_priority);
+    // Just after a step the feet are apart and the body still moving: the
+    // hip strategy would fold the trunk, so the stepping priority holds on.
+    const bool recovering = s.time - last_touchdown_ < config_.stepping.recovery_time;
+    inputs_ = PosturalBalance(robot_, s, config_,
+                              recovering ? config_.stepping_priority : options_.balance_priority);
     t.r_Gd = MidFeetCom(s, robot_.standing_com_height);
     t.has_step_target = false;
   } else {

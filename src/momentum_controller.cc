@@ -31,6 +31,7 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
       S_{Eigen::MatrixXd(6, 6), Eigen::MatrixXd(12, 12), Eigen::MatrixXd(18, 18)},
       Mqacc_(robot.m()->nv) {
   const double mu = config_.contact.friction;
+
   const double norm = std::sqrt(1 + mu * mu);
   edges_ = {Eigen::Vector3d(mu, 0, 1) / norm, Eigen::Vector3d(-mu, 0, 1) / norm,
             Eigen::Vector3d(0, mu, 1) / norm, Eigen::Vector3d(0, -mu, 1) / norm};
@@ -65,7 +66,17 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
     beta_offset_[side] = -1;
     if (!in.support[side]) continue;
     beta_offset_[side] = n_beta_;
-    for (const Eigen::Vector3d& corner : s.feet[side].corners) {
+    // The sole shrunk by the margin: a CoP planned on the very edge tips the foot.
+    const FootState& fs = s.feet[side];
+    const FootModel& fm = robot_.feet[side];
+    const double m = config_.contact.sole_margin;
+    for (int c = 0; c < 4; ++c) {
+      Eigen::Vector3d offset = fm.corners[c] - fm.sole_center;  // foot frame
+      offset.x() -= std::copysign(std::min(m, std::abs(offset.x())), offset.x());
+      offset.y() -= std::copysign(std::min(m, std::abs(offset.y())), offset.y());
+      corners_[side][c] = fs.position + fs.rotation * offset;
+    }
+    for (const Eigen::Vector3d& corner : corners_[side]) {
       const Eigen::Vector3d r = corner - s.com;
       for (const Eigen::Vector3d& e : edges_) {
         Phi_.col(n_beta_).head<3>() = e;
@@ -113,8 +124,8 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
       Eigen::Vector3d f = Eigen::Vector3d::Zero();
       for (int e = 0; e < 4; ++e) f += beta_[beta_offset_[side] + 4 * c + e] * edges_[e];
       fw.force += f;
-      fw.moment += (fs.corners[c] - fs.position).cross(f);
-      cop += f.z() * fs.corners[c];
+      fw.moment += (corners_[side][c] - fs.position).cross(f);
+      cop += f.z() * corners_[side][c];
       fz_total += f.z();
     }
     fw.cop = fz_total > 1e-9 ? Eigen::Vector3d(cop / fz_total) : fs.position;
@@ -213,6 +224,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     const FootState& f = s.feet[side];
     Jc_.middleRows<6>(nc) = f.jacobian;
     bc_.segment<6>(nc) = -f.bias - t.contact_kd * f.velocity;
+    // A sole that has started to roll onto an edge is turned back flat.
+    bc_.segment<3>(nc + 3) += t.contact_kp * f.rotation.col(2).cross(Eigen::Vector3d::UnitZ());
     nc += 6;
   }
 

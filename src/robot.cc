@@ -184,6 +184,30 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
   robot.standing_com_height = d->subtree_com[3 * robot.pelvis + 2];
   robot.standing_pelvis_height = d->xpos[3 * robot.pelvis + 2];
 
+  // Leg length: hip joint to sole centre with the joints at zero (straight
+  // legs); and the hips' height above the soles when standing.
+  auto hip_of = [&](int b) {
+    while (m->body_parentid[b] != robot.pelvis && m->body_parentid[b] > 0) b = m->body_parentid[b];
+    return b;
+  };
+  auto sole = [&](const mjData* dd, const FootModel& f) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(dd->xmat + 9 * f.body);
+    return Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(dd->xpos + 3 * f.body) + R * f.sole_center);
+  };
+  for (const FootModel& f : robot.feet) {
+    const int hip = hip_of(f.body);
+    const double z = d->xpos[3 * hip + 2] - sole(d.get(), f).z();
+    robot.standing_hip_height = std::max(robot.standing_hip_height, z);
+  }
+  MjDataPtr zero(mj_makeData(m));
+  mj_forward(m, zero.get());
+  robot.leg_length = 1e9;
+  for (const FootModel& f : robot.feet) {
+    const int hip = hip_of(f.body);
+    const Eigen::Vector3d h = Eigen::Map<const Eigen::Vector3d>(zero->xpos + 3 * hip);
+    robot.leg_length = std::min(robot.leg_length, (h - sole(zero.get(), f)).norm());
+  }
+
   // Each motor must drive exactly one of the robot's dofs.
   robot.torque_limit = Eigen::VectorXd::Zero(nv_robot);
   for (int a = 0; a < m->nu; ++a) {

@@ -41,7 +41,8 @@ Simulation::Simulation(const Scenario& scenario, const ControllerConfig& config)
       config_(config),
       robot_(LoadRobot(scenario.robot, BoxesMjcf(scenario.boxes))) {
   if (!scenario_.options.priority.empty())
-    config_.balance_priority = ParsePriority(scenario_.options.priority, "options.priority");
+    config_.balance_priority = config_.balance_priority_stepping =
+        ParsePriority(scenario_.options.priority, "options.priority");
   for (const Push& p : scenario_.pushes)
     if (!p.body.empty() && mj_name2id(robot_.m(), mjOBJ_BODY, p.body.c_str()) < 0)
       throw Error("pushes: body: no body named '" + p.body + "' in the robot");
@@ -56,7 +57,8 @@ void Simulation::Init() {
   ControlOptions options;
   options.stepping = scenario_.options.stepping;
   options.collision_avoidance = scenario_.options.collision_avoidance;
-  options.balance_priority = config_.balance_priority;
+  options.balance_priority =
+      options.stepping ? config_.balance_priority_stepping : config_.balance_priority;
   controller_ = std::make_unique<Controller>(robot_, config_, options);
 
   box_bodies_.clear();
@@ -248,7 +250,7 @@ void Simulation::OpenLog(const std::string& path) {
              "plan_left_fx,plan_left_fz,plan_left_cop_x,plan_left_cop_y,"
              "plan_right_fx,plan_right_fz,plan_right_cop_x,plan_right_cop_y,"
              "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
-             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,saturated\n");
+             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,saturated,left_tilt,right_tilt\n");
 }
 
 void Simulation::CloseLog() {
@@ -297,7 +299,9 @@ void Simulation::WriteLogRow() {
   fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", o.hdot_a[0], o.hdot_a[1],
              o.hdot_a[2], o.hdot_a[3], o.hdot_a[4], o.hdot_a[5]);
   const Eigen::Vector2d tilt = TrunkTilt();
-  fmt::print(log_, "{:.5f},{:.5f},{}\n", tilt.x(), tilt.y(), o.saturated);
+  fmt::print(log_, "{:.5f},{:.5f},{},{:.4f},{:.4f}\n", tilt.x(), tilt.y(), o.saturated,
+             std::acos(std::clamp(s.feet[0].rotation(2, 2), -1.0, 1.0)),
+             std::acos(std::clamp(s.feet[1].rotation(2, 2), -1.0, 1.0)));
 }
 
 void WriteSummaryJson(const RunSummary& s, const std::string& path) {

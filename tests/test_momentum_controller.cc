@@ -70,10 +70,11 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
   Eigen::Map<const Eigen::VectorXd> qvel(d->qvel, robot.nv());
   // Momentum rate realised: A q̈ + Ȧq̇ = ḣ_a (a hard constraint).
   EXPECT_LT((s.A * out.qacc + s.A_dot_qvel - out.hdot_a).norm(), 1e-6 * out.hdot_a.norm());
-  // Feet held: J q̈ + J̇q̇ = -K v.
+  // Feet held: J q̈ + J̇q̇ = -K_d v, plus K_p turning a tilted sole flat.
   for (const FootState& f : s.feet) {
-    const Vector6d a = f.jacobian * out.qacc + f.bias;
-    EXPECT_LT((a + config.tasks.contact_kd * f.velocity).norm(), 1e-6);
+    Vector6d a_c = -config.tasks.contact_kd * f.velocity;
+    a_c.tail<3>() += config.tasks.contact_kp * f.rotation.col(2).cross(Eigen::Vector3d::UnitZ());
+    EXPECT_LT((f.jacobian * out.qacc + f.bias - a_c).norm(), 1e-6);
   }
   // Stage 3: the free joint needs no force when stages 1 and 2 agree.
   EXPECT_LT(out.root_residual, 1e-6 * robot.mass * 9.81);

@@ -85,6 +85,7 @@ class MomentumController {
   Eigen::MatrixXd H1_;
   Eigen::VectorXd g1_, beta_;
   std::array<Eigen::Vector3d, 4> edges_;  // friction pyramid edges (world)
+  std::array<std::array<Eigen::Vector3d, 4>, 2> corners_;  // sole corners used (world)
   NnlsSolver nnls_;
   int n_beta_ = 0;
   std::array<int, 2> beta_offset_{-1, -1};

@@ -58,6 +58,8 @@ struct RobotModel {
   Eigen::VectorXd torque_limit;       // nv; 0 for the free root
   double standing_com_height = 0.0;   // CoM height in the default pose
   double standing_pelvis_height = 0.0;
+  double standing_hip_height = 0.0;  // hip joints above the soles, standing
+  double leg_length = 0.0;           // hip joint to sole centre, leg straight
 
   const mjModel* m() const { return model.get(); }
   int nv() const { return nv_robot; }
