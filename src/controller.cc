@@ -187,6 +187,30 @@ void Controller::SteppingInputs(const RobotState& s) {
   in.ldot_d = DesiredLinearMomentumRate(config_.momentum, robot_.mass, r_Gd, s, l_d);
 }
 
+// A foot meant to support that has lost the ground carries no force: it is
+// brought back down, level, where it is, and the other foot supports alone.
+void Controller::PlaceLooseFoot(const RobotState& s) {
+  // Off the ground: no contact, and clearly lifted or tipped (contact chatters).
+  auto down = [&](int side) {
+    const FootState& f = s.feet[side];
+    const double ground = s.feet[1 - side].position.z();
+    return f.contact || (f.position.z() < ground + 0.01 && f.rotation(2, 2) > std::cos(0.15));
+  };
+  const bool left = down(0), right = down(1);
+  if (left == right) return;  // both down, or both up (nothing to stand on)
+  const Side loose = left ? Side::kRight : Side::kLeft;
+  const FootState& f = s.foot(loose);
+  const FootState& other = s.foot(Other(loose));
+  inputs_.support = {left, right};
+  inputs_.has_swing = true;
+  inputs_.swing = loose;
+  inputs_.swing_position_d << f.position.x(), f.position.y(), other.position.z() - 0.01;
+  const Eigen::Vector3d fwd = f.rotation.col(0);
+  inputs_.swing_rotation_d =
+      Eigen::AngleAxisd(std::atan2(fwd.y(), fwd.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  inputs_.swing_velocity_d.setZero();
+}
+
 void Controller::EnterPhase(Phase next, const RobotState& s) {
   if (next == phase_) return;
   if (next == Phase::kPreparatory) {
@@ -267,6 +291,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
     StepTarget(s);
     SteppingInputs(s);
   }
+  if (phase_ == Phase::kBalance || phase_ == Phase::kPreparatory) PlaceLooseFoot(s);
   if (!momentum_.Compute(d, s, inputs_, &outputs_)) ++solver_failures_;
   for (int a = 0; a < robot_.m()->nu; ++a) ctrl[a] = outputs_.ctrl[a];
 }

@@ -98,6 +98,7 @@ class Controller {
   void StepTarget(const RobotState& s);
   void SteppingInputs(const RobotState& s);
   void EnterPhase(Phase next, const RobotState& s);
+  void PlaceLooseFoot(const RobotState& s);
 
   const RobotModel& robot_;
   ControllerConfig config_;
