@@ -1,0 +1,109 @@
+// End to end: reactive stepping (the paper's Sec. III-IV) on pushes that
+// postural balance alone does not survive.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "test_util.h"
+
+namespace mstep {
+namespace {
+
+struct SteppingRun {
+  RunSummary summary;
+  double s_des_travel = 0;  // how far s_des moved during the first swing (m)
+  Eigen::Vector2d s_des_at_touchdown = Eigen::Vector2d::Zero();
+};
+
+// Runs a push of `force` N for 0.5 s at `heading` and records s_des.
+SteppingRun Push(double force, double heading, bool stepping = true, double sim_time = 5.0) {
+  Simulation sim(test::PushScenario(force, 0.5, heading, stepping, sim_time));
+  SteppingRun r;
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  bool first_swing_done = false;
+  while (sim.d()->time < sim_time - 1e-9 && !(sim.fallen() && sim.d()->time > sim.Summary().fall_time + 0.5)) {
+    const ControllerTelemetry before = sim.controller().telemetry();
+    sim.Step();
+    const Phase p = sim.controller().phase();
+    const bool swinging = p == Phase::kLifting || p == Phase::kLanding;
+    if (!first_swing_done && swinging) {
+      lo = lo.cwiseMin(sim.controller().telemetry().s_des);
+      hi = hi.cwiseMax(sim.controller().telemetry().s_des);
+    }
+    const bool was_swinging = before.phase == Phase::kLifting || before.phase == Phase::kLanding;
+    if (!first_swing_done && was_swinging && !swinging) {
+      first_swing_done = true;
+      r.s_des_at_touchdown = before.s_des;
+    }
+  }
+  r.summary = sim.Summary();
+  if (first_swing_done) r.s_des_travel = (hi - lo).norm();
+  test::ExpectNoMujocoWarnings(sim.d());
+  return r;
+}
+
+double Advance(const StepRecord& s, double heading_deg) {
+  const Eigen::Vector2d dir(std::cos(heading_deg * M_PI / 180), std::sin(heading_deg * M_PI / 180));
+  return (s.land_pos - s.lift_pos).dot(dir);
+}
+
+TEST(Stepping, RescuesAForwardPushThatPosturalBalanceCannot) {
+  // 80 N for 0.5 s (Δv ≤ 0.71 m/s): beyond the ankle and hip strategies.
+  const SteppingRun in_place = Push(80, 0, false);
+  EXPECT_TRUE(in_place.summary.fell);
+  const SteppingRun stepping = Push(80, 0, true);
+  EXPECT_FALSE(stepping.summary.fell) << stepping.summary.fall_reason;
+  EXPECT_TRUE(stepping.summary.recovered);
+  ASSERT_GE(stepping.summary.steps.size(), 1u);
+  EXPECT_GT(Advance(stepping.summary.steps[0], 0), 0.2);  // a real step, forward
+  EXPECT_EQ(stepping.summary.solver_failures, 0);
+}
+
+TEST(Stepping, BackwardPushStepsBackward) {
+  const SteppingRun r = Push(80, 180);
+  EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
+  ASSERT_GE(r.summary.steps.size(), 1u);
+  EXPECT_GT(Advance(r.summary.steps[0], 180), 0.2);
+}
+
+TEST(Stepping, StrongerPushLongerStep) {
+  // The paper's Fig. 9: the step length grows with the push.
+  const SteppingRun weak = Push(70, 0), strong = Push(90, 0);
+  ASSERT_TRUE(weak.summary.recovered);
+  ASSERT_TRUE(strong.summary.recovered);
+  ASSERT_FALSE(weak.summary.steps.empty());
+  ASSERT_FALSE(strong.summary.steps.empty());
+  RecordProperty("step_length_70N", std::to_string(weak.summary.steps[0].length));
+  RecordProperty("step_length_90N", std::to_string(strong.summary.steps[0].length));
+  EXPECT_GT(strong.summary.steps[0].length, weak.summary.steps[0].length + 0.05);
+}
+
+TEST(Stepping, FootLandsNearTheTargetThatFollowedThePush) {
+  // The push lasts through the swing: s_des is recomputed every tick and
+  // moves with it; the foot lands near where s_des was at touchdown. The
+  // discrepancy the paper mentions is measured here at 6-8 cm; 12 cm bounds it.
+  const SteppingRun r = Push(90, 0);
+  ASSERT_TRUE(r.summary.recovered);
+  ASSERT_FALSE(r.summary.steps.empty());
+  EXPECT_GT(r.s_des_travel, 0.05);
+  EXPECT_LT((r.summary.steps[0].land_pos - r.s_des_at_touchdown).norm(), 0.12);
+}
+
+TEST(Stepping, SeveralStepsThenStandingStill) {
+  const SteppingRun r = Push(130, 180, true, 6.0);
+  EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
+  EXPECT_GE(r.summary.steps.size(), 2u);
+}
+
+TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
+  const Scenario s = LoadScenario(MSTEP_SOURCE_DIR "/scenarios/boxes.yaml");
+  Simulation sim(s);
+  const RunSummary r = sim.Run();
+  EXPECT_TRUE(r.recovered) << r.fall_reason;
+  ASSERT_FALSE(r.steps.empty());
+  // The first box flies toward -x and hits the trunk from the front.
+  EXPECT_LT(r.steps[0].land_pos.x(), r.steps[0].lift_pos.x() - 0.05);
+}
+
+}  // namespace
+}  // namespace mstep
