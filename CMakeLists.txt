@@ -49,7 +49,7 @@ target_link_libraries(mstep_cli PRIVATE mstep mstep_render CLI11::CLI11)
 
 enable_testing()
 include(GoogleTest)
-set(MSTEP_TESTS model nnls robot momentum_controller balance config controller push_recovery stepping cli)
+set(MSTEP_TESTS model nnls robot momentum_controller balance config controller push_recovery stepping cli figures)
 foreach(name ${MSTEP_TESTS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
     add_executable(test_${name} tests/test_${name}.cc)

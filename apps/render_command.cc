@@ -27,8 +27,7 @@ std::vector<unsigned char> Half(const std::vector<unsigned char>& rgb, int w, in
 }
 }  // namespace
 
-int RenderScenario(const Scenario& scenario, const std::string& out_dir,
-                   const RenderOptions& o) {
+int RenderScenario(const Scenario& scenario, const std::string& out_dir, const RenderOptions& o) {
   std::string reason;
   if (!EnsureDisplay(&reason)) throw Error("render: " + reason);
   Simulation sim(scenario);
@@ -67,7 +66,7 @@ int RenderScenario(const Scenario& scenario, const std::string& out_dir,
     sim.Step();
   }
   sim.CloseLog();
-  WriteSummaryJson(sim.Summary(), out_dir + "/summary.json");
+  WriteRunOutputs(sim.Summary(), sim.robot(), out_dir);
 
   // The strip: key frames side by side, at half size.
   if (!keys.empty()) {

@@ -1,5 +1,6 @@
 #include "mstep/render.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -13,6 +14,8 @@
 namespace mstep {
 
 namespace {
+
+pid_t g_xvfb = -1;  // the Xvfb this process started, stopped at exit
 
 void AddGeom(mjvScene* scn, int type, const double size[3], const double pos[3],
              const float rgba[4]) {
@@ -100,6 +103,13 @@ bool EnsureDisplay(std::string* reason) {
     if (access(lock.c_str(), F_OK) == 0) continue;
     const pid_t pid = fork();
     if (pid == 0) {
+      // Detached from our output, so nobody waits on Xvfb's pipes.
+      const int null = open("/dev/null", O_RDWR);
+      if (null >= 0) {
+        dup2(null, 0);
+        dup2(null, 1);
+        dup2(null, 2);
+      }
       const std::string name = fmt::format(":{}", n);
       execlp("Xvfb", "Xvfb", name.c_str(), "-screen", "0", "1920x1080x24", "-nolisten", "tcp",
              static_cast<char*>(nullptr));
@@ -111,6 +121,10 @@ bool EnsureDisplay(std::string* reason) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) != 0) continue;  // Xvfb exited
     setenv("DISPLAY", fmt::format(":{}", n).c_str(), 1);
+    g_xvfb = pid;
+    std::atexit([] {
+      if (g_xvfb > 0) kill(g_xvfb, SIGTERM);
+    });
     return true;
   }
   *reason = "no display: set DISPLAY, or install Xvfb (scripts/setup.sh does)";

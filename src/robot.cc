@@ -192,7 +192,8 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
   };
   auto sole = [&](const mjData* dd, const FootModel& f) {
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(dd->xmat + 9 * f.body);
-    return Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(dd->xpos + 3 * f.body) + R * f.sole_center);
+    return Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(dd->xpos + 3 * f.body) +
+                           R * f.sole_center);
   };
   for (const FootModel& f : robot.feet) {
     const int hip = hip_of(f.body);

@@ -83,6 +83,13 @@ void Simulation::Reset() {
   box_released_.assign(scenario_.boxes.size(), false);
   summary_ = RunSummary{};
   summary_.initial_com = Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * robot_.pelvis);
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot_.feet[side];
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(data_->xmat +
+                                                                           9 * f.body);
+    summary_.initial_feet[side] =
+        (Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * f.body) + R * f.sole_center).head<2>();
+  }
   in_collision_ = false;
   fall_body_ = -1;
   push_force_.setZero();
@@ -250,7 +257,8 @@ void Simulation::OpenLog(const std::string& path) {
              "plan_left_fx,plan_left_fz,plan_left_cop_x,plan_left_cop_y,"
              "plan_right_fx,plan_right_fz,plan_right_cop_x,plan_right_cop_y,"
              "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
-             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,saturated,left_tilt,right_tilt\n");
+             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,"
+             "saturated,left_tilt,right_tilt\n");
 }
 
 void Simulation::CloseLog() {
@@ -337,6 +345,36 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
   out << fmt::format("  \"sim_time\": {:.4f},\n", s.sim_time);
   out << fmt::format("  \"wall_time\": {:.4f}\n", s.wall_time);
   out << "}\n";
+}
+
+}  // namespace mstep
+
+namespace mstep {
+
+void WriteStepsCsv(const RunSummary& s, const RobotModel& robot, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot write the steps");
+  out << "step,foot,lift_time,land_time,lift_x,lift_y,land_x,land_y,length,sole_length,sole_"
+         "width\n";
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    const Eigen::Vector2d& p = s.initial_feet[side];
+    out << fmt::format("0,{},0,0,{:.5f},{:.5f},{:.5f},{:.5f},0,{},{}\n", SideName(Side(side)),
+                       p.x(), p.y(), p.x(), p.y(), f.length, f.width);
+  }
+  for (std::size_t i = 0; i < s.steps.size(); ++i) {
+    const StepRecord& st = s.steps[i];
+    const FootModel& f = robot.foot(st.foot);
+    out << fmt::format(
+        "{},{},{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{}\n", i + 1, SideName(st.foot),
+        st.lift_time, st.land_time >= 0 ? fmt::format("{:.4f}", st.land_time) : "", st.lift_pos.x(),
+        st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length, f.length, f.width);
+  }
+}
+
+void WriteRunOutputs(const RunSummary& s, const RobotModel& robot, const std::string& dir) {
+  WriteSummaryJson(s, dir + "/summary.json");
+  WriteStepsCsv(s, robot, dir + "/steps.csv");
 }
 
 }  // namespace mstep

@@ -7,23 +7,11 @@
 #include <sstream>
 #include <string>
 
+#include "cli_util.h"
+
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result RunCli(const std::string& args) {
-  const std::string cmd = std::string(MSTEP_BINARY) + " " + args + " 2>&1";
-  Result r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (std::fgets(buf, sizeof(buf), p)) r.out += buf;
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using mstep::test::RunCli;
 
 std::string Read(const std::string& path) {
   std::ifstream in(path);
@@ -36,7 +24,7 @@ std::string Temp(const std::string& name) { return ::testing::TempDir() + "/" + 
 
 TEST(Cli, PushWritesSummaryAndLog) {
   const std::string out = Temp("cli_push");
-  const Result r = RunCli(
+  const mstep::test::CliResult r = RunCli(
       "push --force 30 --duration 0.2 --heading 0 --time 0.2 --sim-time 1 "
       "--no-stepping --out " +
       out);
@@ -57,7 +45,7 @@ TEST(Cli, PushWritesSummaryAndLog) {
 
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   auto expect_bad = [](const std::string& args, const std::string& needle) {
-    const Result r = RunCli(args);
+    const mstep::test::CliResult r = RunCli(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     EXPECT_NE(r.out.find(needle), std::string::npos) << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
@@ -77,7 +65,7 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
 }
 
 TEST(Cli, BenchPrintsJson) {
-  const Result r = RunCli("bench --json --samples 200");
+  const mstep::test::CliResult r = RunCli("bench --json --samples 200");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("\"controller_tick_us\": "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"mj_step_us\": "), std::string::npos) << r.out;

@@ -21,7 +21,8 @@ SteppingRun Push(double force, double heading, bool stepping = true, double sim_
   SteppingRun r;
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   bool first_swing_done = false;
-  while (sim.d()->time < sim_time - 1e-9 && !(sim.fallen() && sim.d()->time > sim.Summary().fall_time + 0.5)) {
+  while (sim.d()->time < sim_time - 1e-9 &&
+         !(sim.fallen() && sim.d()->time > sim.Summary().fall_time + 0.5)) {
     const ControllerTelemetry before = sim.controller().telemetry();
     sim.Step();
     const Phase p = sim.controller().phase();

@@ -54,8 +54,8 @@ struct TaskConfig {
   double swing_kp = 500.0, swing_kd = 45.0;          // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
   double swing_max_acc = 40.0;  // bound on the swing foot's desired acceleration (m/s²)
-  double contact_kp = 100.0;  // a_c: support soles turned back flat
-  double contact_kd = 20.0;                          // a_c = -K v_c against soft-contact drift
+  double contact_kp = 100.0;    // a_c: support soles turned back flat
+  double contact_kd = 20.0;     // a_c = -K v_c against soft-contact drift
 };
 
 // A desired-CoP indicator's gains (eq. 9-10).
@@ -71,22 +71,22 @@ struct SteppingConfig {
   IndicatorGains target{4.0, 25.0};  // paper: target stepping point
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
   double lift_unload = 1.0;  // lift once the swing foot's planned load is below this × m g (1: off)
-  double max_preparatory_time = 0.3; // ... or after this long (s)
-  double lift_clearance = 0.03;      // the sole rises this high before moving toward s_proj (m)
-  double alpha = 0.06;               // CoM shift toward the support foot, eq. 4 (m)
-  double lift_length_scale = 0.8;    // paper: L = 80 % while lifting
-  double landing_distance = 0.02;    // paper: 2 cm to s_proj
-  double max_lift_time = 0.15;       // or this long in the lifting phase (s)
-  double max_landing_time = 0.2;     // then the foot is planted where it is (s)
-  bool land_on_ground = true;        // landing: L at least reaches s_des on the ground
-  double leg_use = 0.95;             // fraction of the leg length a stance leg extends to
+  double max_preparatory_time = 0.3;  // ... or after this long (s)
+  double lift_clearance = 0.03;       // the sole rises this high before moving toward s_proj (m)
+  double alpha = 0.06;                // CoM shift toward the support foot, eq. 4 (m)
+  double lift_length_scale = 0.8;     // paper: L = 80 % while lifting
+  double landing_distance = 0.02;     // paper: 2 cm to s_proj
+  double max_lift_time = 0.15;        // or this long in the lifting phase (s)
+  double max_landing_time = 0.2;      // then the foot is planted where it is (s)
+  bool land_on_ground = true;         // landing: L at least reaches s_des on the ground
+  double leg_use = 0.95;              // fraction of the leg length a stance leg extends to
   bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
-  double l0 = 0.2;                  // collision avoidance: half base of the triangle (m)
-  double ld = 0.8;                  // collision avoidance: height of the triangle (m)
-  double max_step_length = 0.8;      // s_des is kept this close to the support foot (m)
-  double min_step_width = 0.15;      // s_des kept this far to the swing foot's side (m)
-  double settle_time = 0.15;         // after touchdown, before deciding again (s)
-  double recovery_time = 1.0;        // after a touchdown, balance keeps the stepping priority (s)
+  double l0 = 0.2;                    // collision avoidance: half base of the triangle (m)
+  double ld = 0.8;                    // collision avoidance: height of the triangle (m)
+  double max_step_length = 0.8;       // s_des is kept this close to the support foot (m)
+  double min_step_width = 0.15;       // s_des kept this far to the swing foot's side (m)
+  double settle_time = 0.15;          // after touchdown, before deciding again (s)
+  double recovery_time = 1.0;         // after a touchdown, balance keeps the stepping priority (s)
 };
 
 // The whole controller: what config/paper.yaml holds.
@@ -95,9 +95,9 @@ struct ControllerConfig {
   ContactConfig contact;
   TaskConfig tasks;
   SteppingConfig stepping;
-  Priority balance_priority = Priority::kLinear;    // postural balance, stepping off
+  Priority balance_priority = Priority::kLinear;            // postural balance, stepping off
   Priority balance_priority_stepping = Priority::kAngular;  // postural balance, stepping on
-  Priority stepping_priority = Priority::kAngular;  // paper: while stepping
+  Priority stepping_priority = Priority::kAngular;          // paper: while stepping
 };
 
 // A horizontal force on a body, held for a while.

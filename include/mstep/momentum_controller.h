@@ -37,14 +37,14 @@ struct FootWrench {
 struct MomentumOutputs {
   Vector6d hdot_a = Vector6d::Zero();  // admissible [l̇; k̇] (stage 1)
   std::array<FootWrench, 2> feet;
-  Eigen::VectorXd qacc;        // q̈ (stage 2), nv
-  Eigen::VectorXd tau;         // generalised forces (stage 3), nv
-  Eigen::VectorXd ctrl;        // motor commands, nu, clamped
-  double root_residual = 0.0;  // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
-  int saturated = 0;           // motors clamped at their limits this tick
+  Eigen::VectorXd qacc;                     // q̈ (stage 2), nv
+  Eigen::VectorXd tau;                      // generalised forces (stage 3), nv
+  Eigen::VectorXd ctrl;                     // motor commands, nu, clamped
+  double root_residual = 0.0;               // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
+  int saturated = 0;                        // motors clamped at their limits this tick
   Vector6d swing_acc_d = Vector6d::Zero();  // swing foot: desired acceleration
   Vector6d swing_acc = Vector6d::Zero();    // swing foot: planned acceleration
-  bool ok = false;             // false: a stage failed and ctrl holds the fallback
+  bool ok = false;                          // false: a stage failed and ctrl holds the fallback
 };
 
 // Workspace and the three stages. Holds no state between ticks: every member
@@ -84,7 +84,7 @@ class MomentumController {
   Eigen::Matrix<double, 6, Eigen::Dynamic> WPhi_;  // priority-weighted Φ
   Eigen::MatrixXd H1_;
   Eigen::VectorXd g1_, beta_;
-  std::array<Eigen::Vector3d, 4> edges_;  // friction pyramid edges (world)
+  std::array<Eigen::Vector3d, 4> edges_;                   // friction pyramid edges (world)
   std::array<std::array<Eigen::Vector3d, 4>, 2> corners_;  // sole corners used (world)
   NnlsSolver nnls_;
   int n_beta_ = 0;

@@ -29,6 +29,7 @@ struct RunSummary {
   int foot_collisions = 0;  // swing-foot contacts with the other leg
   double max_com_speed = 0.0;
   Eigen::Vector3d initial_com = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector2d, 2> initial_feet{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   Eigen::Vector3d final_com = Eigen::Vector3d::Zero();
   int solver_failures = 0;
   double sim_time = 0.0;
@@ -105,5 +106,12 @@ class Simulation {
 
 // Writes summary.json.
 void WriteSummaryJson(const RunSummary& s, const std::string& path);
+
+// Writes steps.csv: one row a step, plus the feet where they stood at the start
+// (rows with step 0), for plotting footprints.
+void WriteStepsCsv(const RunSummary& s, const RobotModel& robot, const std::string& path);
+
+// Writes a run's outputs into dir: summary.json and steps.csv.
+void WriteRunOutputs(const RunSummary& s, const RobotModel& robot, const std::string& dir);
 
 }  // namespace mstep
