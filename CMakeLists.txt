@@ -39,7 +39,7 @@ target_compile_definitions(mstep PRIVATE MSTEP_DATA_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(mstep PRIVATE -Wall -Wextra)
 
 # Rendering: MuJoCo's mjv/mjr in a GLFW context (hidden for offscreen video).
-add_library(mstep_render src/render.cc)
+add_library(mstep_render src/render.cc src/viewer.cc)
 target_include_directories(mstep_render PUBLIC include)
 target_link_libraries(mstep_render PUBLIC mstep glfw)
 
@@ -49,11 +49,11 @@ target_link_libraries(mstep_cli PRIVATE mstep mstep_render CLI11::CLI11)
 
 enable_testing()
 include(GoogleTest)
-set(MSTEP_TESTS model nnls robot momentum_controller balance config controller push_recovery stepping cli figures)
+set(MSTEP_TESTS model nnls robot momentum_controller balance config controller push_recovery stepping cli figures viewer)
 foreach(name ${MSTEP_TESTS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
     add_executable(test_${name} tests/test_${name}.cc)
-    target_link_libraries(test_${name} PRIVATE mstep GTest::gtest GTest::gtest_main)
+    target_link_libraries(test_${name} PRIVATE mstep mstep_render GTest::gtest GTest::gtest_main)
     target_include_directories(test_${name} PRIVATE src tests)
     target_compile_definitions(test_${name} PRIVATE
       MSTEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -10,6 +10,7 @@
 #include "bench.h"
 #include "mstep/config.h"
 #include "mstep/simulation.h"
+#include "mstep/viewer.h"
 #include "render_command.h"
 
 namespace fs = std::filesystem;
@@ -167,6 +168,12 @@ int main(int argc, char** argv) {
   render->add_option("--keyframes", render_options.keyframes, "Key frames in the strip")
       ->check(CLI::Range(1, 20));
 
+  std::string view_scenario;
+  int view_frames = 0;
+  auto* view = app.add_subcommand("view", "Watch a scenario live and push the robot");
+  view->add_option("scenario", view_scenario, "Scenario YAML (default: standing, no push)");
+  view->add_option("--frames", view_frames, "Close after this many frames (0: when closed)");
+
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "Figures from a run folder (gnuplot)");
   plot->add_option("dir", plot_dir, "Run folder")->required();
@@ -226,6 +233,17 @@ int main(int argc, char** argv) {
     }
     if (*bench) return RunBench(bench_options);
     if (*plot) return PlotRun(plot_dir);
+    if (*view) {
+      Scenario s;
+      if (view_scenario.empty()) {
+        s.robot = DefaultRobotPath();
+        s.controller = DefaultControllerPath();
+      } else {
+        s = LoadScenario(view_scenario);
+      }
+      s.sim_time = 1e9;
+      return RunViewer(s, view_frames);
+    }
     if (*sweep) {
       sweep_options.stepping = !sweep_no_stepping;
       return Sweep(sweep_options, out_dir);

@@ -134,6 +134,7 @@ void Simulation::ApplyPerturbations() {
     d->qvel[v + 2] += 0.5 * -m->opt.gravity[2] * flight;  // drop compensation
     for (int k = 3; k < 6; ++k) d->qvel[v + k] = 0;
   }
+  if (user_forces_) user_forces_(m, d);
 }
 
 void Simulation::MeasureContacts() {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,6 +78,13 @@ class Simulation {
 
   // An extra push (viewer, tools) from now on.
   void AddPush(const Push& push);
+  // Called each step after the scenario's forces are set, to add others to
+  // d->xfrc_applied (the viewer's mouse perturbation).
+  void SetUserForces(std::function<void(const mjModel*, mjData*)> f) {
+    user_forces_ = std::move(f);
+  }
+  // Runtime switches (viewer toggles).
+  void SetOptions(const ControlOptions& o) { controller_->set_options(o); }
 
  private:
   void Init();
@@ -102,6 +110,7 @@ class Simulation {
   int fall_body_ = -1;
   RunSummary summary_;
   std::FILE* log_ = nullptr;
+  std::function<void(const mjModel*, mjData*)> user_forces_;
 };
 
 // Writes summary.json.
