@@ -43,7 +43,7 @@ add_library(mstep_render src/render.cc src/viewer.cc)
 target_include_directories(mstep_render PUBLIC include)
 target_link_libraries(mstep_render PUBLIC mstep glfw)
 
-add_executable(mstep_cli apps/mstep.cc apps/bench.cc apps/render_command.cc)
+add_executable(mstep_cli apps/mstep.cc apps/bench.cc apps/commands.cc apps/render_command.cc apps/paper_command.cc)
 set_target_properties(mstep_cli PROPERTIES OUTPUT_NAME mstep)
 target_link_libraries(mstep_cli PRIVATE mstep mstep_render CLI11::CLI11)
 

@@ -8,128 +8,17 @@
 #include <fstream>
 
 #include "bench.h"
+#include "commands.h"
 #include "mstep/config.h"
 #include "mstep/simulation.h"
 #include "mstep/viewer.h"
+#include "paper_command.h"
 #include "render_command.h"
 
 namespace fs = std::filesystem;
 using namespace mstep;
 
-namespace {
-
-// Runs a scenario and writes DIR/{summary.json, log.csv, scenario.yaml, controller.yaml}.
-int RunScenario(const Scenario& scenario, const std::string& out_dir) {
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw Error(out_dir + ": cannot create the output folder: " + ec.message());
-  Simulation sim(scenario);
-  {
-    std::ofstream(out_dir + "/scenario.yaml") << ToYaml(sim.scenario());
-    std::ofstream(out_dir + "/controller.yaml")
-        << ToYaml(LoadControllerConfig(scenario.controller));
-  }
-  sim.OpenLog(out_dir + "/log.csv");
-  const RunSummary s = sim.Run();
-  sim.CloseLog();
-  WriteRunOutputs(s, sim.robot(), out_dir);
-  fmt::print("{}: {} after {:.2f} s simulated, {} step(s), max CoM speed {:.2f} m/s\n", out_dir,
-             s.fell ? fmt::format("fell at {:.2f} s ({})", s.fall_time, s.fall_reason)
-                    : (s.recovered ? "recovered" : "standing, not yet at rest"),
-             s.sim_time, s.steps.size(), s.max_com_speed);
-  for (const StepRecord& st : s.steps)
-    fmt::print("  step {:5s} lift {:.3f} s  land {:.3f} s  length {:.3f} m\n", SideName(st.foot),
-               st.lift_time, st.land_time, st.length);
-  fmt::print("results in {}/summary.json and {}/log.csv\n", out_dir, out_dir);
-  return 0;
-}
-
-void Require(bool ok, const std::string& what) {
-  if (!ok) throw Error(what);
-}
-
-// Runs gnuplot on one of plots/*.gp for the folder, as PNG and SVG.
-void Gnuplot(const std::string& script, const std::string& dir) {
-  const std::string path = DataDir() + "/plots/" + script + ".gp";
-  Require(fs::exists(path), "plot: " + path + ": file not found");
-  for (const char* ext : {"png", "svg"}) {
-    const std::string cmd =
-        fmt::format("gnuplot -e \"dir='{}'; ext='{}'\" '{}' 2>&1", dir, ext, path);
-    std::FILE* p = popen(cmd.c_str(), "r");
-    Require(p != nullptr, "plot: cannot run gnuplot");
-    std::string output;
-    char buf[512];
-    while (std::fgets(buf, sizeof(buf), p)) output += buf;
-    const int status = pclose(p);
-    Require(status == 0, fmt::format("plot: gnuplot failed on {} for {}: {}", script, dir,
-                                     output.substr(0, output.find('\n'))));
-  }
-}
-
-// mstep plot DIR: the figures of a run folder.
-int PlotRun(const std::string& dir) {
-  for (const char* f : {"log.csv", "steps.csv"})
-    Require(fs::exists(dir + "/" + f),
-            "plot: " + dir + "/" + f + ": file not found (run mstep run or push first)");
-  Gnuplot("fig12", dir);
-  Gnuplot("cop", dir);
-  fmt::print(
-      "{}: fig12.png/svg (CoM from the top, swing foot), cop.png/svg (CoP, indicators, momentum)\n",
-      dir);
-  return 0;
-}
-
-struct SweepOptions {
-  double heading = 0, duration = 0.5, sim_time = 5.0;
-  std::string forces = "40:200:10";
-  bool stepping = true;
-};
-
-// mstep sweep: one push a force, survival and the first step's length.
-int Sweep(const SweepOptions& o, const std::string& dir) {
-  double lo = 0, hi = 0, step = 0;
-  Require(std::sscanf(o.forces.c_str(), "%lf:%lf:%lf", &lo, &hi, &step) == 3 && step > 0 &&
-              lo >= 0 && hi >= lo && std::isfinite(hi),
-          "sweep: --forces: expected FROM:TO:STEP with 0 <= FROM <= TO and STEP > 0, got '" +
-              o.forces + "'");
-  Require(o.duration >= 0 && std::isfinite(o.duration),
-          "sweep: --duration: expected a number >= 0");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  Require(!ec, dir + ": cannot create the output folder");
-  std::ofstream csv(dir + "/sweep.csv");
-  csv << "force,heading_deg,duration,fell,recovered,steps,first_step_length,max_com_speed\n";
-  double best = -1;
-  bool streak = true;
-  for (double f = lo; f <= hi + 1e-9; f += step) {
-    Scenario s;
-    s.robot = DefaultRobotPath();
-    s.controller = DefaultControllerPath();
-    s.sim_time = o.sim_time;
-    s.pushes.push_back(Push{1.0, o.duration, f, o.heading, "", Eigen::Vector3d::Zero()});
-    s.options.stepping = o.stepping;
-    Simulation sim(s);
-    const RunSummary r = sim.Run();
-    const double first = r.steps.empty() ? 0.0 : r.steps[0].length;
-    csv << fmt::format("{},{},{},{:d},{:d},{},{:.4f},{:.4f}\n", f, o.heading, o.duration, r.fell,
-                       r.recovered, r.steps.size(), first, r.max_com_speed);
-    fmt::print("{:6.1f} N  {:9s}  {} step(s)  first {:.3f} m\n", f,
-               r.fell        ? "fell"
-               : r.recovered ? "recovered"
-                             : "standing",
-               r.steps.size(), first);
-    streak = streak && r.recovered;
-    if (streak) best = f;
-  }
-  csv.close();
-  Gnuplot("sweep", dir);
-  fmt::print("largest force recovered from {} N up without a failure: {}\n", lo,
-             best >= 0 ? fmt::format("{} N", best) : "none");
-  fmt::print("results in {}/sweep.csv and {}/sweep.png\n", dir, dir);
-  return 0;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mstep: trajectory-free reactive stepping of a humanoid (Choi et al.)"};
@@ -173,6 +62,13 @@ int main(int argc, char** argv) {
   auto* view = app.add_subcommand("view", "Watch a scenario live and push the robot");
   view->add_option("scenario", view_scenario, "Scenario YAML (default: standing, no push)");
   view->add_option("--frames", view_frames, "Close after this many frames (0: when closed)");
+
+  PaperOptions paper_options;
+  bool paper_no_video = false, paper_no_sweeps = false;
+  auto* paper = app.add_subcommand("paper", "Run the paper's experiments and write a report");
+  paper->add_option("--out", out_dir, "Output folder")->required();
+  paper->add_flag("--no-video", paper_no_video, "Skip the videos and key-frame strips");
+  paper->add_flag("--no-sweeps", paper_no_sweeps, "Skip the force sweeps");
 
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "Figures from a run folder (gnuplot)");
@@ -233,6 +129,11 @@ int main(int argc, char** argv) {
     }
     if (*bench) return RunBench(bench_options);
     if (*plot) return PlotRun(plot_dir);
+    if (*paper) {
+      paper_options.video = !paper_no_video;
+      paper_options.sweeps = !paper_no_sweeps;
+      return RunPaper(out_dir, paper_options);
+    }
     if (*view) {
       Scenario s;
       if (view_scenario.empty()) {
@@ -246,7 +147,8 @@ int main(int argc, char** argv) {
     }
     if (*sweep) {
       sweep_options.stepping = !sweep_no_stepping;
-      return Sweep(sweep_options, out_dir);
+      Sweep(sweep_options, out_dir);
+      return 0;
     }
     if (*render) {
       const Scenario s = LoadScenario(render_scenario);

@@ -137,3 +137,32 @@ TEST(Figures, HeadlessRenderGivesFramesThatShowTheRobot) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Figures, PaperReportTabulatesEveryExperimentAsRun) {
+  const std::string dir = Temp("fig_paper");
+  std::string out;
+  ASSERT_EQ(Mstep("paper --no-video --no-sweeps --out " + dir, &out), 0) << out;
+  std::ifstream in(dir + "/report.md");
+  std::stringstream report;
+  report << in.rdbuf();
+  for (const char* name : {"forward_120", "forward_170", "diagonal_120",
+                           "diagonal_120_no_avoidance", "boxes", "backward_80", "multistep_130"}) {
+    std::ifstream js(dir + "/" + name + "/summary.json");
+    std::stringstream summary;
+    summary << js.rdbuf();
+    ASSERT_FALSE(summary.str().empty()) << name;
+    const bool fell = summary.str().find("\"fell\": true") != std::string::npos;
+    // The experiment's row states the outcome its own summary records.
+    const std::string text = report.str();
+    const std::size_t at = text.find(std::string("](") + name + "/) |");
+    ASSERT_NE(at, std::string::npos) << name;
+    const std::string row = text.substr(at, text.find('\n', at) - at);
+    EXPECT_EQ(row.find("| fell at") != std::string::npos, fell) << row;
+    EXPECT_TRUE(fs::exists(dir + "/" + name + "/fig12.png")) << name;
+  }
+  EXPECT_NE(report.str().find("| experiment | the paper | mstep |"), std::string::npos);
+}
+
+}  // namespace

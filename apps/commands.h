@@ -1,0 +1,38 @@
+// The commands of the mstep program that write a run's outputs.
+#pragma once
+
+#include <string>
+
+#include "mstep/config.h"
+#include "mstep/simulation.h"
+
+namespace mstep {
+
+void MakeFolder(const std::string& dir);
+void Require(bool ok, const std::string& what);
+
+// Runs a scenario into DIR: scenario.yaml, controller.yaml (what ran),
+// log.csv, summary.json, steps.csv.
+RunSummary RunToFolder(const Scenario& scenario, const std::string& out_dir);
+
+// mstep run / push: RunToFolder and a report on the terminal.
+int RunScenario(const Scenario& scenario, const std::string& out_dir);
+
+// Runs gnuplot on plots/NAME.gp for a folder, as PNG and SVG.
+void Gnuplot(const std::string& script, const std::string& dir);
+
+// mstep plot DIR: fig12 and cop figures of a run folder.
+int PlotRun(const std::string& dir);
+
+struct SweepOptions {
+  double heading = 0, duration = 0.5, sim_time = 5.0;
+  std::string forces = "40:200:10";
+  bool stepping = true;
+  bool quiet = false;
+};
+
+// mstep sweep: one push a force; sweep.csv and sweep.png. Returns the
+// largest force recovered with every weaker one recovered too (-1: none).
+double Sweep(const SweepOptions& options, const std::string& dir);
+
+}  // namespace mstep
