@@ -5,3 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 ./build/mstep run scenarios/demo.yaml --out results/demo
+./build/mstep plot results/demo
