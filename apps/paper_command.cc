@@ -88,17 +88,22 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
     sweeps +=
         "## Largest push recovered, 0.5 s, every weaker push recovered too\n\n"
         "| heading | with stepping | postural balance only |\n|---|---|---|\n";
-    const std::pair<double, const char*> headings[] = {{0, "forward"},
-                                                       {180, "backward"},
-                                                       {90, "left"},
-                                                       {-90, "right"},
-                                                       {45, "diagonal, forward-left"}};
-    for (const auto& [h, name] : headings) {
+    struct Heading {
+      double deg;
+      const char* name;  // in the table
+      const char* slug;  // folder
+    };
+    const Heading headings[] = {{0, "forward", "forward"},
+                                {180, "backward", "backward"},
+                                {90, "left", "left"},
+                                {-90, "right", "right"},
+                                {45, "diagonal, forward-left", "diagonal"}};
+    for (const auto& [h, name, slug] : headings) {
       so.heading = h;
       so.stepping = true;
-      const double with = h == 0 ? fwd : Sweep(so, dir + fmt::format("/sweep_{}", name));
+      const double with = h == 0 ? fwd : Sweep(so, dir + fmt::format("/sweep_{}", slug));
       so.stepping = false;
-      const double without = Sweep(so, dir + fmt::format("/sweep_{}_in_place", name));
+      const double without = Sweep(so, dir + fmt::format("/sweep_{}_in_place", slug));
       auto text = [](double f) { return f >= 0 ? fmt::format("{:.0f} N", f) : "none"; };
       sweeps += fmt::format("| {} | {} | {} |\n", name, text(with), text(without));
       fmt::print("sweep {:24s} stepping {:6s} in place {}\n", name, text(with), text(without));
