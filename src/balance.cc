@@ -82,10 +82,22 @@ Eigen::Vector3d MidFeetCom(const RobotState& s, double height) {
   return {mid.x(), mid.y(), height};
 }
 
+double StanceComHeight(const RobotModel& robot, const RobotState& s) {
+  // Feet moved apart from the default stance by e: each leg then spans e/2
+  // more, which it reaches only with the hips lower: h = sqrt(h_s² - (e/2)²).
+  // Held at the standing height instead, a split stance would ask for
+  // straight knees, and the robot would raise its arms to lift its CoM.
+  const Eigen::Vector2d stance = (s.feet[0].position - s.feet[1].position).head<2>();
+  const double e = (stance - robot.default_stance).norm();
+  const double hs = robot.standing_hip_height;
+  const double drop = hs - std::sqrt(std::max(hs * hs - 0.25 * e * e, 0.0));
+  return robot.standing_com_height - drop;
+}
+
 MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,
                                const ControllerConfig& config, Priority priority) {
   MomentumInputs in;
-  const Eigen::Vector3d r_Gd = MidFeetCom(s, robot.standing_com_height);
+  const Eigen::Vector3d r_Gd = MidFeetCom(s, StanceComHeight(robot, s));
   in.ldot_d =
       DesiredLinearMomentumRate(config.momentum, robot.mass, r_Gd, s, Eigen::Vector3d::Zero());
   in.kdot_d = DesiredAngularMomentumRate(config.momentum, s, Eigen::Vector3d::Zero());

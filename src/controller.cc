@@ -285,7 +285,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
     const bool recovering = s.time - last_touchdown_ < config_.stepping.recovery_time;
     inputs_ = PosturalBalance(robot_, s, config_,
                               recovering ? config_.stepping_priority : options_.balance_priority);
-    t.r_Gd = MidFeetCom(s, robot_.standing_com_height);
+    t.r_Gd = MidFeetCom(s, StanceComHeight(robot_, s));
     t.has_step_target = false;
   } else {
     StepTarget(s);

@@ -200,6 +200,7 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
     const double z = d->xpos[3 * hip + 2] - sole(d.get(), f).z();
     robot.standing_hip_height = std::max(robot.standing_hip_height, z);
   }
+  robot.default_stance = (sole(d.get(), robot.feet[0]) - sole(d.get(), robot.feet[1])).head<2>();
   MjDataPtr zero(mj_makeData(m));
   mj_forward(m, zero.get());
   robot.leg_length = 1e9;

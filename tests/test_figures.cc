@@ -148,7 +148,7 @@ TEST(Figures, PaperReportTabulatesEveryExperimentAsRun) {
   std::stringstream report;
   report << in.rdbuf();
   for (const char* name : {"forward_120", "forward_170", "diagonal_120",
-                           "diagonal_120_no_avoidance", "boxes", "backward_80", "multistep_130"}) {
+                           "diagonal_120_no_avoidance", "boxes", "backward_80", "multistep_100"}) {
     std::ifstream js(dir + "/" + name + "/summary.json");
     std::stringstream summary;
     summary << js.rdbuf();

@@ -90,8 +90,18 @@ TEST(Stepping, FootLandsNearTheTargetThatFollowedThePush) {
   EXPECT_LT((r.summary.steps[0].land_pos - r.s_des_at_touchdown).norm(), 0.12);
 }
 
-TEST(Stepping, SeveralStepsThenStandingStill) {
-  const SteppingRun r = Push(130, 180, true, 6.0);
+TEST(Stepping, ForwardPushOfThePaperRecoveredWithOneStep) {
+  // The paper's Fig. 9a: 120 N for 0.5 s forward (Δv ≤ 1.07 m/s), one step.
+  const SteppingRun r = Push(120, 0);
+  EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
+  ASSERT_GE(r.summary.steps.size(), 1u);
+  RecordProperty("step_length_120N", std::to_string(r.summary.steps[0].length));
+  EXPECT_GT(Advance(r.summary.steps[0], 0), 0.35);
+}
+
+TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {
+  // The paper's Fig. 10a: 120 N for 0.5 s at 45°; one step is not enough.
+  const SteppingRun r = Push(120, 45, true, 6.0);
   EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
   EXPECT_GE(r.summary.steps.size(), 2u);
 }

@@ -45,6 +45,10 @@ Eigen::Vector3d DesiredAngularMomentumRate(const MomentumGains& g, const RobotSt
 // r*_Gd: over the middle of the two soles, at the given height.
 Eigen::Vector3d MidFeetCom(const RobotState& s, double height);
 
+// The CoM height postural balance holds on the current stance: the standing
+// height, lowered as the feet move apart so the legs can reach.
+double StanceComHeight(const RobotModel& robot, const RobotState& s);
+
 // Postural balance: eq. (1)-(2) with l_d = 0, k_d = 0, r_Gd over the middle
 // of the feet at the standing CoM height; both feet support.
 MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,

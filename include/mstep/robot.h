@@ -60,6 +60,7 @@ struct RobotModel {
   double standing_pelvis_height = 0.0;
   double standing_hip_height = 0.0;  // hip joints above the soles, standing
   double leg_length = 0.0;           // hip joint to sole centre, leg straight
+  Eigen::Vector2d default_stance = Eigen::Vector2d::Zero();  // left sole minus right, standing
 
   const mjModel* m() const { return model.get(); }
   int nv() const { return nv_robot; }
