@@ -109,7 +109,10 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
   g1_.head(n).noalias() = WPhi.transpose() * w_target;
   g1_.head(n) = -g1_.head(n);
   auto beta = beta_.head(n);
-  const NnlsStatus status = nnls_.Solve(H, g1_.head(n), beta);
+  // Warm start from the last tick's forces when the support is the same: the
+  // problem is strictly convex, so only the iterations change, not the answer.
+  const NnlsStatus status = nnls_.Solve(H, g1_.head(n), beta, n == last_n_beta_);
+  last_n_beta_ = status.converged ? n : 0;
   if (!status.converged || !beta_.head(n).allFinite()) return false;
 
   out->hdot_a.noalias() = Phi * beta_.head(n);

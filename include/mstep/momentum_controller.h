@@ -88,6 +88,7 @@ class MomentumController {
   std::array<std::array<Eigen::Vector3d, 4>, 2> corners_;  // sole corners used (world)
   NnlsSolver nnls_;
   int n_beta_ = 0;
+  int last_n_beta_ = 0;  // size of the last solved stage 1 (its β warm-starts the next)
   std::array<int, 2> beta_offset_{-1, -1};
 
   // Stage 2 scratch.
