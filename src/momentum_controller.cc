@@ -274,20 +274,11 @@ bool MomentumController::ComputeTorques(const mjData* d, const RobotState& s,
   }
   if (!out->tau.allFinite()) return false;
   out->root_residual = out->tau.head<6>().norm();
-  out->saturated = 0;
-  for (int a = 0; a < m->nu; ++a) {
-    const double u = out->tau[robot_.actuator_dof[a]] / robot_.actuator_gear[a];
-    out->ctrl[a] = u;
-    if (m->actuator_ctrllimited[a]) {
-      out->ctrl[a] = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
-      out->saturated += out->ctrl[a] != u;
-    }
-  }
+  out->saturated = ToMotorCommands(out->tau, &out->ctrl);
   return true;
 }
 
 void MomentumController::FallbackCommand(const mjData* d, MomentumOutputs* out) const {
-  const mjModel* m = robot_.m();
   const TaskConfig& t = config_.tasks;
   // Stiff PD on the default pose with gravity and Coriolis compensation.
   Eigen::VectorXd& tau = out->tau;
@@ -297,12 +288,21 @@ void MomentumController::FallbackCommand(const mjData* d, MomentumOutputs* out) 
     double v = 10.0 * tau[j] + bias;  // roughly the limbs' inertia
     tau[j] = std::isfinite(v) ? v : 0.0;
   }
+  ToMotorCommands(tau, &out->ctrl);
+}
+
+int MomentumController::ToMotorCommands(const Eigen::VectorXd& tau, Eigen::VectorXd* ctrl) const {
+  const mjModel* m = robot_.m();
+  int saturated = 0;
   for (int a = 0; a < m->nu; ++a) {
-    double u = tau[robot_.actuator_dof[a]] / robot_.actuator_gear[a];
-    if (m->actuator_ctrllimited[a])
-      u = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
-    out->ctrl[a] = u;
+    const double u = tau[robot_.actuator_dof[a]] / robot_.actuator_gear[a];
+    (*ctrl)[a] = u;
+    if (m->actuator_ctrllimited[a]) {
+      (*ctrl)[a] = std::clamp(u, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
+      saturated += (*ctrl)[a] != u;
+    }
   }
+  return saturated;
 }
 
 }  // namespace mstep

@@ -82,3 +82,24 @@ TEST(Boxes, ComposedIntoTheModelAndHitTheTrunk) {
 
 }  // namespace
 }  // namespace mstep
+
+namespace mstep {
+namespace {
+
+TEST(Determinism, SameInputsSameResults) {
+  // A push with steps, twice: every recorded number must agree to the bit.
+  const Scenario s = test::PushScenario(90, 0.5, 30, true, 3.0);
+  Simulation a(s), b(s);
+  const RunSummary ra = a.Run(), rb = b.Run();
+  ASSERT_EQ(ra.steps.size(), rb.steps.size());
+  for (std::size_t i = 0; i < ra.steps.size(); ++i) {
+    EXPECT_EQ(ra.steps[i].lift_time, rb.steps[i].lift_time);
+    EXPECT_EQ(ra.steps[i].land_pos, rb.steps[i].land_pos);
+  }
+  EXPECT_EQ(ra.final_com, rb.final_com);
+  EXPECT_EQ(ra.fell, rb.fell);
+  for (int i = 0; i < a.m()->nq; ++i) EXPECT_EQ(a.d()->qpos[i], b.d()->qpos[i]);
+}
+
+}  // namespace
+}  // namespace mstep

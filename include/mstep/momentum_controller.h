@@ -75,6 +75,9 @@ class MomentumController {
   bool ComputeTorques(const mjData* d, const RobotState& s,
                       MomentumOutputs* out);  // stage 3
 
+  // Motor commands from generalised forces, clamped; returns how many clamped.
+  int ToMotorCommands(const Eigen::VectorXd& tau, Eigen::VectorXd* ctrl) const;
+
   const RobotModel& robot_;
   ControllerConfig config_;
   int nv_ = 0;
