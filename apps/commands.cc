@@ -73,8 +73,10 @@ int PlotRun(const std::string& dir) {
             "plot: " + dir + "/" + f + ": file not found (run mstep run or push first)");
   Gnuplot("fig12", dir);
   Gnuplot("cop", dir);
+  Gnuplot("lift_cop", dir);
   fmt::print(
-      "{}: fig12.png/svg (CoM from the top, swing foot), cop.png/svg (CoP, indicators, momentum)\n",
+      "{}: fig12 (CoM from the top, swing foot), cop (CoP, indicators, momentum), lift_cop "
+      "(CoP at lift), as PNG and SVG\n",
       dir);
   return 0;
 }

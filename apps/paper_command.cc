@@ -65,6 +65,7 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
     const RunSummary r = RunToFolder(s, sub);
     Gnuplot("fig12", sub);
     Gnuplot("cop", sub);
+    Gnuplot("lift_cop", sub);
     if (o.video) RenderScenario(s, sub, RenderOptions{});
     fmt::print("{:28s} {}\n", e.name, Outcome(r));
     table += fmt::format("| [{}]({}/) | {} | {} | {} | {} |\n", e.title, e.name, e.paper,
@@ -72,7 +73,10 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
     figures += fmt::format("### {}\n\n", e.title);
     if (o.video)
       figures += fmt::format("![key frames]({0}/strip.png)\n\n[video]({0}/video.mp4)\n\n", e.name);
-    figures += fmt::format("![CoM and swing foot]({0}/fig12.png) ![CoP]({0}/cop.png)\n\n", e.name);
+    figures += fmt::format(
+        "![CoM and swing foot]({0}/fig12.png) ![CoP]({0}/cop.png) ![CoP at lift]({0}/lift_cop.png)"
+        "\n\n",
+        e.name);
   }
 
   std::string sweeps;

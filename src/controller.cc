@@ -226,6 +226,13 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     step.foot = swing_;
     step.lift_time = s.time;
     step.lift_pos = s.foot(swing_).position.head<2>();
+    // Each foot's CoP as the last tick planned it, in the foot's frame about
+    // the sole centre (the paper's Fig. 5).
+    for (int side = 0; side < 2; ++side) {
+      const FootState& f = s.feet[side];
+      step.lift_cop[side] =
+          (f.rotation.transpose() * (outputs_.feet[side].cop - f.position)).head<2>();
+    }
     steps_.push_back(step);
   }
   if (next == Phase::kBalance && (phase_ == Phase::kLifting || phase_ == Phase::kLanding)) {

@@ -355,21 +355,23 @@ namespace mstep {
 void WriteStepsCsv(const RunSummary& s, const RobotModel& robot, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw Error(path + ": cannot write the steps");
-  out << "step,foot,lift_time,land_time,lift_x,lift_y,land_x,land_y,length,sole_length,sole_"
-         "width\n";
+  out << "step,foot,lift_time,land_time,lift_x,lift_y,land_x,land_y,length,sole_length,"
+         "sole_width,left_cop_x,left_cop_y,right_cop_x,right_cop_y\n";
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
     const Eigen::Vector2d& p = s.initial_feet[side];
-    out << fmt::format("0,{},0,0,{:.5f},{:.5f},{:.5f},{:.5f},0,{},{}\n", SideName(Side(side)),
+    out << fmt::format("0,{},0,0,{:.5f},{:.5f},{:.5f},{:.5f},0,{},{},,,,\n", SideName(Side(side)),
                        p.x(), p.y(), p.x(), p.y(), f.length, f.width);
   }
   for (std::size_t i = 0; i < s.steps.size(); ++i) {
     const StepRecord& st = s.steps[i];
     const FootModel& f = robot.foot(st.foot);
     out << fmt::format(
-        "{},{},{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{}\n", i + 1, SideName(st.foot),
+        "{},{},{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},", i + 1, SideName(st.foot),
         st.lift_time, st.land_time >= 0 ? fmt::format("{:.4f}", st.land_time) : "", st.lift_pos.x(),
         st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length, f.length, f.width);
+    out << fmt::format("{:.5f},{:.5f},{:.5f},{:.5f}\n", st.lift_cop[0].x(), st.lift_cop[0].y(),
+                       st.lift_cop[1].x(), st.lift_cop[1].y());
   }
 }
 

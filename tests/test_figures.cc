@@ -49,7 +49,7 @@ TEST(Figures, Fig12FootprintsAreWhereTheStepsLanded) {
   ASSERT_EQ(Mstep("push --force 90 --duration 0.5 --heading 0 --sim-time 3 --out " + dir, &out), 0)
       << out;
   ASSERT_EQ(Mstep("plot " + dir, &out), 0) << out;
-  for (const char* f : {"fig12.png", "fig12.svg", "cop.png", "cop.svg"})
+  for (const char* f : {"fig12.png", "fig12.svg", "cop.png", "cop.svg", "lift_cop.png"})
     EXPECT_GT(fs::file_size(dir + "/" + f), 1000u) << f;
   // steps.csv, which fig12 draws the footprints from: the two feet at the
   // start, then each step's landing as in summary.json.
@@ -60,6 +60,12 @@ TEST(Figures, Fig12FootprintsAreWhereTheStepsLanded) {
   summary << js.rdbuf();
   const std::string land = "\"land_pos\": [" + steps[3][6] + ", " + steps[3][7] + "]";
   EXPECT_NE(summary.str().find(land), std::string::npos) << land << "\n" << summary.str();
+  // The CoPs at lift (the Fig. 5 analogue) lie on the soles they belong to.
+  for (int c = 11; c <= 14; ++c) {
+    const double v = std::stod(steps[3][c]);
+    const double half = std::stod(steps[3][c % 2 == 1 ? 9 : 10]) / 2;
+    EXPECT_LE(std::abs(v), half + 1e-9) << steps[0][c];
+  }
   // The swing foot path of panel (b) is in the log during the swing.
   const auto log = ReadCsv(dir + "/log.csv");
   int col = -1;

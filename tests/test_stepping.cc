@@ -106,6 +106,19 @@ TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {
   EXPECT_GE(r.summary.steps.size(), 2u);
 }
 
+TEST(Stepping, DiagonalPushWithoutAvoidanceStrikesTheSupportLeg) {
+  // The paper's Fig. 10b: without the triangle rule the swing foot hits the
+  // support leg. Here it does with the rule too (the rule moves s_des, not the
+  // path), so the test asserts the contact and reports the outcome.
+  Scenario s = test::PushScenario(120, 0.5, 45, true, 6.0);
+  s.options.collision_avoidance = false;
+  Simulation sim(s);
+  const RunSummary r = sim.Run();
+  EXPECT_GT(r.foot_collisions, 0);
+  RecordProperty("fell_without_avoidance", r.fell ? "true" : "false");
+  RecordProperty("foot_collisions", std::to_string(r.foot_collisions));
+}
+
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
   const Scenario s = LoadScenario(MSTEP_SOURCE_DIR "/scenarios/boxes.yaml");
   Simulation sim(s);

@@ -47,6 +47,9 @@ struct StepRecord {
   double land_time = -1.0;  // < 0 while in the air
   Eigen::Vector2d lift_pos = Eigen::Vector2d::Zero();
   Eigen::Vector2d land_pos = Eigen::Vector2d::Zero();
+  // Each foot's CoP (left, right) at the instant of lift, foot frame, about
+  // the sole centre (m).
+  std::array<Eigen::Vector2d, 2> lift_cop{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   double length = 0.0;  // horizontal distance the foot travelled (m)
 };
 
