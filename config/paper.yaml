@@ -19,6 +19,7 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   swing_foot_weight: 400     # swing foot to T_d
   posture_weight: 0.05       # weak pull of every joint to the default pose (null space)
   pelvis_weight: 10.0        # pelvis upright, heading free: keeps the trunk up under angular priority
+  leg_twist_weight: 0        # the swing leg's twist about the vertical (hip and ankle) held at the default pose (0: off): the swivel is redundant with the swing-foot task, and left free it can drift to the joint limits in a fast swing and the foot spins
   regularization: 1.0e-4
   upper_body_kp: 200
   upper_body_kd: 28
@@ -26,6 +27,8 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   posture_kd: 15
   pelvis_kp: 100
   pelvis_kd: 20
+  leg_twist_kp: 100
+  leg_twist_kd: 20
   swing_kp: 500              # swing foot: reaches s_proj in ~0.25 s without overshoot
   swing_kd: 45               # ≈ 2√kp, critically damped
   swing_rot_kp: 150
@@ -56,7 +59,9 @@ stepping:                    # Sec. III-IV
   max_landing_time: 0.2        # s: a landing still in the air after this plants the foot where it is; the next step takes the rest
   l0: 0.2                      # collision triangle half base (m): sole half width + shank radius + margin
   ld: 0.8                      # collision triangle height (m)
+  swing_clearance: 0.0         # m (0: off): with avoidance on, the swing sole keeps this clear of the support sole, a straight path to s_proj that would overlap them going round a corner of the support foot instead (the paper moves s_des only, which leaves the path crossing the support leg)
   max_step_length: 0.8         # s_des kept within this of the support foot (m): leg reach
   min_step_width: 0.15         # s_des at least this far from the support foot on the swing side (m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs
+  hold_step_side: false        # decide before the lift whether the step crosses over the support foot, and hold it through the swing: otherwise s_des can flip from one side of the support foot to the other in mid-air
   settle_time: 0.15            # after touchdown, before deciding to step again (s)
   recovery_time: 1.0           # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet

@@ -32,12 +32,15 @@ template <class A>
 void Serialize(A* a, TaskConfig* c) {
   a->Visit("momentum_weight", &c->momentum_weight, Bound::kPositive);
   a->Visit("upper_body_weight", &c->upper_body_weight, Bound::kNonNegative);
+  a->Visit("leg_twist_weight", &c->leg_twist_weight, Bound::kNonNegative);
   a->Visit("swing_foot_weight", &c->swing_foot_weight, Bound::kNonNegative);
   a->Visit("posture_weight", &c->posture_weight, Bound::kNonNegative);
   a->Visit("pelvis_weight", &c->pelvis_weight, Bound::kNonNegative);
   a->Visit("regularization", &c->regularization, Bound::kPositive);
   a->Visit("upper_body_kp", &c->upper_body_kp, Bound::kNonNegative);
   a->Visit("upper_body_kd", &c->upper_body_kd, Bound::kNonNegative);
+  a->Visit("leg_twist_kp", &c->leg_twist_kp, Bound::kNonNegative);
+  a->Visit("leg_twist_kd", &c->leg_twist_kd, Bound::kNonNegative);
   a->Visit("posture_kp", &c->posture_kp, Bound::kNonNegative);
   a->Visit("posture_kd", &c->posture_kd, Bound::kNonNegative);
   a->Visit("pelvis_kp", &c->pelvis_kp, Bound::kNonNegative);
@@ -76,8 +79,10 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("swing_follows_com", &c->swing_follows_com);
   a->Visit("l0", &c->l0, Bound::kNonNegative);
   a->Visit("ld", &c->ld, Bound::kNonNegative);
+  a->Visit("swing_clearance", &c->swing_clearance, Bound::kNonNegative);
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
   a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
+  a->Visit("hold_step_side", &c->hold_step_side);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);
 }

@@ -77,6 +77,72 @@ bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
   return true;
 }
 
+namespace {
+// Does the segment a-b pass through the open box |x| < hx, |y| < hy?
+bool SegmentCrossesBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double hx, double hy) {
+  double t0 = 0.0, t1 = 1.0;
+  const Eigen::Vector2d d = b - a;
+  const double lo[2] = {-hx, -hy}, hi[2] = {hx, hy};
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(d[i]) < 1e-12) {
+      if (a[i] <= lo[i] || a[i] >= hi[i]) return false;
+      continue;
+    }
+    double ta = (lo[i] - a[i]) / d[i], tb = (hi[i] - a[i]) / d[i];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 >= t1) return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
+                         const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
+                         const Eigen::Vector2d& half_size, Eigen::Vector2d* via) {
+  const double fn = support_forward.norm();
+  if (fn < 1e-9 || half_size.minCoeff() <= 0) return false;
+  const Eigen::Vector2d ex = support_forward / fn, ey(-ex.y(), ex.x());
+  auto local = [&](const Eigen::Vector2d& w) {
+    return Eigen::Vector2d((w - support).dot(ex), (w - support).dot(ey));
+  };
+  const Eigen::Vector2d p = local(swing), t = local(target);
+  const double hx = half_size.x(), hy = half_size.y();
+  // Paths are tested against a box a centimetre smaller than the one whose
+  // corners they run through, so a foot at a corner is free to go on.
+  constexpr double kSlack = 0.01;
+  const double cx = hx - kSlack, cy = hy - kSlack;
+  if (std::abs(t.x()) < cx && std::abs(t.y()) < cy) return false;  // target itself too close
+  if (!SegmentCrossesBox(p, t, cx, cy)) return false;
+  Eigen::Vector2d best_local;
+  if (std::abs(p.x()) < cx && std::abs(p.y()) < cy) {
+    // Already too close: straight out across the nearer long side.
+    best_local = Eigen::Vector2d(p.x(), p.y() >= 0 ? hy : -hy);
+  } else {
+    // Shortest path around the box through one corner or two adjacent ones.
+    const std::array<Eigen::Vector2d, 4> c = {Eigen::Vector2d(hx, hy), Eigen::Vector2d(hx, -hy),
+                                              Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(-hx, hy)};
+    double best = 1e18;
+    for (int i = 0; i < 4; ++i) {
+      if (SegmentCrossesBox(p, c[i], cx, cy)) continue;
+      double cost = 1e18;
+      if (!SegmentCrossesBox(c[i], t, cx, cy)) cost = (c[i] - t).norm();
+      for (int j : {(i + 1) % 4, (i + 3) % 4})
+        if (!SegmentCrossesBox(c[j], t, cx, cy))
+          cost = std::min(cost, (c[i] - c[j]).norm() + (c[j] - t).norm());
+      cost += (p - c[i]).norm();
+      if (cost < best) {
+        best = cost;
+        best_local = c[i];
+      }
+    }
+    if (best >= 1e18) return false;
+  }
+  *via = support + best_local.x() * ex + best_local.y() * ey;
+  return true;
+}
+
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
                                   double L) {
   const Eigen::Vector3d dir = s_des - com;
@@ -108,13 +174,18 @@ void Controller::StepTarget(const RobotState& s) {
   const double max_len = config_.stepping.max_step_length;
   if (reach.norm() > max_len) s_des = sup + max_len * reach.normalized();
   // Keep a stance width on the swing foot's own side (a forward push puts
-  // s_des on the midline); clearly across the support foot is a crossover step.
+  // s_des on the midline); clearly across the support foot is a crossover
+  // step. With hold_step_side, which of the two is decided while preparing
+  // and held through the swing, so the target cannot flip from one side of
+  // the support foot to the other in mid-air.
   const double w = config_.stepping.min_step_width;
   if (w > 0) {
     Eigen::Vector2d lateral = s.foot(support).rotation.col(1).head<2>().normalized();
     if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
     const double d = (s_des - sup).dot(lateral);
-    if (d > -0.5 * w && d < w) s_des += (w - d) * lateral;
+    if (phase_ == Phase::kPreparatory || !config_.stepping.hold_step_side)
+      crossover_ = d < -0.5 * w;
+    if (!crossover_ && d < w) s_des += (w - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;
   telemetry_.avoidance_active =
@@ -154,6 +225,7 @@ void Controller::SteppingInputs(const RobotState& s) {
     r_Gd += c.alpha * s_lat;
     in.support = {true, true};
     in.has_swing = false;
+    telemetry_.detour_active = false;
   } else {
     in.support = {support == Side::kLeft, support == Side::kRight};
     in.has_swing = true;
@@ -166,12 +238,29 @@ void Controller::SteppingInputs(const RobotState& s) {
     // stay above the ground; aim at least at the ground (s_des itself).
     if (phase_ == Phase::kLanding && c.land_on_ground) L = std::max(L, (s_des3 - s.com).norm());
     telemetry_.s_proj = ProjectStepTarget(s.com, s_des3, L);
-    in.swing_position_d = telemetry_.s_proj;
     const FootState& sw = s.foot(swing_);
+    in.swing_position_d = telemetry_.s_proj;
     // A landing that cannot catch a target running ahead plants the foot where
     // it is; the next step takes what momentum is left.
     if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time)
       in.swing_position_d << sw.position.x(), sw.position.y(), sup.position.z() - 0.05;
+    // Around the support foot, not through it (Sec. III-D): moving s_des
+    // alone leaves the straight path to it crossing the support leg.
+    telemetry_.detour_active = false;
+    if (options_.collision_avoidance && c.swing_clearance > 0) {
+      // The keep-out box: where the swing sole's centre would overlap the
+      // support sole (both soles heading the same way), plus the clearance.
+      const FootModel& fm = robot_.feet[Index(support)];
+      const Eigen::Vector2d half(fm.length + c.swing_clearance, fm.width + c.swing_clearance);
+      Eigen::Vector2d via;
+      if (DetourAroundSupport(sw.position.head<2>(), in.swing_position_d.head<2>(),
+                              sup.position.head<2>(), sup.rotation.col(0).head<2>(), half, &via)) {
+        in.swing_position_d.head<2>() = via;
+        in.swing_position_d.z() =
+            std::max(in.swing_position_d.z(), sup.position.z() + c.lift_clearance);
+        telemetry_.detour_active = true;
+      }
+    }
     // Lift-off first: a sole still on the ground would be dragged by friction.
     if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + c.lift_clearance)
       in.swing_position_d.head<2>() = sw.position.head<2>();
@@ -220,6 +309,7 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     const double dr = (s.feet[1].position.head<2>() - target).norm();
     swing_ = dl > dr ? Side::kLeft : Side::kRight;
     swing_lifted_ = false;
+    crossover_ = false;
   }
   if (next == Phase::kLifting) {
     StepRecord step;
@@ -294,6 +384,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
                               recovering ? config_.stepping_priority : options_.balance_priority);
     t.r_Gd = MidFeetCom(s, StanceComHeight(robot_, s));
     t.has_step_target = false;
+    t.avoidance_active = t.detour_active = false;
   } else {
     StepTarget(s);
     SteppingInputs(s);

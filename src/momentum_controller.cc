@@ -182,6 +182,17 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     g2_[j] -= t.upper_body_weight * pd_[j];
   }
 
+  // Swing leg twist: with the swing foot's pose a task, the leg's swivel
+  // about the vertical is redundant; left to the weak posture it drifts until
+  // the hip or ankle reaches its limit and the foot spins.
+  if (in.has_swing && t.leg_twist_weight > 0) {
+    DefaultPoseAcceleration(d, t.leg_twist_kp, t.leg_twist_kd, &pd_);
+    for (int j : robot_.feet[Index(in.swing)].twist_dofs) {
+      H2_(j, j) += t.leg_twist_weight;
+      g2_[j] -= t.leg_twist_weight * pd_[j];
+    }
+  }
+
   // Pelvis upright (heading free): ‖R q̈_root,ω - a_d‖² with the root's
   // angular dofs in the pelvis frame, so the task is diagonal in them.
   if (t.pelvis_weight > 0) {

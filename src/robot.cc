@@ -1,6 +1,7 @@
 #include "mstep/robot.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -201,6 +202,25 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
     robot.standing_hip_height = std::max(robot.standing_hip_height, z);
   }
   robot.default_stance = (sole(d.get(), robot.feet[0]) - sole(d.get(), robot.feet[1])).head<2>();
+  // Leg twist dofs: in each leg's chain, those turning about an axis within
+  // 25° of vertical in the standing pose (a ball joint's local z when its
+  // body stands upright, a hinge whose axis is vertical).
+  for (FootModel& f : robot.feet) {
+    for (int b = f.body; b > 0 && b != robot.pelvis; b = m->body_parentid[b]) {
+      for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+        const int dof = m->jnt_dofadr[j];
+        if (m->jnt_type[j] == mjJNT_HINGE) {
+          if (std::abs(d->xaxis[3 * j + 2]) > std::cos(25 * M_PI / 180))
+            f.twist_dofs.push_back(dof);
+        } else if (m->jnt_type[j] == mjJNT_BALL) {
+          for (int k = 0; k < 3; ++k)  // column k of the body's rotation: its local axis k
+            if (std::abs(d->xmat[9 * b + 6 + k]) > std::cos(25 * M_PI / 180))
+              f.twist_dofs.push_back(dof + k);
+        }
+      }
+    }
+    std::sort(f.twist_dofs.begin(), f.twist_dofs.end());
+  }
   MjDataPtr zero(mj_makeData(m));
   mj_forward(m, zero.get());
   robot.leg_length = 1e9;

@@ -82,6 +82,8 @@ void Simulation::Reset() {
   controller_ = std::make_unique<Controller>(robot_, config_, options);
   box_released_.assign(scenario_.boxes.size(), false);
   summary_ = RunSummary{};
+  lift_measured_.clear();
+  lift_measured_.reserve(64);
   summary_.initial_com = Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * robot_.pelvis);
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot_.feet[side];
@@ -207,7 +209,22 @@ void Simulation::Step() {
   mjData* d = data_.get();
   mj_step1(m, d);
   ComputeRobotState(robot_, d, workspace_.get(), &state_);
+  const std::size_t steps_before = controller_->steps().size();
   controller_->Tick(d, state_, d->ctrl);
+  if (controller_->steps().size() > steps_before) {
+    // A lift this tick: the CoPs the contacts of the last step measured, in
+    // each foot's frame about its sole centre.
+    std::array<Eigen::Vector2d, 2> cop{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+    std::array<bool, 2> contact{false, false};
+    for (int side = 0; side < 2; ++side) {
+      const FootState& f = state_.feet[side];
+      contact[side] = measured_[side].contact;
+      if (!contact[side]) continue;
+      const Eigen::Vector3d p(measured_[side].cop.x(), measured_[side].cop.y(), f.position.z());
+      cop[side] = (f.rotation.transpose() * (p - f.position)).head<2>();
+    }
+    lift_measured_.emplace_back(cop, contact);
+  }
   ApplyPerturbations();
   mj_step2(m, d);
   MeasureContacts();
@@ -236,6 +253,10 @@ RunSummary Simulation::Summary() const {
                                           " touched the ground"
                                     : "pelvis below 60 % of its standing height";
   s.steps = controller_->steps();
+  for (std::size_t i = 0; i < s.steps.size() && i < lift_measured_.size(); ++i) {
+    s.steps[i].lift_cop_measured = lift_measured_[i].first;
+    s.steps[i].lift_contact = lift_measured_[i].second;
+  }
   s.solver_failures = controller_->solver_failures();
   s.sim_time = data_->time;
   s.final_com = state_.com;
@@ -259,7 +280,8 @@ void Simulation::OpenLog(const std::string& path) {
              "plan_right_fx,plan_right_fz,plan_right_cop_x,plan_right_cop_y,"
              "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
              "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,"
-             "saturated,left_tilt,right_tilt\n");
+             "saturated,left_tilt,right_tilt,left_x,left_y,left_yaw,right_x,right_y,right_yaw,"
+             "swing_target_x,swing_target_y,swing_target_z,avoidance,detour\n");
 }
 
 void Simulation::CloseLog() {
@@ -308,9 +330,17 @@ void Simulation::WriteLogRow() {
   fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", o.hdot_a[0], o.hdot_a[1],
              o.hdot_a[2], o.hdot_a[3], o.hdot_a[4], o.hdot_a[5]);
   const Eigen::Vector2d tilt = TrunkTilt();
-  fmt::print(log_, "{:.5f},{:.5f},{},{:.4f},{:.4f}\n", tilt.x(), tilt.y(), o.saturated,
+  fmt::print(log_, "{:.5f},{:.5f},{},{:.4f},{:.4f},", tilt.x(), tilt.y(), o.saturated,
              std::acos(std::clamp(s.feet[0].rotation(2, 2), -1.0, 1.0)),
              std::acos(std::clamp(s.feet[1].rotation(2, 2), -1.0, 1.0)));
+  for (const FootState& f : s.feet)
+    fmt::print(log_, "{:.5f},{:.5f},{:.4f},", f.position.x(), f.position.y(),
+               std::atan2(f.rotation(1, 0), f.rotation(0, 0)));
+  const bool has_swing_target = in.has_swing;
+  fmt::print(log_, "{},{},{},{:d},{:d}\n", opt(has_swing_target, in.swing_position_d.x()),
+             opt(has_swing_target, in.swing_position_d.y()),
+             opt(has_swing_target, in.swing_position_d.z()), t.avoidance_active ? 1 : 0,
+             t.detour_active ? 1 : 0);
 }
 
 void WriteSummaryJson(const RunSummary& s, const std::string& path) {
@@ -356,12 +386,13 @@ void WriteStepsCsv(const RunSummary& s, const RobotModel& robot, const std::stri
   std::ofstream out(path);
   if (!out) throw Error(path + ": cannot write the steps");
   out << "step,foot,lift_time,land_time,lift_x,lift_y,land_x,land_y,length,sole_length,"
-         "sole_width,left_cop_x,left_cop_y,right_cop_x,right_cop_y\n";
+         "sole_width,left_cop_x,left_cop_y,right_cop_x,right_cop_y,left_cop_measured_x,"
+         "left_cop_measured_y,right_cop_measured_x,right_cop_measured_y\n";
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
     const Eigen::Vector2d& p = s.initial_feet[side];
-    out << fmt::format("0,{},0,0,{:.5f},{:.5f},{:.5f},{:.5f},0,{},{},,,,\n", SideName(Side(side)),
-                       p.x(), p.y(), p.x(), p.y(), f.length, f.width);
+    out << fmt::format("0,{},0,0,{:.5f},{:.5f},{:.5f},{:.5f},0,{},{},,,,,,,,\n",
+                       SideName(Side(side)), p.x(), p.y(), p.x(), p.y(), f.length, f.width);
   }
   for (std::size_t i = 0; i < s.steps.size(); ++i) {
     const StepRecord& st = s.steps[i];
@@ -370,8 +401,13 @@ void WriteStepsCsv(const RunSummary& s, const RobotModel& robot, const std::stri
         "{},{},{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},", i + 1, SideName(st.foot),
         st.lift_time, st.land_time >= 0 ? fmt::format("{:.4f}", st.land_time) : "", st.lift_pos.x(),
         st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length, f.length, f.width);
-    out << fmt::format("{:.5f},{:.5f},{:.5f},{:.5f}\n", st.lift_cop[0].x(), st.lift_cop[0].y(),
+    out << fmt::format("{:.5f},{:.5f},{:.5f},{:.5f}", st.lift_cop[0].x(), st.lift_cop[0].y(),
                        st.lift_cop[1].x(), st.lift_cop[1].y());
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector2d& c = st.lift_cop_measured[side];
+      out << (st.lift_contact[side] ? fmt::format(",{:.5f},{:.5f}", c.x(), c.y()) : ",,");
+    }
+    out << "\n";
   }
 }
 

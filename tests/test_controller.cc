@@ -1,5 +1,6 @@
 // The higher-level controller: the phase machine as a table, the collision
-// avoidance triangle and s_proj's geometry.
+// avoidance triangle, the swing foot's detour round the support foot and
+// s_proj's geometry.
 #include <gtest/gtest.h>
 
 #include "mstep/controller.h"
@@ -74,6 +75,77 @@ TEST(CollisionAvoidance, MovesTargetsOutOfTheTriangleOnly) {
   Eigen::Vector2d ahead(0.05, 0.05);  // inside, nearer the front edge: moves forward
   EXPECT_TRUE(AvoidFootCollision(swing, support, 0.1, 0.3, &ahead));
   EXPECT_GT(ahead.x(), 0.05);
+}
+
+// Is a point strictly inside the box |x| < hx, |y| < hy about `c`, axis-aligned?
+bool InsideBox(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eigen::Vector2d& half) {
+  return std::abs(p.x() - c.x()) < half.x() && std::abs(p.y() - c.y()) < half.y();
+}
+
+// Does the straight segment a-b pass through the box (sampled finely)?
+bool PathEntersBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                   const Eigen::Vector2d& half) {
+  for (int i = 0; i <= 1000; ++i)
+    if (InsideBox(a + (b - a) * (i / 1000.0), c, half)) return true;
+  return false;
+}
+
+TEST(SwingDetour, LeavesAPathBesideTheSupportFootAlone) {
+  // A forward step of the left foot 0.18 m beside the right foot: the soles
+  // (0.22 x 0.09, 2 cm clearance) never overlap on the way.
+  const Eigen::Vector2d support(0, -0.09), fwd(1, 0), half(0.24, 0.11);
+  Eigen::Vector2d via;
+  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {0.5, 0.09}, support, fwd, half, &via));
+  // Behind the support foot, going away from it.
+  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {-0.4, 0.2}, support, fwd, half, &via));
+}
+
+TEST(SwingDetour, SendsACrossoverRoundACornerOfTheSupportFoot) {
+  // Right foot crossing to the left of the left foot, straight through it.
+  const Eigen::Vector2d support(0, 0.09), fwd(1, 0), half(0.24, 0.11);
+  const Eigen::Vector2d swing(0.05, -0.09), target(0.05, 0.35);
+  ASSERT_TRUE(PathEntersBox(swing, target, support, half));
+  Eigen::Vector2d via;
+  ASSERT_TRUE(DetourAroundSupport(swing, target, support, fwd, half, &via));
+  // A corner of the box, reached without entering it; the nearer (front) side.
+  EXPECT_NEAR(std::abs(via.x() - support.x()), half.x(), 1e-12);
+  EXPECT_NEAR(std::abs(via.y() - support.y()), half.y(), 1e-12);
+  EXPECT_GT(via.x(), support.x());
+  const Eigen::Vector2d inner = half - Eigen::Vector2d::Constant(0.011);
+  EXPECT_FALSE(PathEntersBox(swing, via, support, inner));
+  // Following the detour, tick after tick, reaches the target without ever
+  // putting the sole inside the box.
+  Eigen::Vector2d p = swing;
+  for (int i = 0; i < 400 && (p - target).norm() > 1e-3; ++i) {
+    Eigen::Vector2d goal = target;
+    if (DetourAroundSupport(p, target, support, fwd, half, &via)) goal = via;
+    const Eigen::Vector2d d = goal - p;
+    p += d.norm() > 0.005 ? Eigen::Vector2d(0.005 * d.normalized()) : d;
+    ASSERT_FALSE(InsideBox(p, support, inner)) << "step " << i << " at " << p.transpose();
+  }
+  EXPECT_LT((p - target).norm(), 1e-3);
+}
+
+TEST(SwingDetour, FollowsTheSupportFootsHeading) {
+  // The same crossover, support foot turned 90 degrees: the box turns too.
+  const Eigen::Vector2d support(0, 0), fwd(0, 1), half(0.24, 0.11);
+  Eigen::Vector2d via;
+  // Along the foot (its x is world y): a path 0.2 m to the side is clear ...
+  EXPECT_FALSE(DetourAroundSupport({0.2, -0.5}, {0.2, 0.5}, support, fwd, half, &via));
+  // ... one 0.05 m to the side is not.
+  ASSERT_TRUE(DetourAroundSupport({0.05, -0.5}, {0.05, 0.5}, support, fwd, half, &via));
+  EXPECT_NEAR(std::abs(via.x()), half.y(), 1e-12);
+  EXPECT_NEAR(std::abs(via.y()), half.x(), 1e-12);
+}
+
+TEST(SwingDetour, TargetsTooCloseOrFeetAlreadyOverlappingAreHandled) {
+  const Eigen::Vector2d support(0, 0), fwd(1, 0), half(0.24, 0.11);
+  Eigen::Vector2d via;
+  // A target on the support foot itself: nothing a detour can do.
+  EXPECT_FALSE(DetourAroundSupport({0, -0.5}, {0.05, 0.0}, support, fwd, half, &via));
+  // A swing foot already overlapping heads straight out across the long side.
+  ASSERT_TRUE(DetourAroundSupport({0.1, -0.05}, {0.1, 0.5}, support, fwd, half, &via));
+  EXPECT_EQ(via, Eigen::Vector2d(0.1, -half.y()));
 }
 
 TEST(StepTarget, SprojIsAtLFromTheComTowardSdes) {

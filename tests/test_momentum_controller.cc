@@ -96,6 +96,44 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
   }
 }
 
+TEST_F(MomentumControllerTest, SwingLegTwistIsDampedOnlyWhenAsked) {
+  // The left leg swings (the right foot supports alone) with its hip twisting
+  // at 2 rad/s. The twist is redundant with the swing-foot pose, so only the
+  // leg-twist task says what happens to it: with the task on, stage 2 asks
+  // for the task's own PD acceleration.
+  Settle(0.3);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  const int hip_twist = robot.feet[0].twist_dofs.front();
+  d->qvel[hip_twist] = 2.0;
+  mj_step1(robot.m(), d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  auto twist_acc = [&](double weight) {
+    ControllerConfig config = config_;
+    config.tasks.leg_twist_weight = weight;
+    config.tasks.leg_twist_kp = 0.0;
+    config.tasks.leg_twist_kd = 20.0;
+    MomentumController mc(robot, config);
+    MomentumInputs in = PosturalBalance(robot, s, config, Priority::kAngular);
+    in.support = {false, true};
+    in.has_swing = true;
+    in.swing = Side::kLeft;
+    in.swing_position_d = s.feet[0].position + Eigen::Vector3d(0, 0, 0.05);
+    in.swing_rotation_d = s.feet[0].rotation;
+    in.swing_velocity_d.setZero();
+    MomentumOutputs out;
+    EXPECT_TRUE(mc.Compute(d, s, in, &out));
+    return out.qacc[hip_twist];
+  };
+  const double on = twist_acc(1e4);
+  EXPECT_NEAR(on, -20.0 * 2.0, 0.1 * 40.0);
+  // Off, the twist is left to the weak posture term and the other tasks.
+  const double off = twist_acc(0.0);
+  EXPECT_GT(std::abs(off - on), 5.0);
+}
+
 TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
   RobotState s = SettleAndReadState(0.1);
   const RobotModel& robot = sim_->robot();

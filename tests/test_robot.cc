@@ -122,6 +122,31 @@ TEST_F(RobotTest, FootBiasAccelerationMatchesFiniteDifference) {
   }
 }
 
+TEST_F(RobotTest, LegTwistDofsTurnEachFootAboutTheVertical) {
+  const mjModel* m = robot_.m();
+  for (int i = 0; i < m->nq; ++i) d_->qpos[i] = robot_.default_qpos[i];
+  mj_forward(m, d_.get());
+  std::vector<double> jacr(3 * m->nv);
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot_.feet[side];
+    // This robot: the twist of the hip and of the ankle, nothing else.
+    ASSERT_EQ(f.twist_dofs.size(), 2u) << SideName(Side(side));
+    mj_jacBody(m, d_.get(), nullptr, jacr.data(), f.body);
+    for (int dof : f.twist_dofs) {
+      // The foot's angular velocity per unit of this dof: its world axis.
+      const Eigen::Vector3d axis(jacr[dof], jacr[m->nv + dof], jacr[2 * m->nv + dof]);
+      EXPECT_GT(std::abs(axis.z()), std::cos(25 * M_PI / 180) * axis.norm()) << "dof " << dof;
+      // In this leg's chain, not the other's.
+      const int body = m->dof_bodyid[dof];
+      bool in_chain = false;
+      for (int b = f.body; b > 0; b = m->body_parentid[b]) in_chain |= b == body;
+      EXPECT_TRUE(in_chain) << "dof " << dof;
+    }
+  }
+  for (int dof : robot_.feet[0].twist_dofs)
+    for (int other : robot_.feet[1].twist_dofs) EXPECT_NE(dof, other);
+}
+
 TEST_F(RobotTest, DescriptionErrorsNameFileAndKey) {
   const std::string dir = ::testing::TempDir();
   auto write = [&](const std::string& name, const std::string& text) {

@@ -97,6 +97,16 @@ TEST(Stepping, ForwardPushOfThePaperRecoveredWithOneStep) {
   ASSERT_GE(r.summary.steps.size(), 1u);
   RecordProperty("step_length_120N", std::to_string(r.summary.steps[0].length));
   EXPECT_GT(Advance(r.summary.steps[0], 0), 0.35);
+  // Fig. 5: at the lift, the support foot was on the ground with its measured
+  // CoP inside the sole, toward the toes (the push is forward).
+  const StepRecord& st = r.summary.steps[0];
+  const int support = 1 - Index(st.foot);
+  const RobotModel robot = LoadRobot(test::RobotPath());
+  ASSERT_TRUE(st.lift_contact[support]);
+  const Eigen::Vector2d cop = st.lift_cop_measured[support];
+  EXPECT_LE(std::abs(cop.x()), robot.feet[support].length / 2 + 1e-3);
+  EXPECT_LE(std::abs(cop.y()), robot.feet[support].width / 2 + 1e-3);
+  EXPECT_GT(cop.x(), 0.0);
 }
 
 TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {

@@ -46,11 +46,13 @@ struct TaskConfig {
   double upper_body_weight = 2.0;
   double swing_foot_weight = 400.0;
   double posture_weight = 0.05;
-  double pelvis_weight = 10.0;  // pelvis upright, heading free
+  double pelvis_weight = 10.0;    // pelvis upright, heading free
+  double leg_twist_weight = 0.0;  // legs' twist dofs held at the default pose
   double regularization = 1e-4;
   double upper_body_kp = 200.0, upper_body_kd = 28.0;  // default pose hold
   double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
   double pelvis_kp = 100.0, pelvis_kd = 20.0;
+  double leg_twist_kp = 100.0, leg_twist_kd = 20.0;
   double swing_kp = 500.0, swing_kd = 45.0;          // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
   double swing_max_acc = 40.0;  // bound on the swing foot's desired acceleration (m/s²)
@@ -83,10 +85,12 @@ struct SteppingConfig {
   bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
   double l0 = 0.2;                    // collision avoidance: half base of the triangle (m)
   double ld = 0.8;                    // collision avoidance: height of the triangle (m)
-  double max_step_length = 0.8;       // s_des is kept this close to the support foot (m)
-  double min_step_width = 0.15;       // s_des kept this far to the swing foot's side (m)
-  double settle_time = 0.15;          // after touchdown, before deciding again (s)
-  double recovery_time = 1.0;         // after a touchdown, balance keeps the stepping priority (s)
+  double swing_clearance = 0.0;  // the swing sole keeps this clear of the support sole (m; 0: off)
+  double max_step_length = 0.8;  // s_des is kept this close to the support foot (m)
+  double min_step_width = 0.15;  // s_des kept this far to the swing foot's side (m)
+  bool hold_step_side = false;   // crossover or not decided before the lift, then held
+  double settle_time = 0.15;     // after touchdown, before deciding again (s)
+  double recovery_time = 1.0;    // after a touchdown, balance keeps the stepping priority (s)
 };
 
 // The whole controller: what config/paper.yaml holds.

@@ -47,9 +47,15 @@ struct StepRecord {
   double land_time = -1.0;  // < 0 while in the air
   Eigen::Vector2d lift_pos = Eigen::Vector2d::Zero();
   Eigen::Vector2d land_pos = Eigen::Vector2d::Zero();
-  // Each foot's CoP (left, right) at the instant of lift, foot frame, about
-  // the sole centre (m).
+  // Each foot's CoP (left, right) the controller planned at the instant of
+  // lift, foot frame, about the sole centre (m).
   std::array<Eigen::Vector2d, 2> lift_cop{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  // The same as the simulation measured it (the contacts of the step before
+  // the lift), and whether the foot touched the ground then; filled by
+  // Simulation.
+  std::array<Eigen::Vector2d, 2> lift_cop_measured{Eigen::Vector2d::Zero(),
+                                                   Eigen::Vector2d::Zero()};
+  std::array<bool, 2> lift_contact{false, false};
   double length = 0.0;  // horizontal distance the foot travelled (m)
 };
 
@@ -65,8 +71,9 @@ struct ControllerTelemetry {
   Eigen::Vector3d s_proj = Eigen::Vector3d::Zero();
   Eigen::Vector3d r_Gd = Eigen::Vector3d::Zero();
   SupportPolygon polygon;
-  bool has_step_target = false;  // s_des and s_proj hold values
-  bool avoidance_active = false;
+  bool has_step_target = false;   // s_des and s_proj hold values
+  bool avoidance_active = false;  // s_des moved out of the triangle
+  bool detour_active = false;     // the swing foot is steered around the support foot
 };
 
 // Collision avoidance (Sec. III-D): moves s_des out of the isosceles
@@ -74,6 +81,16 @@ struct ControllerTelemetry {
 // line from the swing foot's ground point through it. Returns true if moved.
 bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
                         double ld, Eigen::Vector2d* s_des);
+
+// The swing foot's path around the support foot (extends Sec. III-D): the
+// swing sole's centre keeps out of a box about the support sole's centre,
+// aligned with its heading, of half extents `half_size` (the sole's length
+// and width plus a clearance: inside it the two soles would overlap). If the
+// straight line from the swing foot to its target crosses the box, `via` is
+// set to the corner of the box on the shortest way round, and true returned.
+bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
+                         const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
+                         const Eigen::Vector2d& half_size, Eigen::Vector2d* via);
 
 // s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
@@ -117,6 +134,7 @@ class Controller {
   double phase_start_ = 0.0;
   Side swing_ = Side::kRight;
   bool swing_lifted_ = false;
+  bool crossover_ = false;  // the swing foot lands across the support foot
   double last_touchdown_ = -1e9;
   std::vector<StepRecord> steps_;
   int solver_failures_ = 0;

@@ -39,6 +39,9 @@ struct FootModel {
   double width = 0.0;                                     // along its y (m)
   // Corners of the sole in the foot frame: (+x+y, +x-y, -x-y, -x+y).
   std::array<Eigen::Vector3d, 4> corners;
+  // The leg's dofs that turn about the vertical in the standing pose (the
+  // twist of hip and ankle): with the foot held, the leg's swivel.
+  std::vector<int> twist_dofs;
 };
 
 // Everything about the robot that does not change while it runs.

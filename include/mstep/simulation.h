@@ -103,6 +103,8 @@ class Simulation {
   std::vector<int> box_bodies_;
   std::vector<bool> box_released_;
   std::array<MeasuredFoot, 2> measured_;
+  // Measured CoPs at each lift, in step order (see StepRecord).
+  std::vector<std::pair<std::array<Eigen::Vector2d, 2>, std::array<bool, 2>>> lift_measured_;
   Eigen::Vector2d cop_ = Eigen::Vector2d::Zero();
   Eigen::Vector3d push_force_ = Eigen::Vector3d::Zero();
   std::vector<std::array<bool, 2>> leg_of_body_;  // body -> {left leg, right leg}
