@@ -97,8 +97,8 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   bool streak = true;
   for (double f = lo; f <= hi + 1e-9; f += step) {
     Scenario s;
-    s.robot = DefaultRobotPath();
-    s.controller = DefaultControllerPath();
+    s.robot = o.robot.empty() ? DefaultRobotPath() : o.robot;
+    s.controller = o.controller.empty() ? DefaultControllerPath() : o.controller;
     s.sim_time = o.sim_time;
     s.pushes.push_back(Push{1.0, o.duration, f, o.heading, "", Eigen::Vector3d::Zero()});
     s.options.stepping = o.stepping;

@@ -27,6 +27,7 @@ int PlotRun(const std::string& dir);
 struct SweepOptions {
   double heading = 0, duration = 0.5, sim_time = 5.0;
   std::string forces = "40:200:10";
+  std::string robot, controller;  // empty: the defaults
   bool stepping = true;
   bool quiet = false;
 };

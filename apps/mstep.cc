@@ -83,6 +83,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--sim-time", sweep_options.sim_time, "Simulated time per push (s)");
   bool sweep_no_stepping = false;
   sweep->add_flag("--no-stepping", sweep_no_stepping, "Postural balance only");
+  sweep->add_option("--robot", sweep_options.robot, "Robot description YAML");
+  sweep->add_option("--controller", sweep_options.controller, "Controller gains YAML");
   sweep->add_option("--out", out_dir, "Output folder")->required();
 
   BenchOptions bench_options;
@@ -147,6 +149,10 @@ int main(int argc, char** argv) {
     }
     if (*sweep) {
       sweep_options.stepping = !sweep_no_stepping;
+      for (auto [flag, path] :
+           {std::pair{"--robot", sweep_options.robot}, {"--controller", sweep_options.controller}})
+        Require(path.empty() || fs::exists(path),
+                std::string("sweep: ") + flag + ": file not found: " + path);
       Sweep(sweep_options, out_dir);
       return 0;
     }

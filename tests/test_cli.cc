@@ -57,6 +57,8 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("push --force 30 --duration 1 --heading 0 --controller /no/such.yaml" + out,
              "/no/such.yaml");
   expect_bad("push --force 30 --duration 1 --heading 0 --priority up" + out, "--priority");
+  expect_bad("sweep --forces 60:70:10 --controller /no/gains.yaml" + out,
+             "sweep: --controller: file not found: /no/gains.yaml");
   expect_bad("run /no/scenario.yaml" + out, "/no/scenario.yaml: cannot open file");
   const std::string bad = Temp("cli_bad.yaml");
   std::ofstream(bad) << "pushes:\n  - {time: 1, duration: 0.5, force: 10, heading: 3}\n";
