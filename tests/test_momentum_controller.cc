@@ -113,6 +113,7 @@ TEST_F(MomentumControllerTest, SwingLegTwistIsDampedOnlyWhenAsked) {
   auto twist_acc = [&](double weight) {
     ControllerConfig config = config_;
     config.tasks.leg_twist_weight = weight;
+    config.tasks.posture_weight = 0.0;  // nothing else holds the twist
     config.tasks.leg_twist_kp = 0.0;
     config.tasks.leg_twist_kd = 20.0;
     MomentumController mc(robot, config);
@@ -129,7 +130,7 @@ TEST_F(MomentumControllerTest, SwingLegTwistIsDampedOnlyWhenAsked) {
   };
   const double on = twist_acc(1e4);
   EXPECT_NEAR(on, -20.0 * 2.0, 0.1 * 40.0);
-  // Off, the twist is left to the weak posture term and the other tasks.
+  // Off, nothing asks for that damping.
   const double off = twist_acc(0.0);
   EXPECT_GT(std::abs(off - on), 5.0);
 }

@@ -90,8 +90,9 @@ TEST(Stepping, FootLandsNearTheTargetThatFollowedThePush) {
   EXPECT_LT((r.summary.steps[0].land_pos - r.s_des_at_touchdown).norm(), 0.12);
 }
 
-TEST(Stepping, ForwardPushOfThePaperRecoveredWithOneStep) {
-  // The paper's Fig. 9a: 120 N for 0.5 s forward (Δv ≤ 1.07 m/s), one step.
+TEST(Stepping, ForwardPushOfThePaperRecoveredByStepping) {
+  // The paper's Fig. 9a: 120 N for 0.5 s forward (Δv ≤ 1.07 m/s); the paper takes one
+  // step, mstep two.
   const SteppingRun r = Push(120, 0);
   EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
   ASSERT_GE(r.summary.steps.size(), 1u);
@@ -107,6 +108,18 @@ TEST(Stepping, ForwardPushOfThePaperRecoveredWithOneStep) {
   EXPECT_LE(std::abs(cop.x()), robot.feet[support].length / 2 + 1e-3);
   EXPECT_LE(std::abs(cop.y()), robot.feet[support].width / 2 + 1e-3);
   EXPECT_GT(cop.x(), 0.0);
+}
+
+TEST(Stepping, StrongerForwardPushOfThePaperRecoveredWithALongerFirstStep) {
+  // The paper's Fig. 9b: 170 N for 0.5 s forward (Δv ≤ 1.5 m/s), recovered,
+  // its first step longer than the 120 N one.
+  const SteppingRun strong = Push(170, 0, true, 6.0);
+  EXPECT_TRUE(strong.summary.recovered) << strong.summary.fall_reason;
+  const SteppingRun paper = Push(120, 0);
+  ASSERT_GE(strong.summary.steps.size(), 1u);
+  ASSERT_GE(paper.summary.steps.size(), 1u);
+  RecordProperty("step_length_170N", std::to_string(strong.summary.steps[0].length));
+  EXPECT_GT(Advance(strong.summary.steps[0], 0), Advance(paper.summary.steps[0], 0) + 0.05);
 }
 
 TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {
