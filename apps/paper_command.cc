@@ -51,8 +51,8 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
       {"demo", "Forward push, 80 N × 0.5 s (beyond postural balance here)", "—", "demo.yaml"},
       {"backward_80", "Backward push, 80 N × 0.5 s", "backward steps (Fig. 11)",
        "backward_80.yaml"},
-      {"multistep_100", "Backward push, 100 N × 0.5 s", "several steps, then still",
-       "multistep_100.yaml"},
+      {"multistep_140", "Backward push, 140 N × 0.5 s", "several steps, then still",
+       "multistep_140.yaml"},
   };
   std::string table =
       "| experiment | the paper | mstep | steps (lengths) | swing-leg contacts |\n"

@@ -154,7 +154,7 @@ TEST(Figures, PaperReportTabulatesEveryExperimentAsRun) {
   std::stringstream report;
   report << in.rdbuf();
   for (const char* name : {"forward_120", "forward_170", "diagonal_120",
-                           "diagonal_120_no_avoidance", "boxes", "backward_80", "multistep_100"}) {
+                           "diagonal_120_no_avoidance", "boxes", "backward_80", "multistep_140"}) {
     std::ifstream js(dir + "/" + name + "/summary.json");
     std::stringstream summary;
     summary << js.rdbuf();
