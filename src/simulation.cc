@@ -167,7 +167,6 @@ void Simulation::MeasureContacts() {
       Eigen::Vector3d f = frame.transpose() * Eigen::Vector3d(f6[0], f6[1], f6[2]);
       if (b1 == foot) f = -f;  // the force on the foot
       measured_[side].force += f;
-      measured_[side].contact = true;
       fz[side] += f.z();
       moment[side] += f.z() * Eigen::Vector2d(con.pos[0], con.pos[1]);
     }
@@ -175,7 +174,10 @@ void Simulation::MeasureContacts() {
   double total = 0;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   for (int side = 0; side < 2; ++side) {
-    if (fz[side] > 1e-6) measured_[side].cop = moment[side] / fz[side];
+    // In contact: touching the floor and pressing on it (a touching contact
+    // can carry no force, and then has no CoP).
+    measured_[side].contact = fz[side] > 1e-6;
+    if (measured_[side].contact) measured_[side].cop = moment[side] / fz[side];
     total += fz[side];
     sum += moment[side];
   }

@@ -119,6 +119,14 @@ TEST(Stepping, StrongerForwardPushOfThePaperRecoveredWithALongerFirstStep) {
   ASSERT_GE(strong.summary.steps.size(), 1u);
   ASSERT_GE(paper.summary.steps.size(), 1u);
   RecordProperty("step_length_170N", std::to_string(strong.summary.steps[0].length));
+  // Fig. 5: every CoP measured at a lift lies in its sole.
+  const RobotModel robot = LoadRobot(test::RobotPath());
+  for (const StepRecord& st : strong.summary.steps)
+    for (int side = 0; side < 2; ++side) {
+      if (!st.lift_contact[side]) continue;
+      EXPECT_LE(std::abs(st.lift_cop_measured[side].x()), robot.feet[side].length / 2 + 1e-3);
+      EXPECT_LE(std::abs(st.lift_cop_measured[side].y()), robot.feet[side].width / 2 + 1e-3);
+    }
   EXPECT_GT(Advance(strong.summary.steps[0], 0), Advance(paper.summary.steps[0], 0) + 0.05);
 }
 
