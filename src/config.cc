@@ -82,6 +82,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("swing_clearance", &c->swing_clearance, Bound::kNonNegative);
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
   a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
+  a->Visit("crossover_depth", &c->crossover_depth, Bound::kNonNegative);
   a->Visit("hold_step_side", &c->hold_step_side);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);

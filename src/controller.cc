@@ -100,7 +100,8 @@ bool SegmentCrossesBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, doubl
 
 bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
                          const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
-                         const Eigen::Vector2d& half_size, Eigen::Vector2d* via) {
+                         const Eigen::Vector2d& half_size, double lookahead,
+                         Eigen::Vector2d* via) {
   const double fn = support_forward.norm();
   if (fn < 1e-9 || half_size.minCoeff() <= 0) return false;
   const Eigen::Vector2d ex = support_forward / fn, ey(-ex.y(), ex.x());
@@ -138,10 +139,32 @@ bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& ta
       }
     }
     if (best >= 1e18) return false;
+    // Aimed past the corner along the line to it, if that stays clear of the
+    // box, so a foot following it does not slow down on its way round.
+    const Eigen::Vector2d to = best_local - p;
+    const double dist = to.norm();
+    if (dist > 1e-9 && dist < lookahead) {
+      const Eigen::Vector2d past = p + lookahead / dist * to;
+      if (!SegmentCrossesBox(p, past, cx, cy)) best_local = past;
+    }
   }
   *via = support + best_local.x() * ex + best_local.y() * ey;
   return true;
 }
+
+KeepOut SupportKeepOut(const FootModel& support, const FootModel& swing, double clearance) {
+  KeepOut box;
+  box.back = -(0.5 * (support.length + swing.length) + clearance);
+  box.front = -support.sole_center.x() + support.shank_radius + 0.5 * swing.length + clearance;
+  box.half_width = 0.5 * (support.width + swing.width) + clearance;
+  box.height = -support.sole_center.z() + clearance;
+  return box;
+}
+
+namespace {
+// How far ahead of the swing foot a detour aims while going round a corner (m).
+constexpr double kDetourLookahead = 0.1;
+}  // namespace
 
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
                                   double L) {
@@ -184,7 +207,7 @@ void Controller::StepTarget(const RobotState& s) {
     if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
     const double d = (s_des - sup).dot(lateral);
     if (phase_ == Phase::kPreparatory || !config_.stepping.hold_step_side)
-      crossover_ = d < -0.5 * w;
+      crossover_ = d < -config_.stepping.crossover_depth;
     if (!crossover_ && d < w) s_des += (w - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;
@@ -241,25 +264,36 @@ void Controller::SteppingInputs(const RobotState& s) {
     const FootState& sw = s.foot(swing_);
     in.swing_position_d = telemetry_.s_proj;
     // A landing that cannot catch a target running ahead plants the foot where
-    // it is; the next step takes what momentum is left.
-    if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time)
+    // it is; the next step takes what momentum is left. Not on top of the
+    // support foot, though: a sole above it goes on round it first.
+    const FootModel& fm = robot_.feet[Index(support)];
+    const FootModel& fs = robot_.feet[Index(swing_)];
+    const Eigen::Vector2d forward = sup.rotation.col(0).head<2>().normalized();
+    const Eigen::Vector2d gap = sw.position.head<2>() - sup.position.head<2>();
+    const bool above_support =
+        std::abs(gap.dot(forward)) < 0.5 * (fm.length + fs.length) &&
+        std::abs(Cross2(forward, gap)) < 0.5 * (fm.width + fs.width);
+    const bool detour_on = options_.collision_avoidance && c.swing_clearance > 0;
+    if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time &&
+        !(above_support && detour_on))
       in.swing_position_d << sw.position.x(), sw.position.y(), sup.position.z() - 0.05;
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.
     telemetry_.detour_active = false;
-    if (options_.collision_avoidance && c.swing_clearance > 0) {
-      // The keep-out box: where the swing sole's centre would overlap the
-      // support sole (both soles heading the same way), plus the clearance.
-      const FootModel& fm = robot_.feet[Index(support)];
-      const Eigen::Vector2d half(fm.length + c.swing_clearance, fm.width + c.swing_clearance);
+    if (detour_on) {
+      const KeepOut box = SupportKeepOut(fm, fs, c.swing_clearance);
+      const Eigen::Vector2d half(0.5 * (box.front - box.back), box.half_width);
+      const Eigen::Vector2d center =
+          sup.position.head<2>() + 0.5 * (box.front + box.back) * forward;
       Eigen::Vector2d via;
-      if (DetourAroundSupport(sw.position.head<2>(), in.swing_position_d.head<2>(),
-                              sup.position.head<2>(), sup.rotation.col(0).head<2>(), half, &via)) {
+      if (DetourAroundSupport(sw.position.head<2>(), in.swing_position_d.head<2>(), center,
+                              forward, half, kDetourLookahead, &via)) {
         in.swing_position_d.head<2>() = via;
-        in.swing_position_d.z() =
-            std::max(in.swing_position_d.z(), sup.position.z() + c.lift_clearance);
         telemetry_.detour_active = true;
       }
+      // A swing sole over the support sole stays above it.
+      if (telemetry_.detour_active || above_support)
+        in.swing_position_d.z() = std::max(in.swing_position_d.z(), sup.position.z() + box.height);
     }
     // Lift-off first: a sole still on the ground would be dragged by friction.
     if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + c.lift_clearance)

@@ -156,6 +156,15 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
     f.corners = {
         f.sole_center + Eigen::Vector3d(hx, hy, 0), f.sole_center + Eigen::Vector3d(hx, -hy, 0),
         f.sole_center + Eigen::Vector3d(-hx, -hy, 0), f.sole_center + Eigen::Vector3d(-hx, hy, 0)};
+    f.shank_radius = 0;
+    const int shank = m->body_parentid[f.body];
+    for (int g = 0; g < m->ngeom; ++g) {
+      const int type = m->geom_type[g];
+      if (m->geom_bodyid[g] == shank &&
+          (type == mjGEOM_CAPSULE || type == mjGEOM_CYLINDER || type == mjGEOM_SPHERE))
+        f.shank_radius = std::max(f.shank_radius, m->geom_size[3 * g]);
+    }
+    if (f.shank_radius <= 0) f.shank_radius = hy;
   }
 
   // The robot's dofs are those of the pelvis' tree; they must come first.

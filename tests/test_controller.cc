@@ -95,9 +95,9 @@ TEST(SwingDetour, LeavesAPathBesideTheSupportFootAlone) {
   // (0.22 x 0.09, 2 cm clearance) never overlap on the way.
   const Eigen::Vector2d support(0, -0.09), fwd(1, 0), half(0.24, 0.11);
   Eigen::Vector2d via;
-  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {0.5, 0.09}, support, fwd, half, &via));
+  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {0.5, 0.09}, support, fwd, half, 0.0, &via));
   // Behind the support foot, going away from it.
-  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {-0.4, 0.2}, support, fwd, half, &via));
+  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {-0.4, 0.2}, support, fwd, half, 0.0, &via));
 }
 
 TEST(SwingDetour, SendsACrossoverRoundACornerOfTheSupportFoot) {
@@ -106,7 +106,7 @@ TEST(SwingDetour, SendsACrossoverRoundACornerOfTheSupportFoot) {
   const Eigen::Vector2d swing(0.05, -0.09), target(0.05, 0.35);
   ASSERT_TRUE(PathEntersBox(swing, target, support, half));
   Eigen::Vector2d via;
-  ASSERT_TRUE(DetourAroundSupport(swing, target, support, fwd, half, &via));
+  ASSERT_TRUE(DetourAroundSupport(swing, target, support, fwd, half, 0.0, &via));
   // A corner of the box, reached without entering it; the nearer (front) side.
   EXPECT_NEAR(std::abs(via.x() - support.x()), half.x(), 1e-12);
   EXPECT_NEAR(std::abs(via.y() - support.y()), half.y(), 1e-12);
@@ -118,11 +118,36 @@ TEST(SwingDetour, SendsACrossoverRoundACornerOfTheSupportFoot) {
   Eigen::Vector2d p = swing;
   for (int i = 0; i < 400 && (p - target).norm() > 1e-3; ++i) {
     Eigen::Vector2d goal = target;
-    if (DetourAroundSupport(p, target, support, fwd, half, &via)) goal = via;
+    if (DetourAroundSupport(p, target, support, fwd, half, 0.0, &via)) goal = via;
     const Eigen::Vector2d d = goal - p;
     p += d.norm() > 0.005 ? Eigen::Vector2d(0.005 * d.normalized()) : d;
     ASSERT_FALSE(InsideBox(p, support, inner)) << "step " << i << " at " << p.transpose();
   }
+  EXPECT_LT((p - target).norm(), 1e-3);
+}
+
+TEST(SwingDetour, AimingPastTheCornerStaysClearOfTheSupportFoot) {
+  // Near a corner, the aim is 0.1 m ahead on the line through it: a foot that
+  // moves a fraction of the way to its aim each tick (as under a PD law) keeps
+  // its speed round the corner, never entering the box, and arrives.
+  const Eigen::Vector2d support(0, 0.09), fwd(1, 0), half(0.24, 0.11);
+  const Eigen::Vector2d target(0.05, 0.35);
+  const Eigen::Vector2d inner = half - Eigen::Vector2d::Constant(0.011);
+  Eigen::Vector2d p(0.05, -0.09), via;
+  bool aimed_past = false;
+  int ticks = 0;
+  for (; ticks < 2000 && (p - target).norm() > 1e-3; ++ticks) {
+    Eigen::Vector2d goal = target;
+    if (DetourAroundSupport(p, target, support, fwd, half, 0.1, &via)) {
+      goal = via;
+      const Eigen::Vector2d off = (via - support).cwiseAbs();
+      const bool corner = std::abs(off.x() - half.x()) < 1e-9 && std::abs(off.y() - half.y()) < 1e-9;
+      aimed_past |= !corner;
+    }
+    p += 0.05 * (goal - p);
+    ASSERT_FALSE(InsideBox(p, support, inner)) << "tick " << ticks << " at " << p.transpose();
+  }
+  EXPECT_TRUE(aimed_past);
   EXPECT_LT((p - target).norm(), 1e-3);
 }
 
@@ -131,9 +156,9 @@ TEST(SwingDetour, FollowsTheSupportFootsHeading) {
   const Eigen::Vector2d support(0, 0), fwd(0, 1), half(0.24, 0.11);
   Eigen::Vector2d via;
   // Along the foot (its x is world y): a path 0.2 m to the side is clear ...
-  EXPECT_FALSE(DetourAroundSupport({0.2, -0.5}, {0.2, 0.5}, support, fwd, half, &via));
+  EXPECT_FALSE(DetourAroundSupport({0.2, -0.5}, {0.2, 0.5}, support, fwd, half, 0.0, &via));
   // ... one 0.05 m to the side is not.
-  ASSERT_TRUE(DetourAroundSupport({0.05, -0.5}, {0.05, 0.5}, support, fwd, half, &via));
+  ASSERT_TRUE(DetourAroundSupport({0.05, -0.5}, {0.05, 0.5}, support, fwd, half, 0.0, &via));
   EXPECT_NEAR(std::abs(via.x()), half.y(), 1e-12);
   EXPECT_NEAR(std::abs(via.y()), half.x(), 1e-12);
 }
@@ -142,10 +167,33 @@ TEST(SwingDetour, TargetsTooCloseOrFeetAlreadyOverlappingAreHandled) {
   const Eigen::Vector2d support(0, 0), fwd(1, 0), half(0.24, 0.11);
   Eigen::Vector2d via;
   // A target on the support foot itself: nothing a detour can do.
-  EXPECT_FALSE(DetourAroundSupport({0, -0.5}, {0.05, 0.0}, support, fwd, half, &via));
+  EXPECT_FALSE(DetourAroundSupport({0, -0.5}, {0.05, 0.0}, support, fwd, half, 0.0, &via));
   // A swing foot already overlapping heads straight out across the long side.
-  ASSERT_TRUE(DetourAroundSupport({0.1, -0.05}, {0.1, 0.5}, support, fwd, half, &via));
+  ASSERT_TRUE(DetourAroundSupport({0.1, -0.05}, {0.1, 0.5}, support, fwd, half, 0.0, &via));
   EXPECT_EQ(via, Eigen::Vector2d(0.1, -half.y()));
+}
+
+TEST(SwingDetour, KeepOutReachesTheShankInFrontAndTheSoleBehind) {
+  // The humanoid's sole: 0.22 x 0.09 m, its centre 5 cm ahead of and 5.85 cm
+  // below the ankle; a shank of 5 cm radius above it.
+  FootModel f;
+  f.sole_center = Eigen::Vector3d(0.05, 0, -0.0585);
+  f.length = 0.22;
+  f.width = 0.09;
+  f.shank_radius = 0.05;
+  const double clear = 0.02;
+  const KeepOut k = SupportKeepOut(f, f, clear);
+  // In front, a swing sole centred on the edge has its heel `clear` ahead of
+  // the support shank, over the support toes.
+  const double ankle_x = -f.sole_center.x();
+  EXPECT_NEAR(k.front - f.length / 2, ankle_x + f.shank_radius + clear, 1e-12);
+  EXPECT_LT(k.front - f.length / 2, f.length / 2);  // the toes it passes over
+  // Behind, its toe is `clear` behind the support heel; beside, the soles' long
+  // sides are `clear` apart.
+  EXPECT_NEAR(k.back + f.length / 2, -f.length / 2 - clear, 1e-12);
+  EXPECT_NEAR(k.half_width - f.width / 2, f.width / 2 + clear, 1e-12);
+  // Passing over the toes, the swing sole is `clear` above the ankle.
+  EXPECT_NEAR(k.height, 0.0585 + clear, 1e-12);
 }
 
 TEST(StepTarget, SprojIsAtLFromTheComTowardSdes) {

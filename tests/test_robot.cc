@@ -147,6 +147,20 @@ TEST_F(RobotTest, LegTwistDofsTurnEachFootAboutTheVertical) {
     for (int other : robot_.feet[1].twist_dofs) EXPECT_NE(dof, other);
 }
 
+TEST_F(RobotTest, ShankRadiusIsThatOfTheLegSegmentAboveEachFoot) {
+  // What a swing foot passing in front of a support foot must clear: here the
+  // shank capsules of the MJCF, 5 cm.
+  const mjModel* m = robot_.m();
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot_.feet[side];
+    const int shank = mj_name2id(m, mjOBJ_GEOM, side == 0 ? "shank_left" : "shank_right");
+    ASSERT_GE(shank, 0);
+    EXPECT_EQ(m->geom_bodyid[shank], m->body_parentid[f.body]);
+    EXPECT_DOUBLE_EQ(f.shank_radius, m->geom_size[3 * shank]);
+    EXPECT_DOUBLE_EQ(f.shank_radius, 0.05);
+  }
+}
+
 TEST_F(RobotTest, DescriptionErrorsNameFileAndKey) {
   const std::string dir = ::testing::TempDir();
   auto write = [&](const std::string& name, const std::string& text) {

@@ -130,6 +130,23 @@ TEST(Stepping, StrongerForwardPushOfThePaperRecoveredWithALongerFirstStep) {
   EXPECT_GT(Advance(strong.summary.steps[0], 0), Advance(paper.summary.steps[0], 0) + 0.05);
 }
 
+TEST(Stepping, SidewaysPushRecoveredWithACrossoverStep) {
+  // 120 N for 0.5 s to the robot's left (Δv ≤ 1.07 m/s). The swing foot is the
+  // one farther from s_des (Sec. III-B), the right: it crosses in front of the
+  // left foot, round its shank, and lands beyond it.
+  const SteppingRun r = Push(120, 90, true, 6.0);
+  EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
+  ASSERT_GE(r.summary.steps.size(), 1u);
+  const StepRecord& first = r.summary.steps[0];
+  EXPECT_EQ(first.foot, Side::kRight);
+  const Eigen::Vector2d left = r.summary.initial_feet[Index(Side::kLeft)];
+  EXPECT_GT(first.land_pos.y(), left.y() + 0.05);  // across the left foot
+  EXPECT_GT(first.land_pos.x(), left.x());         // in front of it
+  EXPECT_EQ(r.summary.foot_collisions, 0);
+  // The robot ends where the push sent it, to the left.
+  EXPECT_GT(r.summary.final_com.y() - r.summary.initial_com.y(), 0.2);
+}
+
 TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {
   // The paper's Fig. 10a: 120 N for 0.5 s at 45°; one step is not enough.
   const SteppingRun r = Push(120, 45, true, 6.0);

@@ -87,10 +87,27 @@ bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
 // aligned with its heading, of half extents `half_size` (the sole's length
 // and width plus a clearance: inside it the two soles would overlap). If the
 // straight line from the swing foot to its target crosses the box, `via` is
-// set to the corner of the box on the shortest way round, and true returned.
+// set to the corner of the box on the shortest way round (or, if the corner
+// is nearer than `lookahead`, to the point `lookahead` from the swing foot on
+// the line through it, when that line stays clear of the box), and true
+// returned.
 bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
                          const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
-                         const Eigen::Vector2d& half_size, Eigen::Vector2d* via);
+                         const Eigen::Vector2d& half_size, double lookahead,
+                         Eigen::Vector2d* via);
+
+// Where the swing sole's centre keeps out of, about the support sole's centre
+// and along its heading, both soles heading the same way (extends Sec.
+// III-D). Behind and beside the support foot: where the soles would overlap.
+// In front: where the swing sole would hit the support shank, for in front of
+// the shank it passes over the support toes, its sole `height` above the
+// support sole's (the ankle's height). Each edge is `clearance` further out.
+struct KeepOut {
+  double back = 0.0, front = 0.0;  // along the support foot's x (m; back < 0 < front)
+  double half_width = 0.0;         // to either side (m)
+  double height = 0.0;             // above the support sole, passing over it (m)
+};
+KeepOut SupportKeepOut(const FootModel& support, const FootModel& swing, double clearance);
 
 // s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,

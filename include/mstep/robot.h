@@ -42,6 +42,10 @@ struct FootModel {
   // The leg's dofs that turn about the vertical in the standing pose (the
   // twist of hip and ankle): with the foot held, the leg's swivel.
   std::vector<int> twist_dofs;
+  // Radius of the leg segment the foot hangs from (the largest capsule,
+  // cylinder or sphere of the foot's parent body; half the sole width if it
+  // has none): what a swing foot passing in front of this one must clear.
+  double shank_radius = 0.0;
 };
 
 // Everything about the robot that does not change while it runs.
