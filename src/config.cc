@@ -83,6 +83,9 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
   a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
   a->Visit("crossover_depth", &c->crossover_depth, Bound::kNonNegative);
+  a->Visit("crossover_swing_kp", &c->crossover_swing_kp, Bound::kNonNegative);
+  a->Visit("crossover_swing_kd", &c->crossover_swing_kd, Bound::kNonNegative);
+  a->Visit("crossover_swing_max_acc", &c->crossover_swing_max_acc, Bound::kNonNegative);
   a->Visit("hold_step_side", &c->hold_step_side);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);

@@ -100,8 +100,7 @@ bool SegmentCrossesBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, doubl
 
 bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
                          const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
-                         const Eigen::Vector2d& half_size, double lookahead,
-                         Eigen::Vector2d* via) {
+                         const Eigen::Vector2d& half_size, double lookahead, Eigen::Vector2d* via) {
   const double fn = support_forward.norm();
   if (fn < 1e-9 || half_size.minCoeff() <= 0) return false;
   const Eigen::Vector2d ex = support_forward / fn, ey(-ex.y(), ex.x());
@@ -253,6 +252,10 @@ void Controller::SteppingInputs(const RobotState& s) {
     in.support = {support == Side::kLeft, support == Side::kRight};
     in.has_swing = true;
     in.swing = swing_;
+    const TaskConfig& t = config_.tasks;
+    in.swing_kp = crossover_ ? c.crossover_swing_kp : t.swing_kp;
+    in.swing_kd = crossover_ ? c.crossover_swing_kd : t.swing_kd;
+    in.swing_max_acc = crossover_ ? c.crossover_swing_max_acc : t.swing_max_acc;
     // Fig. 6: s_proj at L from the CoM toward s_des.
     const double reach = (s.com - sup.position).norm();
     const Eigen::Vector3d s_des3(telemetry_.s_des.x(), telemetry_.s_des.y(), sup.position.z());
@@ -270,13 +273,24 @@ void Controller::SteppingInputs(const RobotState& s) {
     const FootModel& fs = robot_.feet[Index(swing_)];
     const Eigen::Vector2d forward = sup.rotation.col(0).head<2>().normalized();
     const Eigen::Vector2d gap = sw.position.head<2>() - sup.position.head<2>();
-    const bool above_support =
-        std::abs(gap.dot(forward)) < 0.5 * (fm.length + fs.length) &&
-        std::abs(Cross2(forward, gap)) < 0.5 * (fm.width + fs.width);
+    const bool above_support = std::abs(gap.dot(forward)) < 0.5 * (fm.length + fs.length) &&
+                               std::abs(Cross2(forward, gap)) < 0.5 * (fm.width + fs.width);
     const bool detour_on = options_.collision_avoidance && c.swing_clearance > 0;
-    if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time &&
-        !(above_support && detour_on))
-      in.swing_position_d << sw.position.x(), sw.position.y(), sup.position.z() - 0.05;
+    if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
+      Eigen::Vector2d plant = sw.position.head<2>();
+      if (above_support && detour_on) {
+        // Out across the nearer edge of the support sole first.
+        const Eigen::Vector2d left(-forward.y(), forward.x());
+        double gx = gap.dot(forward), gy = gap.dot(left);
+        const double hx = 0.5 * (fm.length + fs.length), hy = 0.5 * (fm.width + fs.width);
+        if (hy - std::abs(gy) < hx - std::abs(gx))
+          gy = std::copysign(hy + c.swing_clearance, gy);
+        else
+          gx = std::copysign(hx + c.swing_clearance, gx);
+        plant = sup.position.head<2>() + gx * forward + gy * left;
+      }
+      in.swing_position_d << plant, sup.position.z() - 0.05;
+    }
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.
     telemetry_.detour_active = false;
@@ -286,8 +300,8 @@ void Controller::SteppingInputs(const RobotState& s) {
       const Eigen::Vector2d center =
           sup.position.head<2>() + 0.5 * (box.front + box.back) * forward;
       Eigen::Vector2d via;
-      if (DetourAroundSupport(sw.position.head<2>(), in.swing_position_d.head<2>(), center,
-                              forward, half, kDetourLookahead, &via)) {
+      if (DetourAroundSupport(sw.position.head<2>(), in.swing_position_d.head<2>(), center, forward,
+                              half, kDetourLookahead, &via)) {
         in.swing_position_d.head<2>() = via;
         telemetry_.detour_active = true;
       }
@@ -332,6 +346,9 @@ void Controller::PlaceLooseFoot(const RobotState& s) {
   inputs_.swing_rotation_d =
       Eigen::AngleAxisd(std::atan2(fwd.y(), fwd.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   inputs_.swing_velocity_d.setZero();
+  inputs_.swing_kp = config_.tasks.swing_kp;
+  inputs_.swing_kd = config_.tasks.swing_kd;
+  inputs_.swing_max_acc = config_.tasks.swing_max_acc;
 }
 
 void Controller::EnterPhase(Phase next, const RobotState& s) {

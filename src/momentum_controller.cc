@@ -213,13 +213,13 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     const FootState& f = s.foot(in.swing);
     const Eigen::AngleAxisd rot_err(in.swing_rotation_d * f.rotation.transpose());
     Vector6d a_s;
-    a_s.head<3>() = t.swing_kp * (in.swing_position_d - f.position) +
-                    t.swing_kd * (in.swing_velocity_d.head<3>() - f.velocity.head<3>());
+    a_s.head<3>() = in.swing_kp * (in.swing_position_d - f.position) +
+                    in.swing_kd * (in.swing_velocity_d.head<3>() - f.velocity.head<3>());
     a_s.tail<3>() = t.swing_rot_kp * rot_err.angle() * rot_err.axis() +
                     t.swing_rot_kd * (in.swing_velocity_d.tail<3>() - f.velocity.tail<3>());
     // Bounded demand: a far target must not ask more than the legs can give.
     const double n = a_s.head<3>().norm();
-    if (t.swing_max_acc > 0 && n > t.swing_max_acc) a_s.head<3>() *= t.swing_max_acc / n;
+    if (in.swing_max_acc > 0 && n > in.swing_max_acc) a_s.head<3>() *= in.swing_max_acc / n;
     out->swing_acc_d = a_s;
     a_s -= f.bias;
     H2_.noalias() += t.swing_foot_weight * f.jacobian.transpose() * f.jacobian;

@@ -141,7 +141,8 @@ TEST(SwingDetour, AimingPastTheCornerStaysClearOfTheSupportFoot) {
     if (DetourAroundSupport(p, target, support, fwd, half, 0.1, &via)) {
       goal = via;
       const Eigen::Vector2d off = (via - support).cwiseAbs();
-      const bool corner = std::abs(off.x() - half.x()) < 1e-9 && std::abs(off.y() - half.y()) < 1e-9;
+      const bool corner =
+          std::abs(off.x() - half.x()) < 1e-9 && std::abs(off.y() - half.y()) < 1e-9;
       aimed_past |= !corner;
     }
     p += 0.05 * (goal - p);

@@ -153,8 +153,9 @@ TEST(Figures, PaperReportTabulatesEveryExperimentAsRun) {
   std::ifstream in(dir + "/report.md");
   std::stringstream report;
   report << in.rdbuf();
-  for (const char* name : {"forward_120", "forward_170", "diagonal_120",
-                           "diagonal_120_no_avoidance", "boxes", "backward_80", "multistep_140"}) {
+  for (const char* name :
+       {"forward_120", "forward_170", "diagonal_120", "diagonal_120_no_avoidance", "boxes",
+        "backward_80", "multistep_140", "sideways_120"}) {
     std::ifstream js(dir + "/" + name + "/summary.json");
     std::stringstream summary;
     summary << js.rdbuf();

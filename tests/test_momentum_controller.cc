@@ -124,6 +124,8 @@ TEST_F(MomentumControllerTest, SwingLegTwistIsDampedOnlyWhenAsked) {
     in.swing_position_d = s.feet[0].position + Eigen::Vector3d(0, 0, 0.05);
     in.swing_rotation_d = s.feet[0].rotation;
     in.swing_velocity_d.setZero();
+    in.swing_kp = config.tasks.swing_kp;
+    in.swing_kd = config.tasks.swing_kd;
     MomentumOutputs out;
     EXPECT_TRUE(mc.Compute(d, s, in, &out));
     return out.qacc[hip_twist];

@@ -44,7 +44,7 @@ struct ContactConfig {
 struct TaskConfig {
   double momentum_weight = 1.0;
   double upper_body_weight = 2.5;
-  double swing_foot_weight = 570.0;
+  double swing_foot_weight = 524.9;
   double posture_weight = 0.3;
   double pelvis_weight = 12.0;    // pelvis upright, heading free
   double leg_twist_weight = 1.0;  // legs' twist dofs held at the default pose
@@ -53,11 +53,11 @@ struct TaskConfig {
   double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
   double pelvis_kp = 100.0, pelvis_kd = 20.0;
   double leg_twist_kp = 100.0, leg_twist_kd = 20.0;
-  double swing_kp = 780.0, swing_kd = 56.0;          // swing foot position
+  double swing_kp = 422.4, swing_kd = 41.11;         // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
-  double swing_max_acc = 128.0;  // bound on the swing foot's desired acceleration (m/s²)
-  double contact_kp = 0.0;      // a_c: support soles turned back flat (0: off)
-  double contact_kd = 20.0;     // a_c = -K v_c against soft-contact drift
+  double swing_max_acc = 88.38;  // bound on the swing foot's desired acceleration (m/s²)
+  double contact_kp = 0.0;       // a_c: support soles turned back flat (0: off)
+  double contact_kd = 20.0;      // a_c = -K v_c against soft-contact drift
 };
 
 // A desired-CoP indicator's gains (eq. 9-10).
@@ -74,24 +74,29 @@ struct SteppingConfig {
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
   double lift_unload = 1.0;  // lift once the swing foot's planned load is below this × m g (1: off)
   double max_preparatory_time = 0.2;  // ... or after this long (s)
-  double lift_clearance = 0.028;      // the sole rises this high before moving toward s_proj (m)
-  double alpha = 0.039;               // CoM shift toward the support foot, eq. 4 (m)
+  double lift_clearance = 0.03748;    // the sole rises this high before moving toward s_proj (m)
+  double alpha = 0.05015;             // CoM shift toward the support foot, eq. 4 (m)
   double lift_length_scale = 0.8;     // paper: L = 80 % while lifting
   double landing_distance = 0.02;     // paper: 2 cm to s_proj
-  double max_lift_time = 0.078;       // or this long in the lifting phase (s)
-  double max_landing_time = 0.39;     // then the foot is planted where it is (s)
+  double max_lift_time = 0.07022;     // or this long in the lifting phase (s)
+  double max_landing_time = 0.4465;   // then the foot is planted where it is (s)
   bool land_on_ground = true;         // landing: L at least reaches s_des on the ground
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
   bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
   double l0 = 0.24;                   // collision avoidance: half base of the triangle (m)
   double ld = 0.77;                   // collision avoidance: height of the triangle (m)
-  double swing_clearance = 0.018;  // the swing sole keeps this clear of the support sole (m; 0: off)
-  double max_step_length = 0.74;  // s_des is kept this close to the support foot (m)
-  double min_step_width = 0.22;   // s_des kept this far to the swing foot's side (m)
-  double crossover_depth = 0.073; // s_des this far across the support foot makes a crossover step (m)
+  double swing_clearance =
+      0.018;  // the swing sole keeps this clear of the support sole (m; 0: off)
+  double max_step_length = 0.7207;  // s_des is kept this close to the support foot (m)
+  double min_step_width = 0.22;     // s_des kept this far to the swing foot's side (m)
+  double crossover_depth =
+      0.0945;  // s_des this far across the support foot makes a crossover step (m)
+  // A crossover's swing foot goes the long way round the support foot: its own
+  // position gains and acceleration bound (0: unbounded).
+  double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.25, crossover_swing_max_acc = 0.0;
   bool hold_step_side = false;    // crossover or not decided before the lift, then held
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
-  double recovery_time = 0.48;    // after a touchdown, balance keeps the stepping priority (s)
+  double recovery_time = 0.6969;  // after a touchdown, balance keeps the stepping priority (s)
 };
 
 // The whole controller: what config/paper.yaml holds.

@@ -93,8 +93,7 @@ bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
 // returned.
 bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
                          const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
-                         const Eigen::Vector2d& half_size, double lookahead,
-                         Eigen::Vector2d* via);
+                         const Eigen::Vector2d& half_size, double lookahead, Eigen::Vector2d* via);
 
 // Where the swing sole's centre keeps out of, about the support sole's centre
 // and along its heading, both soles heading the same way (extends Sec.
