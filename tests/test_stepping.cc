@@ -166,16 +166,20 @@ TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {
 }
 
 TEST(Stepping, DiagonalPushWithoutAvoidanceStrikesTheSupportLeg) {
-  // The paper's Fig. 10b: without the triangle rule the swing foot hits the
-  // support leg. Here it does with the rule too (the rule moves s_des, not the
-  // path), so the test asserts the contact and reports the outcome.
+  // The paper's Fig. 10b: without collision avoidance (the triangle rule, and
+  // the swing foot's way round the support foot) the swing foot strikes the
+  // support leg. The test asserts the contacts, more of them than with
+  // avoidance, and reports the outcome.
   Scenario s = test::PushScenario(120, 0.5, 45, true, 6.0);
   s.options.collision_avoidance = false;
-  Simulation sim(s);
-  const RunSummary r = sim.Run();
-  EXPECT_GT(r.foot_collisions, 0);
-  RecordProperty("fell_without_avoidance", r.fell ? "true" : "false");
-  RecordProperty("foot_collisions", std::to_string(r.foot_collisions));
+  const RunSummary without = Simulation(s).Run();
+  s.options.collision_avoidance = true;
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_GT(without.foot_collisions, 0);
+  EXPECT_LT(with.foot_collisions, without.foot_collisions);
+  RecordProperty("fell_without_avoidance", without.fell ? "true" : "false");
+  RecordProperty("foot_collisions_without", std::to_string(without.foot_collisions));
+  RecordProperty("foot_collisions_with", std::to_string(with.foot_collisions));
 }
 
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
