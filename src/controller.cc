@@ -216,6 +216,7 @@ void Controller::StepTarget(const RobotState& s) {
                          config_.stepping.ld, &s_des);
   telemetry_.s_des = s_des;
   telemetry_.has_step_target = true;
+  telemetry_.crossover = crossover_;
 }
 
 // Inputs of the momentum controller while stepping (Sec. III-A to III-C).
@@ -435,7 +436,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
                               recovering ? config_.stepping_priority : options_.balance_priority);
     t.r_Gd = MidFeetCom(s, StanceComHeight(robot_, s));
     t.has_step_target = false;
-    t.avoidance_active = t.detour_active = false;
+    t.avoidance_active = t.detour_active = t.crossover = false;
   } else {
     StepTarget(s);
     SteppingInputs(s);

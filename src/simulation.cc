@@ -283,7 +283,7 @@ void Simulation::OpenLog(const std::string& path) {
              "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
              "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,"
              "saturated,left_tilt,right_tilt,left_x,left_y,left_yaw,right_x,right_y,right_yaw,"
-             "swing_target_x,swing_target_y,swing_target_z,avoidance,detour\n");
+             "swing_target_x,swing_target_y,swing_target_z,avoidance,detour,crossover\n");
 }
 
 void Simulation::CloseLog() {
@@ -339,10 +339,10 @@ void Simulation::WriteLogRow() {
     fmt::print(log_, "{:.5f},{:.5f},{:.4f},", f.position.x(), f.position.y(),
                std::atan2(f.rotation(1, 0), f.rotation(0, 0)));
   const bool has_swing_target = in.has_swing;
-  fmt::print(log_, "{},{},{},{:d},{:d}\n", opt(has_swing_target, in.swing_position_d.x()),
+  fmt::print(log_, "{},{},{},{:d},{:d},{:d}\n", opt(has_swing_target, in.swing_position_d.x()),
              opt(has_swing_target, in.swing_position_d.y()),
              opt(has_swing_target, in.swing_position_d.z()), t.avoidance_active ? 1 : 0,
-             t.detour_active ? 1 : 0);
+             t.detour_active ? 1 : 0, t.crossover ? 1 : 0);
 }
 
 void WriteSummaryJson(const RunSummary& s, const std::string& path) {

@@ -13,7 +13,8 @@ struct SteppingRun {
   RunSummary summary;
   double s_des_travel = 0;  // how far s_des moved during the first swing (m)
   Eigen::Vector2d s_des_at_touchdown = Eigen::Vector2d::Zero();
-  double first_swing_kp = 0;  // the largest swing-foot gain of the first swing
+  double first_swing_kp = 0;           // the largest swing-foot gain of the first swing
+  bool first_swing_crossover = false;  // marked a crossover at some tick of it
   ControllerConfig config;
 };
 
@@ -31,6 +32,7 @@ SteppingRun Push(double force, double heading, bool stepping = true, double sim_
     const bool swinging = p == Phase::kLifting || p == Phase::kLanding;
     if (!first_swing_done && swinging) {
       r.first_swing_kp = std::max(r.first_swing_kp, sim.controller().inputs().swing_kp);
+      r.first_swing_crossover |= sim.controller().telemetry().crossover;
       lo = lo.cwiseMin(sim.controller().telemetry().s_des);
       hi = hi.cwiseMax(sim.controller().telemetry().s_des);
     }
@@ -114,6 +116,7 @@ TEST(Stepping, ForwardPushOfThePaperRecoveredByStepping) {
   EXPECT_GT(cop.x(), 0.0);
   // Not a crossover: the swing foot's own gains.
   EXPECT_EQ(r.first_swing_kp, r.config.tasks.swing_kp);
+  EXPECT_FALSE(r.first_swing_crossover);
 }
 
 TEST(Stepping, StrongerForwardPushOfThePaperRecoveredWithALongerFirstStep) {
@@ -145,6 +148,7 @@ TEST(Stepping, SidewaysPushRecoveredWithACrossoverStep) {
   ASSERT_GE(r.summary.steps.size(), 1u);
   const StepRecord& first = r.summary.steps[0];
   EXPECT_EQ(first.foot, Side::kRight);
+  EXPECT_TRUE(r.first_swing_crossover);
   EXPECT_EQ(r.first_swing_kp, r.config.stepping.crossover_swing_kp);
   const Eigen::Vector2d left = r.summary.initial_feet[Index(Side::kLeft)];
   const RobotModel robot = LoadRobot(test::RobotPath());

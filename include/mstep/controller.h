@@ -74,6 +74,7 @@ struct ControllerTelemetry {
   bool has_step_target = false;   // s_des and s_proj hold values
   bool avoidance_active = false;  // s_des moved out of the triangle
   bool detour_active = false;     // the swing foot is steered around the support foot
+  bool crossover = false;         // the step lands across the support foot (its own swing gains)
 };
 
 // Collision avoidance (Sec. III-D): moves s_des out of the isosceles
