@@ -160,6 +160,24 @@ KeepOut SupportKeepOut(const FootModel& support, const FootModel& swing, double 
   return box;
 }
 
+bool ClearOfSupportSole(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
+                        const Eigen::Vector2d& support_forward, const FootModel& support_foot,
+                        const FootModel& swing_foot, double clearance, Eigen::Vector2d* spot) {
+  const Eigen::Vector2d ex = support_forward.normalized(), ey(-ex.y(), ex.x());
+  double gx = (swing - support).dot(ex), gy = (swing - support).dot(ey);
+  const double hx = 0.5 * (support_foot.length + swing_foot.length);
+  const double hy = 0.5 * (support_foot.width + swing_foot.width);
+  *spot = swing;
+  if (std::abs(gx) >= hx || std::abs(gy) >= hy) return true;
+  // Out across the nearer edge.
+  if (hy - std::abs(gy) < hx - std::abs(gx))
+    gy = std::copysign(hy + clearance, gy);
+  else
+    gx = std::copysign(hx + clearance, gx);
+  *spot = support + gx * ex + gy * ey;
+  return false;
+}
+
 namespace {
 // How far ahead of the swing foot a detour aims while going round a corner (m).
 constexpr double kDetourLookahead = 0.1;
@@ -273,23 +291,12 @@ void Controller::SteppingInputs(const RobotState& s) {
     const FootModel& fm = robot_.feet[Index(support)];
     const FootModel& fs = robot_.feet[Index(swing_)];
     const Eigen::Vector2d forward = sup.rotation.col(0).head<2>().normalized();
-    const Eigen::Vector2d gap = sw.position.head<2>() - sup.position.head<2>();
-    const bool above_support = std::abs(gap.dot(forward)) < 0.5 * (fm.length + fs.length) &&
-                               std::abs(Cross2(forward, gap)) < 0.5 * (fm.width + fs.width);
     const bool detour_on = options_.collision_avoidance && c.swing_clearance > 0;
+    Eigen::Vector2d clear_spot;
+    const bool above_support = !ClearOfSupportSole(sw.position.head<2>(), sup.position.head<2>(),
+                                                   forward, fm, fs, c.swing_clearance, &clear_spot);
     if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
-      Eigen::Vector2d plant = sw.position.head<2>();
-      if (above_support && detour_on) {
-        // Out across the nearer edge of the support sole first.
-        const Eigen::Vector2d left(-forward.y(), forward.x());
-        double gx = gap.dot(forward), gy = gap.dot(left);
-        const double hx = 0.5 * (fm.length + fs.length), hy = 0.5 * (fm.width + fs.width);
-        if (hy - std::abs(gy) < hx - std::abs(gx))
-          gy = std::copysign(hy + c.swing_clearance, gy);
-        else
-          gx = std::copysign(hx + c.swing_clearance, gx);
-        plant = sup.position.head<2>() + gx * forward + gy * left;
-      }
+      const Eigen::Vector2d plant = detour_on ? clear_spot : sw.position.head<2>();
       in.swing_position_d << plant, sup.position.z() - 0.05;
     }
     // Around the support foot, not through it (Sec. III-D): moving s_des

@@ -197,6 +197,28 @@ TEST(SwingDetour, KeepOutReachesTheShankInFrontAndTheSoleBehind) {
   EXPECT_NEAR(k.height, 0.0585 + clear, 1e-12);
 }
 
+TEST(SwingDetour, ASoleOverTheSupportSoleIsPlantedOutPastItsNearerEdge) {
+  FootModel f;
+  f.length = 0.22;
+  f.width = 0.09;
+  const Eigen::Vector2d support(0, 0.09), fwd(1, 0);
+  Eigen::Vector2d spot;
+  // Beside it, clear: planted where it is.
+  EXPECT_TRUE(ClearOfSupportSole({0.05, -0.01}, support, fwd, f, f, 0.02, &spot));
+  EXPECT_EQ(spot, Eigen::Vector2d(0.05, -0.01));
+  // Over its inner side: out sideways, the soles' long sides 2 cm apart.
+  EXPECT_FALSE(ClearOfSupportSole({0.0, 0.03}, support, fwd, f, f, 0.02, &spot));
+  EXPECT_NEAR(spot.y(), support.y() - f.width - 0.02, 1e-12);
+  EXPECT_NEAR(spot.x(), 0.0, 1e-12);
+  // Over its toes, most of the way past them: on ahead.
+  EXPECT_FALSE(ClearOfSupportSole({0.2, 0.1}, support, fwd, f, f, 0.02, &spot));
+  EXPECT_NEAR(spot.x(), f.length + 0.02, 1e-12);
+  EXPECT_NEAR(spot.y(), 0.1, 1e-12);
+  // The support foot turned: its own axes.
+  EXPECT_FALSE(ClearOfSupportSole({0.03, 0.0}, {0, 0}, {0, 1}, f, f, 0.02, &spot));
+  EXPECT_NEAR(std::abs(spot.x()), f.width + 0.02, 1e-12);
+}
+
 TEST(StepTarget, SprojIsAtLFromTheComTowardSdes) {
   const Eigen::Vector3d com(0, 0, 0.9), s_des(0.6, 0.1, 0.0);
   const double L = 0.7;

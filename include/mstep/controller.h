@@ -109,6 +109,14 @@ struct KeepOut {
 };
 KeepOut SupportKeepOut(const FootModel& support, const FootModel& swing, double clearance);
 
+// Whether a swing sole centred at `swing` is clear of the support sole (the
+// two would not overlap, both heading along `support_forward`). If not,
+// `spot` is where it is clear: straight out across the support sole's nearer
+// edge, `clearance` beyond; if so, `spot` is `swing`.
+bool ClearOfSupportSole(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
+                        const Eigen::Vector2d& support_forward, const FootModel& support_foot,
+                        const FootModel& swing_foot, double clearance, Eigen::Vector2d* spot);
+
 // s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
                                   double L);
