@@ -14,12 +14,25 @@ set xlabel 'x (m, forward)'
 set ylabel 'y (m, left)'
 set size ratio -1
 set grid
+# One tic step on both axes, from the larger extent: with equal scales, a
+# narrow path would otherwise get tics too dense to read.
+stats dir.'/log.csv' using 'com_x':'com_y' name 'C' nooutput
+stats dir.'/steps.csv' using 7:8 name 'S' nooutput
+span = C_max_x - C_min_x
+if (C_max_y - C_min_y > span) span = C_max_y - C_min_y
+if (S_max_x - S_min_x > span) span = S_max_x - S_min_x
+if (S_max_y - S_min_y > span) span = S_max_y - S_min_y
+tic = (span < 0.6) ? 0.1 : (span < 1.5) ? 0.25 : (span < 3) ? 0.5 : 1.0
+set xtics tic
+set ytics tic
 # Footprints: a sole rectangle centred where each foot stood or landed.
 plot dir.'/steps.csv' using 7:8:($10/2):($11/2) with boxxyerror fs transparent solid 0.25 lc rgb '#555555' title 'footprints', \
      dir.'/log.csv' using 'com_x':'com_y' with lines lw 2 lc rgb '#d62728' title 'CoM'
 
 set title '(b) swing foot in the sagittal plane'
 set size noratio
+set xtics autofreq
+set ytics autofreq
 set xlabel 'x (m)'
 set ylabel 'z (m)'
 set yrange [0:*]
