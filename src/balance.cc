@@ -29,10 +29,18 @@ SupportPolygon ComputeSupportPolygon(const RobotState& s, const std::array<bool,
       for (const auto& c : s.feet[side].corners) pts[n++] = c.head<2>();
   SupportPolygon poly;
   if (n == 0) return poly;
-  // Andrew's monotone chain on at most 8 points.
+  // Andrew's monotone chain on at most 8 points. (GCC 12 warns, wrongly, that
+  // std::sort on part of a fixed-size array reads past its end.)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
   std::sort(pts.begin(), pts.begin() + n, [](const auto& a, const auto& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
   std::array<Eigen::Vector2d, 16> hull;
   int k = 0;
   for (int i = 0; i < n; ++i) {
