@@ -78,6 +78,9 @@ bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
 }
 
 namespace {
+// How far ahead of the swing foot a detour aims while going round a corner (m).
+constexpr double kDetourLookahead = 0.1;
+
 // Does the segment a-b pass through the open box |x| < hx, |y| < hy?
 bool SegmentCrossesBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double hx, double hy) {
   double t0 = 0.0, t1 = 1.0;
@@ -178,11 +181,6 @@ bool ClearOfSupportSole(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
   return false;
 }
 
-namespace {
-// How far ahead of the swing foot a detour aims while going round a corner (m).
-constexpr double kDetourLookahead = 0.1;
-}  // namespace
-
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
                                   double L) {
   const Eigen::Vector3d dir = s_des - com;
@@ -271,10 +269,7 @@ void Controller::SteppingInputs(const RobotState& s) {
     in.support = {support == Side::kLeft, support == Side::kRight};
     in.has_swing = true;
     in.swing = swing_;
-    const TaskConfig& t = config_.tasks;
-    in.swing_kp = crossover_ ? c.crossover_swing_kp : t.swing_kp;
-    in.swing_kd = crossover_ ? c.crossover_swing_kd : t.swing_kd;
-    in.swing_max_acc = crossover_ ? c.crossover_swing_max_acc : t.swing_max_acc;
+    SetSwingGains(crossover_, &in);
     // Fig. 6: s_proj at L from the CoM toward s_des.
     const double reach = (s.com - sup.position).norm();
     const Eigen::Vector3d s_des3(telemetry_.s_des.x(), telemetry_.s_des.y(), sup.position.z());
@@ -354,9 +349,16 @@ void Controller::PlaceLooseFoot(const RobotState& s) {
   inputs_.swing_rotation_d =
       Eigen::AngleAxisd(std::atan2(fwd.y(), fwd.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   inputs_.swing_velocity_d.setZero();
-  inputs_.swing_kp = config_.tasks.swing_kp;
-  inputs_.swing_kd = config_.tasks.swing_kd;
-  inputs_.swing_max_acc = config_.tasks.swing_max_acc;
+  SetSwingGains(false, &inputs_);
+}
+
+// The swing foot's gains: a crossover's own, or the swing task's.
+void Controller::SetSwingGains(bool crossover, MomentumInputs* in) const {
+  const SteppingConfig& c = config_.stepping;
+  const TaskConfig& t = config_.tasks;
+  in->swing_kp = crossover ? c.crossover_swing_kp : t.swing_kp;
+  in->swing_kd = crossover ? c.crossover_swing_kd : t.swing_kd;
+  in->swing_max_acc = crossover ? c.crossover_swing_max_acc : t.swing_max_acc;
 }
 
 void Controller::EnterPhase(Phase next, const RobotState& s) {

@@ -85,12 +85,12 @@ struct SteppingConfig {
   bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
   double l0 = 0.24;                   // collision avoidance: half base of the triangle (m)
   double ld = 0.77;                   // collision avoidance: height of the triangle (m)
-  double swing_clearance =
-      0.018;  // the swing sole keeps this clear of the support sole (m; 0: off)
+  // The swing sole keeps this clear of the support sole and shank (m; 0: off).
+  double swing_clearance = 0.018;
   double max_step_length = 0.7207;  // s_des is kept this close to the support foot (m)
   double min_step_width = 0.22;     // s_des kept this far to the swing foot's side (m)
-  double crossover_depth =
-      0.0945;  // s_des this far across the support foot makes a crossover step (m)
+  // s_des this far across the support foot makes a crossover step (m).
+  double crossover_depth = 0.0945;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.25, crossover_swing_max_acc = 0.0;

@@ -144,6 +144,7 @@ class Controller {
   void SteppingInputs(const RobotState& s);
   void EnterPhase(Phase next, const RobotState& s);
   void PlaceLooseFoot(const RobotState& s);
+  void SetSwingGains(bool crossover, MomentumInputs* in) const;
 
   const RobotModel& robot_;
   ControllerConfig config_;
