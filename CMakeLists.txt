@@ -1,30 +1,59 @@
-cmake_minimum_required(VERSION 3.16)
-project(mstep VERSION 0.1.0 LANGUAGES C CXX)
+cmake_minimum_required(VERSION 3.18)
+project(mstep VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# Debian's mujocoConfig.cmake names a qhull include folder that its packages
-# do not install, so the library is found directly.
-find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
-find_library(MUJOCO_LIBRARY mujoco REQUIRED)
-add_library(mujoco::mujoco UNKNOWN IMPORTED)
+option(MSTEP_PYTHON "Build the Python extension (mstep._core)" ON)
+option(MSTEP_TESTS "Build the C++ tests and benchmarks" ON)
+
+# One MuJoCo for C++ and Python: the libmujoco and headers that the `mujoco`
+# wheel ships (its version is pinned in pyproject.toml). CMake asks the Python
+# interpreter where that package lies.
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c
+          "import mujoco, os; print(os.path.dirname(mujoco.__file__)); print(mujoco.__version__); print(os.path.dirname(mujoco.HEADERS_DIR))"
+  OUTPUT_VARIABLE _mujoco_info
+  RESULT_VARIABLE _mujoco_found
+  OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(NOT _mujoco_found EQUAL 0)
+  message(FATAL_ERROR "The Python package `mujoco` is not importable by ${Python_EXECUTABLE}; "
+                      "run scripts/setup.sh or `pip install mujoco`.")
+endif()
+string(REPLACE "\n" ";" _mujoco_info "${_mujoco_info}")
+list(GET _mujoco_info 0 MUJOCO_PACKAGE_DIR)
+list(GET _mujoco_info 1 MUJOCO_VERSION)
+list(GET _mujoco_info 2 MUJOCO_INCLUDE_DIR)
+find_library(MUJOCO_LIBRARY NAMES mujoco.so.${MUJOCO_VERSION} libmujoco.so.${MUJOCO_VERSION}
+             PATHS "${MUJOCO_PACKAGE_DIR}" NO_DEFAULT_PATH REQUIRED)
+file(READ "${CMAKE_SOURCE_DIR}/pyproject.toml" _pyproject)
+string(REGEX MATCH "\"mujoco==([0-9.]+)\"" _pin "${_pyproject}")
+if(NOT CMAKE_MATCH_1 STREQUAL MUJOCO_VERSION)
+  message(FATAL_ERROR "pyproject.toml pins mujoco==${CMAKE_MATCH_1}, but ${Python_EXECUTABLE} "
+                      "has mujoco ${MUJOCO_VERSION}")
+endif()
+message(STATUS "MuJoCo ${MUJOCO_VERSION} from ${MUJOCO_PACKAGE_DIR}")
+add_library(mujoco::mujoco SHARED IMPORTED)
 set_target_properties(mujoco::mujoco PROPERTIES
   IMPORTED_LOCATION ${MUJOCO_LIBRARY}
+  IMPORTED_SONAME libmujoco.so.${MUJOCO_VERSION}
   INTERFACE_INCLUDE_DIRECTORIES ${MUJOCO_INCLUDE_DIR})
+# Build-tree binaries find the wheel's libmujoco through their RPATH.
+set(CMAKE_BUILD_RPATH "${MUJOCO_PACKAGE_DIR}")
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(glfw3 REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark QUIET)
 
-add_library(mstep
+add_library(mstep STATIC
   src/balance.cc
   src/config.cc
   src/controller.cc
@@ -39,30 +68,57 @@ target_compile_definitions(mstep PRIVATE MSTEP_DATA_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(mstep PRIVATE -Wall -Wextra)
 
 # Rendering: MuJoCo's mjv/mjr in a GLFW context (hidden for offscreen video).
-add_library(mstep_render src/render.cc src/viewer.cc)
+add_library(mstep_render STATIC src/render.cc src/viewer.cc)
 target_include_directories(mstep_render PUBLIC include)
 target_link_libraries(mstep_render PUBLIC mstep glfw)
 
-add_executable(mstep_cli apps/mstep.cc apps/bench.cc apps/commands.cc apps/render_command.cc apps/paper_command.cc)
+# The command line, as a library so that the Python package's `mstep` command
+# runs the very same code.
+add_library(mstep_cli_lib STATIC apps/mstep.cc apps/bench.cc apps/commands.cc
+            apps/render_command.cc apps/paper_command.cc)
+target_include_directories(mstep_cli_lib PUBLIC apps)
+target_link_libraries(mstep_cli_lib PUBLIC mstep mstep_render CLI11::CLI11)
+
+add_executable(mstep_cli apps/main.cc)
 set_target_properties(mstep_cli PROPERTIES OUTPUT_NAME mstep)
-target_link_libraries(mstep_cli PRIVATE mstep mstep_render CLI11::CLI11)
+target_link_libraries(mstep_cli PRIVATE mstep_cli_lib)
 
-enable_testing()
-include(GoogleTest)
-set(MSTEP_TESTS model nnls robot momentum_controller balance config controller push_recovery stepping cli figures viewer)
-foreach(name ${MSTEP_TESTS})
-  if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
-    add_executable(test_${name} tests/test_${name}.cc)
-    target_link_libraries(test_${name} PRIVATE mstep mstep_render GTest::gtest GTest::gtest_main)
-    target_include_directories(test_${name} PRIVATE src tests)
-    target_compile_definitions(test_${name} PRIVATE
-      MSTEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      MSTEP_BINARY="$<TARGET_FILE:mstep_cli>")
-    gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+if(MSTEP_PYTHON)
+  execute_process(
+    COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+    OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE)
+  find_package(nanobind CONFIG REQUIRED)
+  nanobind_add_module(_core NB_STATIC python/mstep_core.cc)
+  target_link_libraries(_core PRIVATE mstep_cli_lib)
+  target_compile_definitions(_core PRIVATE MSTEP_MUJOCO_VERSION="${MUJOCO_VERSION}")
+  # Installed beside the `mujoco` package: site-packages/mstep/_core.so loads
+  # site-packages/mujoco/libmujoco.so.<version>, the one `import mujoco` loads.
+  set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../mujoco")
+  install(TARGETS _core LIBRARY DESTINATION mstep)
+  install(DIRECTORY models config scenarios plots DESTINATION mstep/data)
+endif()
+
+if(MSTEP_TESTS)
+  find_package(GTest REQUIRED)
+  find_package(benchmark QUIET)
+  enable_testing()
+  include(GoogleTest)
+  set(MSTEP_TESTS model nnls robot momentum_controller balance config controller push_recovery stepping cli figures viewer)
+  foreach(name ${MSTEP_TESTS})
+    if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
+      add_executable(test_${name} tests/test_${name}.cc)
+      target_link_libraries(test_${name} PRIVATE mstep mstep_render GTest::gtest GTest::gtest_main)
+      target_include_directories(test_${name} PRIVATE src tests)
+      target_compile_definitions(test_${name} PRIVATE
+        MSTEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        MSTEP_BINARY="$<TARGET_FILE:mstep_cli>"
+        MSTEP_PYTHON_EXECUTABLE="${Python_EXECUTABLE}")
+      gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    endif()
+  endforeach()
+
+  if(benchmark_FOUND)
+    add_executable(bench_controller bench/bench_controller.cc)
+    target_link_libraries(bench_controller PRIVATE mstep benchmark::benchmark)
   endif()
-endforeach()
-
-if(benchmark_FOUND)
-  add_executable(bench_controller bench/bench_controller.cc)
-  target_link_libraries(bench_controller PRIVATE mstep benchmark::benchmark)
 endif()

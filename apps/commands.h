@@ -8,6 +8,10 @@
 
 namespace mstep {
 
+// The whole mstep command line: parses argv, runs the command, returns the
+// exit code (2 for bad input, with a one-line message on stderr).
+int CliMain(int argc, const char* const* argv);
+
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);
 

@@ -16,11 +16,10 @@
 #include "render_command.h"
 
 namespace fs = std::filesystem;
-using namespace mstep;
 
-namespace {}  // namespace
+namespace mstep {
 
-int main(int argc, char** argv) {
+int CliMain(int argc, const char* const* argv) {
   CLI::App app{"mstep: trajectory-free reactive stepping of a humanoid (Choi et al.)"};
   app.require_subcommand(1);
 
@@ -171,3 +170,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace mstep

@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
-# Installs what mstep needs from Debian (if missing) and builds it in ./build.
-# Safe to run again: apt-get is skipped when every package is present.
+# Installs what mstep needs and builds it. Safe to run again.
+# - Debian: compilers, C++ libraries, GL, Xvfb, ffmpeg, gnuplot (apt-get is
+#   skipped when every package is present);
+# - PyPI, in the virtual environment .venv: MuJoCo (the version pinned in
+#   pyproject.toml), nanobind, scikit-build-core, NumPy, pytest, matplotlib;
+# - mstep itself: `pip install .` into .venv, built in ./build with the C++
+#   tests, so build/mstep, the tests and the Python package come from one build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(
-  build-essential cmake pkg-config
-  libmujoco-dev libmujoco-samples
+  build-essential cmake pkg-config python3-venv
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libglfw3-dev xvfb xauth libgl1-mesa-dri ffmpeg gnuplot-nox
+  libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri libglx-mesa0 ffmpeg gnuplot-nox
 )
 
 missing=()
@@ -21,9 +25,28 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-JOBS=${JOBS:-$(nproc)}
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j "$JOBS"
+PYTHON=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating the virtual environment .venv"
+  "$PYTHON" -m venv .venv
+fi
+VENV_PY=.venv/bin/python
+# The build requirements and dependencies, as pyproject.toml pins them.
+mapfile -t REQUIREMENTS < <("$VENV_PY" - <<'PY'
+import tomllib
+with open("pyproject.toml", "rb") as f:
+    p = tomllib.load(f)
+reqs = p["build-system"]["requires"] + p["project"]["dependencies"]
+reqs += p["project"]["optional-dependencies"]["test"]
+for r in dict.fromkeys(reqs):
+    print(r)
+PY
+)
+"$VENV_PY" -m pip install -q --disable-pip-version-check "${REQUIREMENTS[@]}"
+
+export CMAKE_BUILD_PARALLEL_LEVEL=${JOBS:-$(nproc)}
+"$VENV_PY" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
+  -C build-dir=build -C cmake.define.MSTEP_TESTS=ON .

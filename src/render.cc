@@ -39,7 +39,8 @@ void AddSegment(mjvScene* scn, int type, double width, const Eigen::Vector3d& a,
   const double zero[3] = {0, 0, 0};
   const double mat[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   mjv_initGeom(g, type, zero, zero, mat, rgba);
-  mjv_makeConnector(g, type, width, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+  const double from[3] = {a.x(), a.y(), a.z()}, to[3] = {b.x(), b.y(), b.z()};
+  mjv_connector(g, type, width, from, to);
   g->category = mjCAT_DECOR;
   ++scn->ngeom;
 }

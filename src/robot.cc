@@ -56,42 +56,53 @@ void Serialize(A* a, RobotDescription* r) {
   a->Visit("upper_body_joints", &r->upper_body_joints);
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+struct MjSpecDeleter {
+  void operator()(mjSpec* s) const { mj_deleteSpec(s); }
+};
+using MjSpecPtr = std::unique_ptr<mjSpec, MjSpecDeleter>;
+
+// MuJoCo's messages can span lines; ours are one line.
+std::string OneLine(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
 }
 
-// Loads MJCF from a file, or from its text with extra bodies in <worldbody>.
+// Loads MJCF from a file; with extra bodies, parses it as a spec (mjSpec),
+// attaches the bodies of `extra` (MJCF of a <worldbody>'s children) to its
+// world, drops the keyframes (they hold the robot's qpos only) and compiles.
 MjModelPtr LoadMjcf(const std::string& path, const std::string& extra) {
   char error[1000] = "";
   if (extra.empty()) {
     MjModelPtr m(mj_loadXML(path.c_str(), nullptr, error, sizeof(error)));
-    if (!m) throw Error(path + ": MuJoCo cannot load the model: " + error);
+    if (!m) throw Error(path + ": MuJoCo cannot load the model: " + OneLine(error));
     return m;
   }
-  std::string text = ReadFile(path);
-  const std::size_t at = text.rfind("</worldbody>");
-  if (at == std::string::npos) throw Error(path + ": no </worldbody> in the MJCF");
-  text.insert(at, extra);
-  // The keyframes hold the robot's qpos only; the composed model has more.
-  for (std::size_t k = text.find("<keyframe"); k != std::string::npos; k = text.find("<keyframe")) {
-    const std::size_t end = text.find("</keyframe>", k);
-    if (end == std::string::npos) break;
-    text.erase(k, end + 11 - k);
+  MjSpecPtr spec(mj_parseXML(path.c_str(), nullptr, error, sizeof(error)));
+  if (!spec) throw Error(path + ": MuJoCo cannot load the model: " + OneLine(error));
+  const std::string child_xml = "<mujoco><worldbody>" + extra + "</worldbody></mujoco>";
+  MjSpecPtr child(mj_parseXMLString(child_xml.c_str(), nullptr, error, sizeof(error)));
+  if (!child) throw Error(path + ": cannot compose the extra bodies: " + OneLine(error));
+  std::vector<mjsElement*> keys;
+  for (mjsElement* k = mjs_firstElement(spec.get(), mjOBJ_KEY); k;
+       k = mjs_nextElement(spec.get(), k))
+    keys.push_back(k);
+  for (mjsElement* k : keys) mjs_delete(spec.get(), k);
+  mjsFrame* frame = mjs_addFrame(mjs_findBody(spec.get(), "world"), nullptr);
+  mjsBody* child_world = mjs_findBody(child.get(), "world");
+  std::vector<mjsElement*> bodies;
+  for (mjsElement* b = mjs_firstElement(child.get(), mjOBJ_BODY); b;
+       b = mjs_nextElement(child.get(), b))
+    if (b != child_world->element && mjs_getParent(b) == child_world) bodies.push_back(b);
+  for (mjsElement* b : bodies) {
+    if (!mjs_attach(frame->element, b, "", ""))
+      throw Error(path + ": cannot compose the extra bodies: " + OneLine(mjs_getError(spec.get())));
   }
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  const std::string name = fs::path(path).filename().string();
-  if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(text.size())) != 0)
-    throw Error(path + ": cannot compose the model in memory");
-  const int file = mj_findFileVFS(&vfs, name.c_str());
-  std::copy(text.begin(), text.end(), static_cast<char*>(vfs.filedata[file]));
-  MjModelPtr m(mj_loadXML(name.c_str(), &vfs, error, sizeof(error)));
-  mj_deleteVFS(&vfs);
-  if (!m) throw Error(path + ": MuJoCo cannot load the composed model: " + error);
+  MjModelPtr m(mj_compile(spec.get(), nullptr));
+  if (!m)
+    throw Error(path + ": MuJoCo cannot load the composed model: " +
+                OneLine(mjs_getError(spec.get())));
   return m;
 }
 
@@ -122,7 +133,7 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
   RobotModel robot;
   robot.description_path = file;
   robot.mjcf_path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
-  if (!fs::exists(robot.mjcf_path))
+  if (!fs::is_regular_file(robot.mjcf_path))
     throw Error(file + ": mjcf: file not found: " + robot.mjcf_path);
   MjModelPtr base = LoadMjcf(robot.mjcf_path, "");
   const int key = mj_name2id(base.get(), mjOBJ_KEY, desc.default_pose_key.c_str());
@@ -241,11 +252,18 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
 
   // Each motor must drive exactly one of the robot's dofs.
   robot.torque_limit = Eigen::VectorXd::Zero(nv_robot);
-  for (int a = 0; a < m->nu; ++a) {
+  if (m->nactuator != m->nu)
+    throw Error(robot.mjcf_path + ": every actuator must take exactly one control");
+  for (int a = 0; a < m->nactuator; ++a) {
     int dof = -1;
     double gear = 0;
-    for (int j = 0; j < m->nv; ++j) {
-      const double moment = d->actuator_moment[a * m->nv + j];
+    const int out = m->actuator_outadr[a];
+    if (m->actuator_ctrlnum[a] != 1 || m->actuator_ctrladr[a] != a || m->actuator_outnum[a] != 1)
+      dof = -2;
+    // The sparse moment row of the actuator's one force output.
+    for (int k = 0; dof != -2 && k < d->moment_rownnz[out]; ++k) {
+      const int j = d->moment_colind[d->moment_rowadr[out] + k];
+      const double moment = d->actuator_moment[d->moment_rowadr[out] + k];
       if (std::abs(moment) > 1e-12) {
         if (dof >= 0) dof = -2;
         if (dof == -1) dof = j, gear = moment;
@@ -312,7 +330,7 @@ void ComputeRobotState(const RobotModel& robot, const mjData* d, RobotStateWorks
   const int n = robot.nv();
   s->time = d->time;
   s->qvel = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
-  mj_fullM(m, ws->M.data(), d->qM);
+  mj_fullM(m, d, ws->M.data());
   ComputeCentroidalMomentumMatrix(m, d, robot.mass, ws->M, &s->A, &s->A_dot_qvel);
   s->com = Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis);
   const Vector6d h = s->A * s->qvel;

@@ -147,10 +147,10 @@ void OnButton(GLFWwindow* w, int button, int act, int mods) {
       int width, height;
       glfwGetWindowSize(w, &width, &height);
       mjtNum pos[3];
-      int geom = -1, skin = -1;
+      int geom = -1, flex = -1, skin = -1;
       const int body =
           mjv_select(m, d, &r.option(), static_cast<mjtNum>(width) / height, g_input.x / width,
-                     (height - g_input.y) / height, &r.scene(), pos, &geom, &skin);
+                     (height - g_input.y) / height, &r.scene(), pos, &geom, &flex, &skin);
       pert.select = body > 0 ? body : 0;
       if (body > 0) {
         mjtNum off[3];
@@ -186,12 +186,11 @@ void OnMove(GLFWwindow* w, double x, double y) {
     mjv_movePerturb(g_input.sim->m(), g_input.sim->d(), action, dx / height, dy / height,
                     &r.scene(), &r.perturb());
   else
-    mjv_moveCamera(g_input.sim->m(), action, dx / height, dy / height, &r.scene(), &r.camera());
+    mjv_moveCamera(g_input.sim->m(), action, dx / height, dy / height, &r.camera());
 }
 
 void OnScroll(GLFWwindow*, double, double dy) {
-  mjv_moveCamera(g_input.sim->m(), mjMOUSE_ZOOM, 0, -0.05 * dy, &g_input.renderer->scene(),
-                 &g_input.renderer->camera());
+  mjv_moveCamera(g_input.sim->m(), mjMOUSE_ZOOM, 0, -0.05 * dy, &g_input.renderer->camera());
 }
 
 }  // namespace

@@ -286,8 +286,10 @@ TEST_F(HumanoidModelTest, EveryActuatedDofHasExactlyOneMotor) {
     EXPECT_NE(m->jnt_type[jnt], mjJNT_FREE) << n;
 
     int nonzero = 0;
-    for (int v = 0; v < m->nv; ++v) {
-      const double moment = d->actuator_moment[i * m->nv + v];
+    const int out = m->actuator_outadr[i];
+    for (int k = 0; k < d->moment_rownnz[out]; ++k) {
+      const int v = d->moment_colind[d->moment_rowadr[out] + k];
+      const double moment = d->actuator_moment[d->moment_rowadr[out] + k];
       if (moment != 0.0) {
         ++nonzero;
         ++motors_per_dof[v];

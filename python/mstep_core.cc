@@ -1,0 +1,3 @@
+// placeholder
+#include <nanobind/nanobind.h>
+NB_MODULE(_core, m) {}
