@@ -19,11 +19,15 @@ void MakeFolder(const std::string& dir) {
   if (ec) throw Error(dir + ": cannot create the output folder: " + ec.message());
 }
 
+void WriteScenarioFiles(const Simulation& sim, const std::string& out_dir) {
+  std::ofstream(out_dir + "/scenario.yaml") << ToYaml(sim.scenario());
+  std::ofstream(out_dir + "/controller.yaml") << ToYaml(sim.config());
+}
+
 RunSummary RunToFolder(const Scenario& scenario, const std::string& out_dir) {
   MakeFolder(out_dir);
   Simulation sim(scenario);
-  std::ofstream(out_dir + "/scenario.yaml") << ToYaml(sim.scenario());
-  std::ofstream(out_dir + "/controller.yaml") << ToYaml(LoadControllerConfig(scenario.controller));
+  WriteScenarioFiles(sim, out_dir);
   sim.OpenLog(out_dir + "/log.csv");
   const RunSummary s = sim.Run();
   sim.CloseLog();

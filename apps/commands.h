@@ -15,6 +15,9 @@ int CliMain(int argc, const char* const* argv);
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);
 
+// scenario.yaml and controller.yaml in DIR: exactly what the simulation runs.
+void WriteScenarioFiles(const Simulation& sim, const std::string& out_dir);
+
 // Runs a scenario into DIR: scenario.yaml, controller.yaml (what ran),
 // log.csv, summary.json, steps.csv.
 RunSummary RunToFolder(const Scenario& scenario, const std::string& out_dir);

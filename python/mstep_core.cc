@@ -1,3 +1,284 @@
-// placeholder
+// mstep._core: the Python bindings, kept thin. Everything here converts
+// between Python and the C++ core, whose code does the work; the typed Python
+// API is python/mstep/__init__.py.
+#include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
-NB_MODULE(_core, m) {}
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "mstep/config.h"
+#include "mstep/controller.h"
+#include "mstep/simulation.h"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+using namespace mstep;
+
+namespace {
+
+// An mstep::Error is a ValueError, or a FileNotFoundError when a file is missing.
+void TranslateErrors(const std::exception_ptr& p, void*) {
+  try {
+    std::rethrow_exception(p);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find("file not found") != std::string::npos ||
+        what.find("cannot open file") != std::string::npos)
+      PyErr_SetString(PyExc_FileNotFoundError, e.what());
+    else
+      PyErr_SetString(PyExc_ValueError, e.what());
+  }
+}
+
+nb::dict StepDict(const StepRecord& s) {
+  nb::dict d;
+  d["foot"] = SideName(s.foot);
+  d["lift_time"] = s.lift_time;
+  d["land_time"] = s.land_time;
+  d["lift_pos"] = Eigen::Vector2d(s.lift_pos);
+  d["land_pos"] = Eigen::Vector2d(s.land_pos);
+  d["length"] = s.length;
+  d["lift_cop"] = std::vector<Eigen::Vector2d>{s.lift_cop[0], s.lift_cop[1]};
+  d["lift_cop_measured"] =
+      std::vector<Eigen::Vector2d>{s.lift_cop_measured[0], s.lift_cop_measured[1]};
+  d["lift_contact"] = std::vector<bool>{s.lift_contact[0], s.lift_contact[1]};
+  return d;
+}
+
+nb::dict SummaryDict(const RunSummary& s) {
+  nb::dict d;
+  d["fell"] = s.fell;
+  d["fall_time"] = s.fall_time;
+  d["fall_reason"] = s.fall_reason;
+  d["recovered"] = s.recovered;
+  nb::list steps;
+  for (const StepRecord& st : s.steps) steps.append(StepDict(st));
+  d["steps"] = steps;
+  d["foot_collisions"] = s.foot_collisions;
+  d["max_com_speed"] = s.max_com_speed;
+  d["initial_com"] = Eigen::Vector3d(s.initial_com);
+  d["final_com"] = Eigen::Vector3d(s.final_com);
+  d["solver_failures"] = s.solver_failures;
+  d["max_root_residual"] = s.max_root_residual;
+  d["sim_time"] = s.sim_time;
+  d["wall_time"] = s.wall_time;
+  return d;
+}
+
+// The recorded log as (rows, columns) doubles, owned by the array.
+nb::ndarray<nb::numpy, double, nb::ndim<2>> LogArray(const Simulation& sim) {
+  const std::size_t cols = LogColumnNames().size();
+  auto* rows = new std::vector<double>(sim.log_rows());
+  nb::capsule owner(rows, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  return nb::ndarray<nb::numpy, double, nb::ndim<2>>(rows->data(), {rows->size() / cols, cols},
+                                                     owner);
+}
+
+std::string ConfigPath(const std::string& path) {
+  return path.empty() ? DefaultControllerPath() : path;
+}
+
+// Runs a scenario with a config; writes a run folder when out is given.
+nb::tuple Run(const Scenario& scenario, const ControllerConfig& config, const std::string& out) {
+  std::unique_ptr<Simulation> sim;
+  RunSummary summary;
+  {
+    nb::gil_scoped_release release;
+    sim = std::make_unique<Simulation>(scenario, config);
+    const double dt = sim->m()->opt.timestep;
+    sim->RecordLog(static_cast<std::size_t>(scenario.sim_time / dt) + 600);
+    if (!out.empty()) {
+      MakeFolder(out);
+      WriteScenarioFiles(*sim, out);
+      sim->OpenLog(out + "/log.csv");
+    }
+    summary = sim->Run();
+    sim->CloseLog();
+    if (!out.empty()) WriteRunOutputs(summary, sim->robot(), out);
+  }
+  return nb::make_tuple(SummaryDict(summary), LogArray(*sim));
+}
+
+// The controller in a caller's MuJoCo loop: a Simulation on the caller's
+// model and data, which it keeps alive while it holds their pointers.
+class LoopController {
+ public:
+  LoopController(nb::object model, nb::object data, const Scenario& scenario,
+                 const ControllerConfig& config, bool record_log)
+      : model_(std::move(model)), data_(std::move(data)) {
+    auto* m = reinterpret_cast<mjModel*>(nb::cast<std::uintptr_t>(model_.attr("_address")));
+    auto* d = reinterpret_cast<mjData*>(nb::cast<std::uintptr_t>(data_.attr("_address")));
+    sim_ = std::make_unique<Simulation>(scenario, config, m, d);
+    if (record_log) sim_->RecordLog(static_cast<std::size_t>(10.0 / m->opt.timestep));
+  }
+  void Step() { sim_->Control(); }
+  void Reset() { sim_->Reset(); }
+  nb::dict Summary() {
+    sim_->FinishControl();
+    return SummaryDict(sim_->Summary());
+  }
+  nb::ndarray<nb::numpy, double, nb::ndim<2>> Log() {
+    sim_->FinishControl();
+    return LogArray(*sim_);
+  }
+  bool Fallen() const { return sim_->fallen(); }
+  nb::dict Telemetry() const {
+    const Controller& c = sim_->controller();
+    const ControllerTelemetry& t = c.telemetry();
+    const MomentumInputs& in = c.inputs();
+    const MomentumOutputs& o = c.outputs();
+    nb::dict d;
+    d["phase"] = PhaseName(t.phase);
+    d["swing_foot"] = SideName(t.swing);
+    d["p_trigger"] = Eigen::Vector2d(t.p_trigger);
+    d["p_lift"] = Eigen::Vector2d(t.p_lift);
+    d["p_target"] = Eigen::Vector2d(t.p_target);
+    d["has_step_target"] = t.has_step_target;
+    d["s_des"] = Eigen::Vector2d(t.s_des);
+    d["s_proj"] = Eigen::Vector3d(t.s_proj);
+    d["r_Gd"] = Eigen::Vector3d(t.r_Gd);
+    d["crossover"] = t.crossover;
+    d["avoidance_active"] = t.avoidance_active;
+    d["ldot_d"] = Eigen::Vector3d(in.ldot_d);
+    d["kdot_d"] = Eigen::Vector3d(in.kdot_d);
+    d["hdot_a"] = Vector6d(o.hdot_a);
+    nb::list forces, cops;
+    for (const FootWrench& f : o.feet) {
+      forces.append(Eigen::Vector3d(f.force));
+      cops.append(Eigen::Vector3d(f.cop));
+    }
+    d["planned_force"] = forces;
+    d["planned_cop"] = cops;
+    d["root_residual"] = o.root_residual;
+    d["ok"] = o.ok;
+    d["com"] = Eigen::Vector3d(sim_->state().com);
+    d["l"] = Eigen::Vector3d(sim_->state().l);
+    d["k"] = Eigen::Vector3d(sim_->state().k);
+    return d;
+  }
+  int SolverFailures() const { return sim_->controller().solver_failures(); }
+
+ private:
+  nb::object model_, data_;  // keep the caller's MjModel and MjData alive
+  std::unique_ptr<Simulation> sim_;
+};
+
+int CliMainFromPython(const std::vector<std::string>& args) {
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  nb::gil_scoped_release release;
+  const int code = CliMain(static_cast<int>(argv.size()), argv.data());
+  std::fflush(stdout);
+  std::fflush(stderr);
+  return code;
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() = "mstep's C++ core; use the mstep package, not this module.";
+  nb::register_exception_translator(TranslateErrors);
+
+  m.def("mujoco_version", [] { return std::string(mj_versionString()); });
+  m.def("mujoco_header_version", [] { return std::string(MSTEP_MUJOCO_VERSION); });
+  m.def("set_data_dir", &SetDataDir);
+  m.def("data_dir", &DataDir);
+  m.def("default_robot_path", &DefaultRobotPath);
+  m.def("default_controller_path", &DefaultControllerPath);
+  m.def("log_columns", &LogColumnNames);
+  m.def("cli_main", &CliMainFromPython);
+
+  nb::class_<ControllerConfig>(m, "ControllerConfig")
+      .def("to_yaml", [](const ControllerConfig& c) { return ToYaml(c); });
+  m.def(
+      "load_config",
+      [](const std::string& path, const std::vector<std::pair<std::string, std::string>>& o) {
+        return LoadControllerConfig(ConfigPath(path), o);
+      },
+      "path"_a, "overrides"_a);
+
+  nb::class_<Push>(m, "Push")
+      .def(nb::init<>())
+      .def_rw("time", &Push::time)
+      .def_rw("duration", &Push::duration)
+      .def_rw("force", &Push::force)
+      .def_rw("heading_deg", &Push::heading_deg)
+      .def_rw("body", &Push::body)
+      .def_rw("point", &Push::point);
+  nb::class_<Box>(m, "Box")
+      .def(nb::init<>())
+      .def_rw("time", &Box::time)
+      .def_rw("mass", &Box::mass)
+      .def_rw("size", &Box::size)
+      .def_rw("speed", &Box::speed)
+      .def_rw("heading_deg", &Box::heading_deg)
+      .def_rw("height", &Box::height);
+  nb::class_<Scenario>(m, "Scenario")
+      .def(nb::init<>())
+      .def_rw("robot", &Scenario::robot)
+      .def_rw("controller", &Scenario::controller)
+      .def_rw("sim_time", &Scenario::sim_time)
+      .def_rw("pushes", &Scenario::pushes)
+      .def_rw("boxes", &Scenario::boxes)
+      .def_prop_rw(
+          "stepping", [](const Scenario& s) { return s.options.stepping; },
+          [](Scenario& s, bool v) { s.options.stepping = v; })
+      .def_prop_rw(
+          "collision_avoidance", [](const Scenario& s) { return s.options.collision_avoidance; },
+          [](Scenario& s, bool v) { s.options.collision_avoidance = v; })
+      .def_prop_rw(
+          "priority", [](const Scenario& s) { return s.options.priority; },
+          [](Scenario& s, const std::string& v) { s.options.priority = v; })
+      .def("to_yaml", [](const Scenario& s) { return ToYaml(s); });
+  m.def("load_scenario", &LoadScenario, "path"_a);
+  m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, "scenario"); });
+
+  m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);
+
+  nb::class_<RobotModel>(m, "RobotModel")
+      .def_prop_ro("description_path", [](const RobotModel& r) { return r.description_path; })
+      .def_prop_ro("mjcf_path", [](const RobotModel& r) { return r.mjcf_path; })
+      .def_prop_ro("mass", [](const RobotModel& r) { return r.mass; })
+      .def_prop_ro("nv", [](const RobotModel& r) { return r.nv(); })
+      .def_prop_ro("nu", [](const RobotModel& r) { return static_cast<int>(r.m()->nu); })
+      .def_prop_ro("default_qpos", [](const RobotModel& r) { return Eigen::VectorXd(r.default_qpos); })
+      .def_prop_ro("standing_com_height", [](const RobotModel& r) { return r.standing_com_height; })
+      .def_prop_ro("leg_length", [](const RobotModel& r) { return r.leg_length; })
+      .def_prop_ro("pelvis", [](const RobotModel& r) {
+        return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis));
+      })
+      .def_prop_ro("trunk", [](const RobotModel& r) {
+        return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.trunk));
+      })
+      .def_prop_ro("feet", [](const RobotModel& r) {
+        nb::list feet;
+        for (const FootModel& f : r.feet) {
+          nb::dict d;
+          d["body"] = f.body_name;
+          d["sole_center"] = Eigen::Vector3d(f.sole_center);
+          d["sole_size"] = Eigen::Vector2d(f.length, f.width);
+          feet.append(d);
+        }
+        return feet;
+      });
+  m.def("load_robot", [](const std::string& path) { return LoadRobot(path); }, "path"_a);
+
+  nb::class_<LoopController>(m, "LoopController")
+      .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool>(),
+           "model"_a, "data"_a, "scenario"_a, "config"_a, "record_log"_a)
+      .def("step", &LoopController::Step)
+      .def("reset", &LoopController::Reset)
+      .def("summary", &LoopController::Summary)
+      .def("log", &LoopController::Log)
+      .def("telemetry", &LoopController::Telemetry)
+      .def_prop_ro("fallen", &LoopController::Fallen)
+      .def_prop_ro("solver_failures", &LoopController::SolverFailures);
+}

@@ -139,9 +139,18 @@ void Serialize(A* a, Scenario* s) {
   a->Visit("options", &s->options);
 }
 
+namespace {
+std::string& DataDirSetting() {
+  static std::string dir = MSTEP_DATA_DIR;
+  return dir;
+}
+}  // namespace
+
+void SetDataDir(const std::string& dir) { DataDirSetting() = dir; }
+
 std::string DataDir() {
   const char* env = std::getenv("MSTEP_DATA_DIR");
-  return env && *env ? env : MSTEP_DATA_DIR;
+  return env && *env ? env : DataDirSetting();
 }
 std::string DefaultRobotPath() { return DataDir() + "/models/humanoid56.yaml"; }
 std::string DefaultControllerPath() { return DataDir() + "/config/paper.yaml"; }
@@ -155,7 +164,39 @@ Priority ParsePriority(const std::string& text, const std::string& where) {
 const char* PriorityName(Priority p) { return p == Priority::kLinear ? "linear" : "angular"; }
 
 ControllerConfig LoadControllerConfig(const std::string& path) {
-  YamlLoader loader(LoadYamlFile(path), path);
+  return LoadControllerConfig(path, {});
+}
+
+ControllerConfig LoadControllerConfig(const std::string& path,
+                                      const std::vector<std::pair<std::string, std::string>>& overrides) {
+  YAML::Node root = LoadYamlFile(path);
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  for (const auto& [key, text] : overrides) {
+    YAML::Node value;
+    try {
+      value = YAML::Load(text);
+    } catch (const YAML::Exception&) {
+      throw Error(path + ": " + key + ": not a valid YAML value: '" + text + "'");
+    }
+    // Walks the dotted key, making the mappings the file leaves out.
+    std::vector<YAML::Node> chain{root};
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t dot = key.find('.', start);
+      const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+      if (part.empty()) throw Error(path + ": " + key + ": not a key");
+      YAML::Node parent = chain.back();
+      if (!parent.IsMap()) throw Error(path + ": " + key + ": not a key of a mapping");
+      if (dot == std::string::npos) {
+        parent[part] = value;
+        break;
+      }
+      if (!parent[part]) parent[part] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(parent[part]);
+      start = dot + 1;
+    }
+  }
+  YamlLoader loader(root, path);
   ControllerConfig config;
   Serialize(&loader, &config);
   loader.Finish();
@@ -200,6 +241,20 @@ std::string Emit(const T& value) {
 }  // namespace
 
 std::string ToYaml(const ControllerConfig& config) { return Emit(config); }
+
+void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
+  YamlLoader loader(YAML::Load(Emit(scenario)), name);
+  Scenario checked;
+  Serialize(&loader, &checked);
+  loader.Finish();
+  if (!scenario.options.priority.empty())
+    ParsePriority(scenario.options.priority, name + ": options.priority");
+  for (const std::string* f : {&scenario.robot, &scenario.controller}) {
+    if (!fs::is_regular_file(*f))
+      throw Error(name + ": " + (f == &scenario.robot ? "robot" : "controller") +
+                  ": file not found: " + *f);
+  }
+}
 std::string ToYaml(const Scenario& scenario) { return Emit(scenario); }
 
 }  // namespace mstep

@@ -113,10 +113,8 @@ int BodyId(const mjModel* m, const std::string& name, const std::string& file,
   return id;
 }
 
-}  // namespace
-
-RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody) {
-  const std::string& file = description_path;
+// Reads and checks a robot description file.
+RobotDescription ReadDescription(const std::string& file) {
   YamlLoader loader(LoadYamlFile(file), file);
   RobotDescription desc;
   Serialize(&loader, &desc);
@@ -129,21 +127,53 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
                             {"feet.right.body", &desc.feet.right.body}}) {
     if (value->empty()) throw Error(file + ": " + key + ": required");
   }
+  return desc;
+}
 
-  RobotModel robot;
-  robot.description_path = file;
-  robot.mjcf_path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
-  if (!fs::is_regular_file(robot.mjcf_path))
-    throw Error(file + ": mjcf: file not found: " + robot.mjcf_path);
-  MjModelPtr base = LoadMjcf(robot.mjcf_path, "");
-  const int key = mj_name2id(base.get(), mjOBJ_KEY, desc.default_pose_key.c_str());
+// The standing pose: the robot's qpos in the description's keyframe of m.
+Eigen::VectorXd KeyframeQpos(const mjModel* m, const RobotDescription& desc,
+                             const std::string& file) {
+  const int key = mj_name2id(m, mjOBJ_KEY, desc.default_pose_key.c_str());
   if (key < 0)
     throw Error(file + ": default_pose_key: no keyframe named '" + desc.default_pose_key +
                 "' in the MJCF");
-  const Eigen::VectorXd key_qpos =
-      Eigen::Map<const Eigen::VectorXd>(base->key_qpos + key * base->nq, base->nq);
-  robot.model =
-      extra_worldbody.empty() ? std::move(base) : LoadMjcf(robot.mjcf_path, extra_worldbody);
+  return Eigen::Map<const Eigen::VectorXd>(m->key_qpos + key * m->nq, m->nq);
+}
+
+RobotModel Describe(const RobotDescription& desc, const std::string& file, MjModelPtr model,
+                    const Eigen::VectorXd& key_qpos);
+
+}  // namespace
+
+RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody) {
+  const std::string& file = description_path;
+  const RobotDescription desc = ReadDescription(file);
+  const std::string mjcf_path =
+      (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
+  if (!fs::is_regular_file(mjcf_path)) throw Error(file + ": mjcf: file not found: " + mjcf_path);
+  MjModelPtr base = LoadMjcf(mjcf_path, "");
+  const Eigen::VectorXd key_qpos = KeyframeQpos(base.get(), desc, file);
+  MjModelPtr model =
+      extra_worldbody.empty() ? std::move(base) : LoadMjcf(mjcf_path, extra_worldbody);
+  return Describe(desc, file, std::move(model), key_qpos);
+}
+
+RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) {
+  const std::string& file = description_path;
+  const RobotDescription desc = ReadDescription(file);
+  const Eigen::VectorXd key_qpos = KeyframeQpos(m, desc, file);
+  return Describe(desc, file, MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
+                  key_qpos);
+}
+
+namespace {
+
+RobotModel Describe(const RobotDescription& desc, const std::string& file, MjModelPtr model,
+                    const Eigen::VectorXd& key_qpos) {
+  RobotModel robot;
+  robot.description_path = file;
+  robot.mjcf_path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
+  robot.model = std::move(model);
   const mjModel* m = robot.model.get();
 
   robot.pelvis = BodyId(m, desc.pelvis, file, "pelvis");
@@ -287,6 +317,8 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
       throw Error(robot.mjcf_path + ": dof " + std::to_string(j) + " has no motor");
   return robot;
 }
+
+}  // namespace
 
 RobotState::RobotState(int nv) : A(6, nv), qvel(nv) {
   for (auto& f : feet) f.jacobian.resize(6, nv);

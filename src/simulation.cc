@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
+#include <limits>
 
 namespace mstep {
 
@@ -40,18 +42,35 @@ Simulation::Simulation(const Scenario& scenario, const ControllerConfig& config)
     : scenario_(scenario),
       config_(config),
       robot_(LoadRobot(scenario.robot, BoxesMjcf(scenario.boxes))) {
+  CheckScenario();
+  data_.reset(mj_makeData(robot_.m()));
+  Init();
+  Reset();
+}
+
+Simulation::Simulation(const Scenario& scenario, const ControllerConfig& config, mjModel* m,
+                       mjData* d)
+    : scenario_(scenario), config_(config), robot_(DescribeRobot(scenario.robot, m)) {
+  if (!scenario_.boxes.empty())
+    throw Error("boxes: thrown boxes need the model mstep composes; run the scenario instead");
+  CheckScenario();
+  data_ = MjDataPtr(d, MjDataDeleter{false});
+  external_ = true;
+  Init();
+  ResetRun();
+}
+
+void Simulation::CheckScenario() {
   if (!scenario_.options.priority.empty())
     config_.balance_priority = config_.balance_priority_stepping =
         ParsePriority(scenario_.options.priority, "options.priority");
   for (const Push& p : scenario_.pushes)
     if (!p.body.empty() && mj_name2id(robot_.m(), mjOBJ_BODY, p.body.c_str()) < 0)
       throw Error("pushes: body: no body named '" + p.body + "' in the robot");
-  Init();
 }
 
 void Simulation::Init() {
   const mjModel* m = robot_.m();
-  data_.reset(mj_makeData(m));
   workspace_ = std::make_unique<RobotStateWorkspace>(robot_);
   state_ = RobotState(robot_.nv());
   ControlOptions options;
@@ -70,7 +89,7 @@ void Simulation::Init() {
   for (int side = 0; side < 2; ++side)
     for (int b = robot_.feet[side].body; b > 0 && b != robot_.pelvis; b = m->body_parentid[b])
       leg_of_body_[b][side] = true;
-  Reset();
+  applied_.assign(6 * m->nbody, 0.0);
 }
 
 void Simulation::Reset() {
@@ -78,12 +97,38 @@ void Simulation::Reset() {
   mj_resetData(m, data_.get());
   for (int i = 0; i < m->nq; ++i) data_->qpos[i] = robot_.default_qpos[i];
   mj_forward(m, data_.get());
-  ControlOptions options = controller_->options();
+  std::fill(applied_.begin(), applied_.end(), 0.0);
+  ResetRun();
+  RecordStart();
+}
+
+void Simulation::ResetRun() {
+  ControlOptions options;
+  if (controller_) {
+    options = controller_->options();
+  } else {
+    options.stepping = scenario_.options.stepping;
+    options.collision_avoidance = scenario_.options.collision_avoidance;
+    options.balance_priority =
+        options.stepping ? config_.balance_priority_stepping : config_.balance_priority;
+  }
   controller_ = std::make_unique<Controller>(robot_, config_, options);
   box_released_.assign(scenario_.boxes.size(), false);
   summary_ = RunSummary{};
   lift_measured_.clear();
   lift_measured_.reserve(64);
+  for (auto& f : measured_) f = MeasuredFoot{};
+  cop_.setZero();
+  in_collision_ = false;
+  fall_body_ = -1;
+  push_force_.setZero();
+  pending_ = false;
+  started_ = false;
+  log_rows_.clear();
+}
+
+void Simulation::RecordStart() {
+  started_ = true;
   summary_.initial_com = Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * robot_.pelvis);
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot_.feet[side];
@@ -92,9 +137,6 @@ void Simulation::Reset() {
     summary_.initial_feet[side] =
         (Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * f.body) + R * f.sole_center).head<2>();
   }
-  in_collision_ = false;
-  fall_body_ = -1;
-  push_force_.setZero();
 }
 
 void Simulation::AddPush(const Push& push) { scenario_.pushes.push_back(push); }
@@ -103,8 +145,14 @@ void Simulation::ApplyPerturbations() {
   const mjModel* m = robot_.m();
   mjData* d = data_.get();
   const double t = d->time;
-  for (int b = 0; b < m->nbody; ++b)
-    for (int i = 0; i < 6; ++i) d->xfrc_applied[6 * b + i] = 0;
+  // Our own loop owns xfrc_applied; in a caller's loop, only what was added
+  // here last step is taken back, so the caller's own forces stay.
+  if (external_) {
+    for (int i = 0; i < 6 * m->nbody; ++i) d->xfrc_applied[i] -= applied_[i];
+  } else {
+    for (int i = 0; i < 6 * m->nbody; ++i) d->xfrc_applied[i] = 0;
+  }
+  std::fill(applied_.begin(), applied_.end(), 0.0);
   push_force_.setZero();
   for (const Push& p : scenario_.pushes) {
     if (t < p.time || t >= p.time + p.duration) continue;
@@ -113,10 +161,11 @@ void Simulation::ApplyPerturbations() {
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * body);
     const Eigen::Vector3d at = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) + R * p.point;
     const Eigen::Vector3d arm = at - Eigen::Map<const Eigen::Vector3d>(d->xipos + 3 * body);
-    Eigen::Map<Eigen::Vector3d>(d->xfrc_applied + 6 * body) += f;
-    Eigen::Map<Eigen::Vector3d>(d->xfrc_applied + 6 * body + 3) += arm.cross(f);
+    Eigen::Map<Eigen::Vector3d>(applied_.data() + 6 * body) += f;
+    Eigen::Map<Eigen::Vector3d>(applied_.data() + 6 * body + 3) += arm.cross(f);
     push_force_ += f;
   }
+  for (int i = 0; i < 6 * m->nbody; ++i) d->xfrc_applied[i] += applied_[i];
   // Release boxes: 1 m before the trunk, aimed to hit it at their height.
   for (std::size_t i = 0; i < scenario_.boxes.size(); ++i) {
     const Box& b = scenario_.boxes[i];
@@ -206,11 +255,12 @@ void Simulation::DetectFall() {
   }
 }
 
-void Simulation::Step() {
+void Simulation::BeginStep() {
   const mjModel* m = robot_.m();
   mjData* d = data_.get();
   mj_step1(m, d);
   ComputeRobotState(robot_, d, workspace_.get(), &state_);
+  if (!started_) RecordStart();
   const std::size_t steps_before = controller_->steps().size();
   controller_->Tick(d, state_, d->ctrl);
   if (controller_->steps().size() > steps_before) {
@@ -228,13 +278,32 @@ void Simulation::Step() {
     lift_measured_.emplace_back(cop, contact);
   }
   ApplyPerturbations();
-  mj_step2(m, d);
+}
+
+void Simulation::EndStep() {
   MeasureContacts();
   DetectFall();
   summary_.max_com_speed = std::max(summary_.max_com_speed, state_.com_vel.norm());
   summary_.max_root_residual =
       std::max(summary_.max_root_residual, controller_->outputs().root_residual);
-  if (log_) WriteLogRow();
+  if (log_ || record_log_) WriteLogRow();
+}
+
+void Simulation::Step() {
+  BeginStep();
+  mj_step2(robot_.m(), data_.get());
+  EndStep();
+}
+
+void Simulation::Control() {
+  if (pending_) EndStep();
+  BeginStep();
+  pending_ = true;
+}
+
+void Simulation::FinishControl() {
+  if (pending_) EndStep();
+  pending_ = false;
 }
 
 RunSummary Simulation::Run() {
@@ -267,23 +336,57 @@ RunSummary Simulation::Summary() const {
   return s;
 }
 
+namespace {
+
+// The log's columns: name and how a value is written in log.csv (digits
+// after the point; kInt an integer, kPhase and kSide a name; an empty field
+// for a value that does not exist then, NaN in the row).
+constexpr int kInt = -1, kPhase = -2, kSide = -3;
+struct LogColumn {
+  const char* name;
+  int digits;
+};
+constexpr LogColumn kLogColumns[] = {
+    {"time", 4},         {"com_x", 5},        {"com_y", 5},          {"com_z", 5},
+    {"comvel_x", 5},     {"comvel_y", 5},     {"comvel_z", 5},       {"l_x", 4},
+    {"l_y", 4},          {"l_z", 4},          {"k_x", 4},            {"k_y", 4},
+    {"k_z", 4},          {"cop_x", 5},        {"cop_y", 5},          {"p_trigger_x", 5},
+    {"p_trigger_y", 5},  {"p_lift_x", 5},     {"p_lift_y", 5},       {"p_target_x", 5},
+    {"p_target_y", 5},   {"left_fx", 3},      {"left_fy", 3},        {"left_fz", 3},
+    {"left_cop_x", 5},   {"left_cop_y", 5},   {"right_fx", 3},       {"right_fy", 3},
+    {"right_fz", 3},     {"right_cop_x", 5},  {"right_cop_y", 5},    {"phase", kPhase},
+    {"swing_foot", kSide}, {"swing_x", 5},    {"swing_y", 5},        {"swing_z", 5},
+    {"s_des_x", 5},      {"s_des_y", 5},      {"s_proj_x", 5},       {"s_proj_y", 5},
+    {"s_proj_z", 5},     {"push_x", 2},       {"push_y", 2},         {"push_z", 2},
+    {"root_residual", 4}, {"ok", kInt},       {"plan_left_fx", 3},   {"plan_left_fz", 3},
+    {"plan_left_cop_x", 5}, {"plan_left_cop_y", 5}, {"plan_right_fx", 3}, {"plan_right_fz", 3},
+    {"plan_right_cop_x", 5}, {"plan_right_cop_y", 5}, {"ldot_d_x", 3}, {"ldot_d_y", 3},
+    {"ldot_d_z", 3},     {"kdot_d_x", 3},     {"kdot_d_y", 3},       {"kdot_d_z", 3},
+    {"ldot_a_x", 3},     {"ldot_a_y", 3},     {"ldot_a_z", 3},       {"kdot_a_x", 3},
+    {"kdot_a_y", 3},     {"kdot_a_z", 3},     {"trunk_pitch", 5},    {"trunk_roll", 5},
+    {"saturated", kInt}, {"left_tilt", 4},    {"right_tilt", 4},     {"left_x", 5},
+    {"left_y", 5},       {"left_yaw", 4},     {"right_x", 5},        {"right_y", 5},
+    {"right_yaw", 4},    {"swing_target_x", 5}, {"swing_target_y", 5}, {"swing_target_z", 5},
+    {"avoidance", kInt}, {"detour", kInt},    {"crossover", kInt},
+};
+constexpr int kNumLogColumns = sizeof(kLogColumns) / sizeof(kLogColumns[0]);
+constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+std::vector<std::string> LogColumnNames() {
+  std::vector<std::string> names;
+  for (const LogColumn& c : kLogColumns) names.emplace_back(c.name);
+  return names;
+}
+
 void Simulation::OpenLog(const std::string& path) {
   CloseLog();
   log_ = std::fopen(path.c_str(), "w");
   if (!log_) throw Error(path + ": cannot write the log");
-  fmt::print(log_,
-             "time,com_x,com_y,com_z,comvel_x,comvel_y,comvel_z,l_x,l_y,l_z,k_x,k_y,k_z,"
-             "cop_x,cop_y,p_trigger_x,p_trigger_y,p_lift_x,p_lift_y,p_target_x,p_target_y,"
-             "left_fx,left_fy,left_fz,left_cop_x,left_cop_y,"
-             "right_fx,right_fy,right_fz,right_cop_x,right_cop_y,"
-             "phase,swing_foot,swing_x,swing_y,swing_z,s_des_x,s_des_y,"
-             "s_proj_x,s_proj_y,s_proj_z,push_x,push_y,push_z,root_residual,ok,"
-             "plan_left_fx,plan_left_fz,plan_left_cop_x,plan_left_cop_y,"
-             "plan_right_fx,plan_right_fz,plan_right_cop_x,plan_right_cop_y,"
-             "ldot_d_x,ldot_d_y,ldot_d_z,kdot_d_x,kdot_d_y,kdot_d_z,"
-             "ldot_a_x,ldot_a_y,ldot_a_z,kdot_a_x,kdot_a_y,kdot_a_z,trunk_pitch,trunk_roll,"
-             "saturated,left_tilt,right_tilt,left_x,left_y,left_yaw,right_x,right_y,right_yaw,"
-             "swing_target_x,swing_target_y,swing_target_z,avoidance,detour,crossover\n");
+  for (int i = 0; i < kNumLogColumns; ++i)
+    fmt::print(log_, "{}{}", i ? "," : "", kLogColumns[i].name);
+  fmt::print(log_, "\n");
 }
 
 void Simulation::CloseLog() {
@@ -291,58 +394,78 @@ void Simulation::CloseLog() {
   log_ = nullptr;
 }
 
+void Simulation::RecordLog(std::size_t reserve_rows) {
+  log_rows_.clear();
+  log_rows_.reserve(reserve_rows * kNumLogColumns);
+  record_log_ = true;
+}
+
 Eigen::Vector2d Simulation::TrunkTilt() const {
   const double* R = data_->xmat + 9 * robot_.trunk;  // row-major; column 2 is the trunk's z
   return {std::atan2(R[2], R[8]), std::atan2(-R[5], R[8])};
 }
 
-void Simulation::WriteLogRow() {
+void Simulation::FillLogRow(double* row) const {
   const RobotState& s = state_;
   const ControllerTelemetry& t = controller_->telemetry();
-  const MeasuredFoot& lf = measured_[0];
-  const MeasuredFoot& rf = measured_[1];
-  const bool swinging = t.phase == Phase::kLifting || t.phase == Phase::kLanding;
-  const Eigen::Vector3d sw = s.foot(t.swing).position;
-  auto opt = [&](bool has, double v) { return has ? fmt::format("{:.5f}", v) : std::string(); };
-  fmt::print(log_,
-             "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.4f},{:.4f},{:.4f},{:.4f},"
-             "{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},",
-             s.time, s.com.x(), s.com.y(), s.com.z(), s.com_vel.x(), s.com_vel.y(), s.com_vel.z(),
-             s.l.x(), s.l.y(), s.l.z(), s.k.x(), s.k.y(), s.k.z(), cop_.x(), cop_.y(),
-             t.p_trigger.x(), t.p_trigger.y(), t.p_lift.x(), t.p_lift.y(), t.p_target.x(),
-             t.p_target.y());
-  fmt::print(log_, "{:.3f},{:.3f},{:.3f},{},{},{:.3f},{:.3f},{:.3f},{},{},", lf.force.x(),
-             lf.force.y(), lf.force.z(), opt(lf.contact, lf.cop.x()), opt(lf.contact, lf.cop.y()),
-             rf.force.x(), rf.force.y(), rf.force.z(), opt(rf.contact, rf.cop.x()),
-             opt(rf.contact, rf.cop.y()));
-  fmt::print(
-      log_, "{},{},{},{},{},{},{},{},{},{},{:.2f},{:.2f},{:.2f},{:.4f},{:d},", PhaseName(t.phase),
-      swinging || t.phase == Phase::kPreparatory ? SideName(t.swing) : "", opt(swinging, sw.x()),
-      opt(swinging, sw.y()), opt(swinging, sw.z()), opt(t.has_step_target, t.s_des.x()),
-      opt(t.has_step_target, t.s_des.y()), opt(swinging, t.s_proj.x()), opt(swinging, t.s_proj.y()),
-      opt(swinging, t.s_proj.z()), push_force_.x(), push_force_.y(), push_force_.z(),
-      controller_->outputs().root_residual, controller_->outputs().ok ? 1 : 0);
   const MomentumOutputs& o = controller_->outputs();
   const MomentumInputs& in = controller_->inputs();
-  for (const FootWrench& fw : o.feet)
-    fmt::print(log_, "{:.3f},{:.3f},{:.5f},{:.5f},", fw.force.x(), fw.force.z(), fw.cop.x(),
-               fw.cop.y());
-  fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", in.ldot_d.x(), in.ldot_d.y(),
-             in.ldot_d.z(), in.kdot_d.x(), in.kdot_d.y(), in.kdot_d.z());
-  fmt::print(log_, "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},", o.hdot_a[0], o.hdot_a[1],
-             o.hdot_a[2], o.hdot_a[3], o.hdot_a[4], o.hdot_a[5]);
+  const bool swinging = t.phase == Phase::kLifting || t.phase == Phase::kLanding;
+  const Eigen::Vector3d sw = s.foot(t.swing).position;
+  auto opt = [](bool has, double v) { return has ? v : kNone; };
+  double* r = row;
+  auto put = [&r](std::initializer_list<double> values) {
+    for (double v : values) *r++ = v;
+  };
+  put({s.time, s.com.x(), s.com.y(), s.com.z(), s.com_vel.x(), s.com_vel.y(), s.com_vel.z(),
+       s.l.x(), s.l.y(), s.l.z(), s.k.x(), s.k.y(), s.k.z(), cop_.x(), cop_.y(), t.p_trigger.x(),
+       t.p_trigger.y(), t.p_lift.x(), t.p_lift.y(), t.p_target.x(), t.p_target.y()});
+  for (const MeasuredFoot& f : measured_)
+    put({f.force.x(), f.force.y(), f.force.z(), opt(f.contact, f.cop.x()),
+         opt(f.contact, f.cop.y())});
+  put({static_cast<double>(static_cast<int>(t.phase)),
+       swinging || t.phase == Phase::kPreparatory ? static_cast<double>(Index(t.swing)) : kNone,
+       opt(swinging, sw.x()), opt(swinging, sw.y()), opt(swinging, sw.z()),
+       opt(t.has_step_target, t.s_des.x()), opt(t.has_step_target, t.s_des.y()),
+       opt(swinging, t.s_proj.x()), opt(swinging, t.s_proj.y()), opt(swinging, t.s_proj.z()),
+       push_force_.x(), push_force_.y(), push_force_.z(), o.root_residual, o.ok ? 1.0 : 0.0});
+  for (const FootWrench& fw : o.feet) put({fw.force.x(), fw.force.z(), fw.cop.x(), fw.cop.y()});
+  put({in.ldot_d.x(), in.ldot_d.y(), in.ldot_d.z(), in.kdot_d.x(), in.kdot_d.y(), in.kdot_d.z()});
+  put({o.hdot_a[0], o.hdot_a[1], o.hdot_a[2], o.hdot_a[3], o.hdot_a[4], o.hdot_a[5]});
   const Eigen::Vector2d tilt = TrunkTilt();
-  fmt::print(log_, "{:.5f},{:.5f},{},{:.4f},{:.4f},", tilt.x(), tilt.y(), o.saturated,
-             std::acos(std::clamp(s.feet[0].rotation(2, 2), -1.0, 1.0)),
-             std::acos(std::clamp(s.feet[1].rotation(2, 2), -1.0, 1.0)));
+  put({tilt.x(), tilt.y(), static_cast<double>(o.saturated),
+       std::acos(std::clamp(s.feet[0].rotation(2, 2), -1.0, 1.0)),
+       std::acos(std::clamp(s.feet[1].rotation(2, 2), -1.0, 1.0))});
   for (const FootState& f : s.feet)
-    fmt::print(log_, "{:.5f},{:.5f},{:.4f},", f.position.x(), f.position.y(),
-               std::atan2(f.rotation(1, 0), f.rotation(0, 0)));
-  const bool has_swing_target = in.has_swing;
-  fmt::print(log_, "{},{},{},{:d},{:d},{:d}\n", opt(has_swing_target, in.swing_position_d.x()),
-             opt(has_swing_target, in.swing_position_d.y()),
-             opt(has_swing_target, in.swing_position_d.z()), t.avoidance_active ? 1 : 0,
-             t.detour_active ? 1 : 0, t.crossover ? 1 : 0);
+    put({f.position.x(), f.position.y(), std::atan2(f.rotation(1, 0), f.rotation(0, 0))});
+  put({opt(in.has_swing, in.swing_position_d.x()), opt(in.has_swing, in.swing_position_d.y()),
+       opt(in.has_swing, in.swing_position_d.z()), t.avoidance_active ? 1.0 : 0.0,
+       t.detour_active ? 1.0 : 0.0, t.crossover ? 1.0 : 0.0});
+}
+
+void Simulation::WriteLogRow() {
+  double row[kNumLogColumns];
+  FillLogRow(row);
+  if (record_log_) log_rows_.insert(log_rows_.end(), row, row + kNumLogColumns);
+  if (!log_) return;
+  fmt::memory_buffer line;
+  for (int i = 0; i < kNumLogColumns; ++i) {
+    if (i) line.push_back(',');
+    const double v = row[i];
+    const int digits = kLogColumns[i].digits;
+    if (digits == kPhase)
+      fmt::format_to(std::back_inserter(line), "{}", PhaseName(static_cast<Phase>(v)));
+    else if (std::isnan(v))
+      continue;
+    else if (digits == kSide)
+      fmt::format_to(std::back_inserter(line), "{}", SideName(static_cast<Side>(v)));
+    else if (digits == kInt)
+      fmt::format_to(std::back_inserter(line), "{:d}", static_cast<int>(v));
+    else
+      fmt::format_to(std::back_inserter(line), "{:.{}f}", v, digits);
+  }
+  line.push_back('\n');
+  std::fwrite(line.data(), 1, line.size(), log_);
 }
 
 void WriteSummaryJson(const RunSummary& s, const std::string& path) {

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mstep {
@@ -152,7 +153,17 @@ std::string DefaultControllerPath();
 
 // Each throws Error with "file: key: expected ..." on bad input.
 ControllerConfig LoadControllerConfig(const std::string& path);
+// The same, with keys replaced: ("stepping.alpha", "0.06"), each value YAML
+// text; checked as strictly as the file.
+ControllerConfig LoadControllerConfig(
+    const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides);
+// Where the data (models/, config/, scenarios/, plots/) lie from now on, for
+// a package that ships them elsewhere (MSTEP_DATA_DIR still wins).
+void SetDataDir(const std::string& dir);
 Scenario LoadScenario(const std::string& path);
+// The checks LoadScenario makes, on a scenario built in code; `name` stands
+// for the file in the message.
+void CheckScenarioValues(const Scenario& scenario, const std::string& name);
 Priority ParsePriority(const std::string& text, const std::string& where);
 const char* PriorityName(Priority p);
 

@@ -13,11 +13,19 @@
 
 namespace mstep {
 
+// Deleters of MuJoCo's objects; owned = false for a model or data that
+// belongs to someone else (a user's mujoco.MjModel, say), which is not freed.
 struct MjModelDeleter {
-  void operator()(mjModel* m) const { mj_deleteModel(m); }
+  bool owned = true;
+  void operator()(mjModel* m) const {
+    if (owned) mj_deleteModel(m);
+  }
 };
 struct MjDataDeleter {
-  void operator()(mjData* d) const { mj_deleteData(d); }
+  bool owned = true;
+  void operator()(mjData* d) const {
+    if (owned) mj_deleteData(d);
+  }
 };
 using MjModelPtr = std::unique_ptr<mjModel, MjModelDeleter>;
 using MjDataPtr = std::unique_ptr<mjData, MjDataDeleter>;
@@ -77,6 +85,11 @@ struct RobotModel {
 // Loads a robot description YAML and the MJCF it names. extra_worldbody is
 // MJCF inserted into <worldbody> (for thrown boxes). Throws Error.
 RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody = "");
+
+// The description applied to a model loaded elsewhere (the same MJCF, loaded
+// by the caller), which the RobotModel refers to but does not own: it must
+// outlive the RobotModel. Throws Error.
+RobotModel DescribeRobot(const std::string& description_path, const mjModel* m);
 
 // Per-foot kinematics at the sole centre.
 struct FootState {

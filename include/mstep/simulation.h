@@ -41,15 +41,43 @@ struct RunSummary {
 // MJCF bodies for the scenario's boxes, to compose into the robot's model.
 std::string BoxesMjcf(const std::vector<Box>& boxes);
 
+// The names of log.csv's columns, in order; also the columns of a recorded log.
+std::vector<std::string> LogColumnNames();
+
+// A run: the robot and the controller, the scenario's pushes and boxes, fall
+// detection, the log and the summary. Controllers hold references into it, so
+// it is neither copied nor moved.
 class Simulation {
  public:
   // Loads the robot (with the scenario's boxes) and the controller config.
   explicit Simulation(const Scenario& scenario);
-  // For tests: an already-loaded robot and config.
+  // An already-loaded controller config.
   Simulation(const Scenario& scenario, const ControllerConfig& config);
+  // A caller's own model and data (the robot's MJCF, loaded by the caller),
+  // which it keeps owning and stepping: see Control(). The data's state is
+  // the caller's; Reset() puts it in the standing pose. No boxes.
+  Simulation(const Scenario& scenario, const ControllerConfig& config, mjModel* m, mjData* d);
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
 
-  // One control tick and one physics step.
+  // One control tick and one physics step: BeginStep(), mj_step2, EndStep().
   void Step();
+  // The control half of a step: mj_step1, the controller's tick (writes
+  // d->ctrl) and the pushes (d->xfrc_applied). The caller then steps the
+  // physics (mj_step2, or a whole mj_step, which gives the same result).
+  void BeginStep();
+  // After the physics step: measured contacts, fall detection, the log row.
+  void EndStep();
+  // For a caller's loop that calls mj_step itself: EndStep() for the last
+  // physics step if there was one, then BeginStep().
+  void Control();
+  // EndStep() for the last physics step of Control()'s loop, if pending.
+  void FinishControl();
+  // Keeps each log row in memory from now on (see log_rows()).
+  void RecordLog(std::size_t reserve_rows);
+  // The recorded rows, LogColumnNames().size() values a row (NaN: no value).
+  const std::vector<double>& log_rows() const { return log_rows_; }
+  bool external() const { return external_; }
   // Runs to sim_time (or shortly after a fall), logging if a log is open.
   RunSummary Run();
   // Writes log.csv rows each step from now on.
@@ -58,6 +86,7 @@ class Simulation {
 
   // The state the run ends with, filled as it goes.
   RunSummary Summary() const;
+  // Back to the standing pose at time 0, with a new controller.
   void Reset();
 
   const RobotModel& robot() const { return robot_; }
@@ -70,6 +99,8 @@ class Simulation {
   const Eigen::Vector2d& cop() const { return cop_; }
   const RobotState& state() const { return state_; }
   const Scenario& scenario() const { return scenario_; }
+  // The controller config that runs (the scenario's priority applied).
+  const ControllerConfig& config() const { return config_; }
   const MeasuredFoot& measured(Side s) const { return measured_[Index(s)]; }
   const Eigen::Vector3d& push_force() const { return push_force_; }
   bool fallen() const { return summary_.fell; }
@@ -88,6 +119,10 @@ class Simulation {
 
  private:
   void Init();
+  void CheckScenario();
+  void ResetRun();
+  void RecordStart();
+  void FillLogRow(double* row) const;
   void ApplyPerturbations();
   void MeasureContacts();
   void DetectFall();
@@ -113,6 +148,12 @@ class Simulation {
   RunSummary summary_;
   std::FILE* log_ = nullptr;
   std::function<void(const mjModel*, mjData*)> user_forces_;
+  std::vector<double> applied_;  // what ApplyPerturbations added to xfrc_applied
+  bool external_ = false;        // the caller owns and steps the model and data
+  bool pending_ = false;         // Control(): a physics step to end
+  bool started_ = false;         // the run's start recorded
+  bool record_log_ = false;
+  std::vector<double> log_rows_;
 };
 
 // Writes summary.json.

@@ -1,0 +1,596 @@
+"""mstep: trajectory-free reactive stepping of humanoids with momentum control.
+
+The C++ core (Choi, Lee, Jin & Lee's reactive stepping on Lee & Goswami's
+momentum controller, in MuJoCo) from Python, sharing one libmujoco with the
+``mujoco`` package.
+
+Run a push and read the result::
+
+    import mstep
+    result = mstep.push(force=120, duration=0.5, heading_deg=0)
+    result.summary.recovered, [s.length for s in result.summary.steps]
+    result.log["com_x"]             # NumPy arrays, named like log.csv's columns
+
+Or drive your own MuJoCo loop::
+
+    model = mujoco.MjModel.from_xml_path(mstep.load_robot().mjcf_path)
+    data = mujoco.MjData(model)
+    controller = mstep.Controller(model, data)
+    controller.reset()              # the standing pose
+    while data.time < 5:
+        controller.step()           # writes data.ctrl
+        mujoco.mj_step(model, data)
+
+Bad input raises ``ValueError`` or ``FileNotFoundError`` with the same one-line
+message as the command line.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator, Mapping, Sequence, Union
+
+import numpy as np
+
+import mujoco as _mujoco  # loads the libmujoco that the extension links
+
+from . import _core
+
+__all__ = [
+    "Box",
+    "Controller",
+    "ControllerConfig",
+    "Log",
+    "Push",
+    "Result",
+    "Robot",
+    "Scenario",
+    "Step",
+    "Summary",
+    "Telemetry",
+    "data_dir",
+    "load_config",
+    "load_robot",
+    "log_columns",
+    "mujoco_version",
+    "push",
+    "run",
+]
+
+__version__ = "0.2.0"
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+_PACKAGE_DATA = Path(__file__).resolve().parent / "data"
+if _PACKAGE_DATA.is_dir():
+    _core.set_data_dir(str(_PACKAGE_DATA))
+
+if _core.mujoco_version() != _mujoco.__version__:
+    raise ImportError(
+        f"mstep was built against MuJoCo {_core.mujoco_header_version()}, which reports "
+        f"{_core.mujoco_version()}, but the mujoco package is {_mujoco.__version__}; "
+        "reinstall mstep"
+    )
+
+
+def mujoco_version() -> str:
+    """The version of the libmujoco that mstep's C++ core runs on."""
+    return _core.mujoco_version()
+
+
+def data_dir() -> Path:
+    """Where mstep's models, controller configs, scenarios and plot scripts lie."""
+    return Path(_core.data_dir())
+
+
+def log_columns() -> list[str]:
+    """The columns of a run's log, in order, as in ``log.csv``."""
+    return list(_core.log_columns())
+
+
+def _path(p: PathLike | None) -> str:
+    return "" if p is None else os.fspath(p)
+
+
+# ----------------------------------------------------------------- configs
+
+
+class ControllerConfig:
+    """The controller's gains and thresholds (``config/paper.yaml``'s keys).
+
+    Made by :func:`load_config`. Immutable; :meth:`with_values` gives a copy
+    with keys replaced.
+    """
+
+    def __init__(self, path: str, overrides: Mapping[str, Any] | None = None) -> None:
+        self._path = path
+        self._overrides = dict(overrides or {})
+        items = [(key, _yaml_value(key, value)) for key, value in self._overrides.items()]
+        self._config = _core.load_config(path, items)
+
+    @property
+    def path(self) -> Path:
+        """The file the config was loaded from."""
+        return Path(self._path or _core.default_controller_path())
+
+    @property
+    def overrides(self) -> dict[str, Any]:
+        """The keys replaced in the file's values."""
+        return dict(self._overrides)
+
+    def with_values(self, values: Mapping[str, Any]) -> "ControllerConfig":
+        """A copy with dotted keys replaced, e.g. ``{"stepping.alpha": 0.06}``."""
+        return ControllerConfig(self._path, {**self._overrides, **values})
+
+    def to_yaml(self) -> str:
+        """The whole config as YAML, every key with its value."""
+        return self._config.to_yaml()
+
+    def __repr__(self) -> str:
+        return f"ControllerConfig({str(self.path)!r}, overrides={self._overrides!r})"
+
+
+def _yaml_value(key: str, value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"{key}: expected a finite number, got {value!r}")
+        return repr(v)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_yaml_value(key, v) for v in value) + "]"
+    raise ValueError(f"{key}: expected a number, a bool, a string or a list, got {value!r}")
+
+
+def load_config(path: PathLike | None = None, overrides: Mapping[str, Any] | None = None
+                ) -> ControllerConfig:
+    """Loads a controller config (default: the paper's, ``config/paper.yaml``).
+
+    ``overrides`` replaces dotted keys: ``{"stepping.alpha": 0.06}``. Unknown
+    keys and bad values raise ``ValueError``; a missing file ``FileNotFoundError``.
+    """
+    return ControllerConfig(_path(path), overrides)
+
+
+# ------------------------------------------------------------------ robots
+
+
+@dataclass(frozen=True)
+class Foot:
+    """One foot of a robot description: its body and sole rectangle."""
+
+    body: str
+    sole_center: np.ndarray  # in the foot body's frame (m)
+    sole_size: np.ndarray  # length along the foot's x, width along its y (m)
+
+
+class Robot:
+    """A robot description (``models/*.yaml``) and the MJCF it names, loaded."""
+
+    def __init__(self, core: Any) -> None:
+        self._core = core
+
+    @property
+    def description_path(self) -> Path:
+        return Path(self._core.description_path)
+
+    @property
+    def mjcf_path(self) -> Path:
+        """The MJCF file: load it with ``mujoco.MjModel.from_xml_path``."""
+        return Path(self._core.mjcf_path)
+
+    @property
+    def mass(self) -> float:
+        return self._core.mass
+
+    @property
+    def nv(self) -> int:
+        """The robot's dofs (free joint included)."""
+        return self._core.nv
+
+    @property
+    def nu(self) -> int:
+        return self._core.nu
+
+    @property
+    def default_qpos(self) -> np.ndarray:
+        """The standing pose (the description's keyframe)."""
+        return np.asarray(self._core.default_qpos)
+
+    @property
+    def standing_com_height(self) -> float:
+        return self._core.standing_com_height
+
+    @property
+    def leg_length(self) -> float:
+        """Hip joint to sole centre, leg straight (m)."""
+        return self._core.leg_length
+
+    @property
+    def pelvis(self) -> str:
+        return self._core.pelvis
+
+    @property
+    def trunk(self) -> str:
+        return self._core.trunk
+
+    @property
+    def feet(self) -> tuple[Foot, Foot]:
+        """(left, right)."""
+        left, right = (Foot(f["body"], np.asarray(f["sole_center"]), np.asarray(f["sole_size"]))
+                       for f in self._core.feet)
+        return left, right
+
+    def __repr__(self) -> str:
+        return (f"Robot({str(self.description_path)!r}, mass={self.mass:.2f} kg, nv={self.nv}, "
+                f"nu={self.nu})")
+
+
+def load_robot(path: PathLike | None = None) -> Robot:
+    """Loads a robot description (default: ``models/humanoid56.yaml``)."""
+    return Robot(_core.load_robot(_path(path) or _core.default_robot_path()))
+
+
+# --------------------------------------------------------------- scenarios
+
+
+@dataclass
+class Push:
+    """A horizontal force on a body, held for a while."""
+
+    force: float  # N
+    duration: float  # s
+    heading_deg: float = 0.0  # the robot's frame at the start: 0 forward (+x), 90 its left
+    time: float = 1.0  # start (s)
+    body: str = ""  # empty: the robot's trunk
+    point: Sequence[float] = (0.0, 0.0, 0.0)  # in the body's frame (m)
+
+    def _to_core(self) -> Any:
+        p = _core.Push()
+        p.time, p.duration, p.force = float(self.time), float(self.duration), float(self.force)
+        p.heading_deg, p.body = float(self.heading_deg), self.body
+        p.point = np.asarray(self.point, dtype=float).reshape(3)
+        return p
+
+    @staticmethod
+    def _from_core(p: Any) -> "Push":
+        return Push(p.force, p.duration, p.heading_deg, p.time, p.body, tuple(p.point))
+
+
+@dataclass
+class Box:
+    """A rigid box thrown at the trunk: released 1 m before it, aimed to hit it."""
+
+    time: float  # release (s)
+    mass: float = 3.0  # kg
+    size: Sequence[float] = (0.2, 0.2, 0.2)  # edge lengths (m)
+    speed: float = 5.0  # m/s
+    heading_deg: float = 0.0  # direction of travel; 180 flies toward -x
+    height: float = 1.1  # release and impact height (m)
+
+    def _to_core(self) -> Any:
+        b = _core.Box()
+        b.time, b.mass, b.speed = float(self.time), float(self.mass), float(self.speed)
+        b.size = np.asarray(self.size, dtype=float).reshape(3)
+        b.heading_deg, b.height = float(self.heading_deg), float(self.height)
+        return b
+
+    @staticmethod
+    def _from_core(b: Any) -> "Box":
+        return Box(b.time, b.mass, tuple(b.size), b.speed, b.heading_deg, b.height)
+
+
+@dataclass
+class Scenario:
+    """What a run does: the robot, the controller, pushes and boxes, options.
+
+    The same as a scenario YAML file (:meth:`load` reads one). ``robot`` and
+    ``controller`` are file paths; ``None`` means the defaults.
+    """
+
+    sim_time: float = 5.0
+    pushes: list[Push] = field(default_factory=list)
+    boxes: list[Box] = field(default_factory=list)
+    robot: PathLike | None = None
+    controller: PathLike | None = None
+    stepping: bool = True
+    collision_avoidance: bool = True
+    priority: str | None = None  # postural balance: "linear" or "angular"; None: the config's
+
+    @staticmethod
+    def load(path: PathLike) -> "Scenario":
+        """Reads a scenario YAML file (paths in it are relative to it)."""
+        s = _core.load_scenario(os.fspath(path))
+        return Scenario(
+            sim_time=s.sim_time,
+            pushes=[Push._from_core(p) for p in s.pushes],
+            boxes=[Box._from_core(b) for b in s.boxes],
+            robot=s.robot,
+            controller=s.controller,
+            stepping=s.stepping,
+            collision_avoidance=s.collision_avoidance,
+            priority=s.priority or None,
+        )
+
+    def to_yaml(self) -> str:
+        """The scenario as YAML, in the scenario file format."""
+        return self._to_core().to_yaml()
+
+    def _to_core(self, name: str = "scenario") -> Any:
+        s = _core.Scenario()
+        s.robot = _path(self.robot) or _core.default_robot_path()
+        s.controller = _path(self.controller) or _core.default_controller_path()
+        s.sim_time = float(self.sim_time)
+        s.pushes = [p._to_core() for p in self.pushes]
+        s.boxes = [b._to_core() for b in self.boxes]
+        s.stepping = bool(self.stepping)
+        s.collision_avoidance = bool(self.collision_avoidance)
+        s.priority = self.priority or ""
+        _core.check_scenario(s)
+        return s
+
+
+# ----------------------------------------------------------------- results
+
+
+@dataclass(frozen=True)
+class Step:
+    """A step the robot took (``summary.json``'s ``steps``)."""
+
+    foot: str  # "left" or "right"
+    lift_time: float
+    land_time: float  # < 0 while still in the air
+    lift_pos: np.ndarray
+    land_pos: np.ndarray
+    length: float  # horizontal distance travelled (m)
+    lift_cop: tuple[np.ndarray, np.ndarray]  # planned CoP of each foot at the lift, sole frame
+    lift_cop_measured: tuple[np.ndarray, np.ndarray]  # the same, from MuJoCo's contacts
+    lift_contact: tuple[bool, bool]  # which feet touched the ground at the lift
+
+
+@dataclass(frozen=True)
+class Summary:
+    """How a run ended (``summary.json``)."""
+
+    fell: bool
+    fall_time: float | None
+    fall_reason: str | None
+    recovered: bool  # standing on both feet, at rest, at the end
+    steps: tuple[Step, ...]
+    foot_collisions: int  # the swing leg touching the other leg
+    max_com_speed: float
+    initial_com: np.ndarray
+    final_com: np.ndarray
+    solver_failures: int
+    max_root_residual: float
+    sim_time: float
+    wall_time: float
+
+    @staticmethod
+    def _from_core(d: dict) -> "Summary":
+        steps = tuple(
+            Step(s["foot"], s["lift_time"], s["land_time"], np.asarray(s["lift_pos"]),
+                 np.asarray(s["land_pos"]), s["length"],
+                 tuple(np.asarray(c) for c in s["lift_cop"]),
+                 tuple(np.asarray(c) for c in s["lift_cop_measured"]),
+                 tuple(s["lift_contact"]))
+            for s in d["steps"])
+        return Summary(
+            fell=d["fell"],
+            fall_time=d["fall_time"] if d["fell"] else None,
+            fall_reason=d["fall_reason"] if d["fell"] else None,
+            recovered=d["recovered"],
+            steps=steps,
+            foot_collisions=d["foot_collisions"],
+            max_com_speed=d["max_com_speed"],
+            initial_com=np.asarray(d["initial_com"]),
+            final_com=np.asarray(d["final_com"]),
+            solver_failures=d["solver_failures"],
+            max_root_residual=d["max_root_residual"],
+            sim_time=d["sim_time"],
+            wall_time=d["wall_time"],
+        )
+
+
+_PHASES = np.array(["balance", "preparatory", "lifting", "landing"])
+_SIDES = np.array(["left", "right"])
+
+
+class Log(Mapping[str, np.ndarray]):
+    """A run's log: one row per control tick, columns named as in ``log.csv``.
+
+    ``log["com_x"]`` is a float array (NaN where the CSV has an empty field);
+    ``log["phase"]`` and ``log["swing_foot"]`` are string arrays (``""`` for
+    no swing foot). ``log.array`` is the whole (ticks, columns) float array,
+    with the phase as 0-3 and the swing foot as 0 (left) or 1 (right).
+    """
+
+    def __init__(self, array: np.ndarray) -> None:
+        self.array = array
+        self.array.flags.writeable = False
+        self.columns = tuple(_core.log_columns())
+        self._index = {name: i for i, name in enumerate(self.columns)}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self._index:
+            raise KeyError(f"{name!r}: not a log column; the columns are log.columns")
+        column = self.array[:, self._index[name]]
+        if name == "phase":
+            return _PHASES[column.astype(int)]
+        if name == "swing_foot":
+            out = np.full(column.shape, "", dtype="<U5")
+            has = ~np.isnan(column)
+            out[has] = _SIDES[column[has].astype(int)]
+            return out
+        return column
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.columns)
+
+    def __len__(self) -> int:
+        return len(self.columns)
+
+    @property
+    def ticks(self) -> int:
+        """The number of rows."""
+        return self.array.shape[0]
+
+    def __repr__(self) -> str:
+        return f"Log({self.ticks} ticks x {len(self.columns)} columns)"
+
+
+@dataclass(frozen=True)
+class Result:
+    """A run's summary and log."""
+
+    summary: Summary
+    log: Log
+
+
+def run(scenario: Scenario | PathLike, *, config: ControllerConfig | None = None,
+        out: PathLike | None = None) -> Result:
+    """Runs a scenario (a :class:`Scenario` or a scenario YAML file).
+
+    ``config`` replaces the scenario's controller config. With ``out``, the
+    run folder is written as ``mstep run`` writes it (summary.json, log.csv,
+    steps.csv, scenario.yaml, controller.yaml); otherwise nothing is written.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = Scenario.load(scenario)
+    core = scenario._to_core()
+    if config is None:
+        config = load_config(core.controller)
+    summary, log = _core.run(core, config._config, _path(out))
+    return Result(Summary._from_core(summary), Log(log))
+
+
+def push(force: float, duration: float, heading_deg: float = 0.0, *, time: float = 1.0,
+         sim_time: float = 5.0, stepping: bool = True, collision_avoidance: bool = True,
+         priority: str | None = None, body: str = "", robot: PathLike | None = None,
+         controller: PathLike | ControllerConfig | None = None,
+         out: PathLike | None = None) -> Result:
+    """Pushes the standing robot once, as ``mstep push`` does.
+
+    ``heading_deg``: 0 forward, 90 the robot's left. ``controller`` is a config
+    file or a :class:`ControllerConfig`.
+    """
+    config = controller if isinstance(controller, ControllerConfig) else None
+    scenario = Scenario(
+        sim_time=sim_time,
+        pushes=[Push(force, duration, heading_deg, time, body)],
+        robot=robot,
+        controller=config.path if config else controller,
+        stepping=stepping,
+        collision_avoidance=collision_avoidance,
+        priority=priority,
+    )
+    return run(scenario, config=config, out=out)
+
+
+# ------------------------------------------------------ the caller's loop
+
+
+@dataclass(frozen=True)
+class Telemetry:
+    """What the last control tick decided (the log's quantities, unrounded)."""
+
+    phase: str  # "balance", "preparatory", "lifting" or "landing"
+    swing_foot: str  # the swing foot of the current or last step
+    p_trigger: np.ndarray  # desired CoP indicators, eq. 9-10
+    p_lift: np.ndarray
+    p_target: np.ndarray
+    has_step_target: bool  # s_des and s_proj hold values
+    s_des: np.ndarray  # the target stepping point
+    s_proj: np.ndarray  # the swing foot's target, Fig. 6
+    r_Gd: np.ndarray  # desired CoM
+    crossover: bool
+    avoidance_active: bool
+    ldot_d: np.ndarray  # desired momentum rate (eq. 1-2)
+    kdot_d: np.ndarray
+    hdot_a: np.ndarray  # admissible momentum rate [l̇; k̇] (stage 1)
+    planned_force: tuple[np.ndarray, np.ndarray]  # each foot's planned GRF (left, right)
+    planned_cop: tuple[np.ndarray, np.ndarray]  # each foot's planned CoP
+    root_residual: float  # stage 3's free-joint residual (N)
+    ok: bool  # False: a stage failed and the fallback command was sent
+    com: np.ndarray
+    l: np.ndarray  # linear momentum
+    k: np.ndarray  # angular momentum about the CoM
+
+
+class Controller:
+    """mstep's controller on your own ``mujoco.MjModel`` and ``mujoco.MjData``.
+
+    The model must be the robot description's MJCF (``load_robot().mjcf_path``),
+    loaded by you. Nothing is copied: the controller reads ``data`` and writes
+    ``data.ctrl`` (and, for scheduled ``pushes``, adds their forces to
+    ``data.xfrc_applied``); you keep your loop, viewer and recorder::
+
+        controller.reset()
+        while data.time < 5:
+            controller.step()
+            mujoco.mj_step(model, data)
+
+    Call :meth:`step` once before each ``mujoco.mj_step``. The run gives the
+    same results, bit for bit, as ``mstep push`` / :func:`run` for the same
+    pushes, from the standing pose that :meth:`reset` sets.
+    """
+
+    def __init__(self, model: _mujoco.MjModel, data: _mujoco.MjData,
+                 robot: PathLike | None = None,
+                 config: ControllerConfig | PathLike | None = None, *,
+                 pushes: Sequence[Push] = (), stepping: bool = True,
+                 collision_avoidance: bool = True, priority: str | None = None,
+                 record_log: bool = True) -> None:
+        if not isinstance(model, _mujoco.MjModel):
+            raise TypeError(f"model: expected a mujoco.MjModel, got {type(model).__name__}")
+        if not isinstance(data, _mujoco.MjData):
+            raise TypeError(f"data: expected a mujoco.MjData, got {type(data).__name__}")
+        if (data.qpos.shape[0], data.qvel.shape[0], data.ctrl.shape[0]) != (model.nq, model.nv,
+                                                                             model.nu):
+            raise ValueError("data: made for another model (its nq, nv or nu differ)")
+        if not isinstance(config, ControllerConfig):
+            config = load_config(config)
+        scenario = Scenario(sim_time=1e9, pushes=list(pushes), robot=robot,
+                            controller=config.path, stepping=stepping,
+                            collision_avoidance=collision_avoidance, priority=priority)
+        self.model = model
+        self.data = data
+        self.config = config
+        self._core = _core.LoopController(model, data, scenario._to_core(), config._config,
+                                          record_log)
+
+    def reset(self) -> None:
+        """Puts ``data`` in the standing pose at time 0 and starts the controller anew."""
+        self._core.reset()
+
+    def step(self) -> None:
+        """One control tick: reads ``data``, writes ``data.ctrl`` (call before ``mj_step``)."""
+        self._core.step()
+
+    @property
+    def telemetry(self) -> Telemetry:
+        """What the last tick decided."""
+        t = self._core.telemetry()
+        for key in ("planned_force", "planned_cop"):
+            t[key] = tuple(np.asarray(v) for v in t[key])
+        return Telemetry(**{k: (np.asarray(v) if hasattr(v, "shape") else v) for k, v in t.items()})
+
+    @property
+    def fallen(self) -> bool:
+        """A body other than the feet touched the ground, or the pelvis sank below 60 %."""
+        return self._core.fallen
+
+    def summary(self) -> Summary:
+        """The run so far, as :func:`run` reports it."""
+        return Summary._from_core(self._core.summary())
+
+    def log(self) -> Log:
+        """The run's log so far (if ``record_log``)."""
+        return Log(self._core.log())

@@ -1,0 +1,5 @@
+"""``python -m mstep``: the mstep command."""
+
+from ._cli import main
+
+main()
