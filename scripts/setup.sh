@@ -40,7 +40,7 @@ import tomllib
 with open("pyproject.toml", "rb") as f:
     p = tomllib.load(f)
 reqs = p["build-system"]["requires"] + p["project"]["dependencies"]
-reqs += p["project"]["optional-dependencies"]["test"]
+reqs += p["project"]["optional-dependencies"]["dev"]
 for r in dict.fromkeys(reqs):
     print(r)
 PY

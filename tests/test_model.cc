@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,6 +75,22 @@ class HumanoidModelTest : public ::testing::Test {
   ModelPtr model_;
   DataPtr data_;
 };
+
+// One MuJoCo: the library the C++ core runs on is the release the Python
+// `mujoco` package reports, and the headers it was compiled with match it.
+TEST(MujocoVersion, CoreAndPythonPackageReportTheSameRelease) {
+  const std::string cmd = std::string("'") + MSTEP_PYTHON_EXECUTABLE +
+                          "' -c 'import mujoco; print(mujoco.__version__)' 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[256] = "";
+  std::string out;
+  while (std::fgets(buf, sizeof(buf), p)) out += buf;
+  ASSERT_EQ(pclose(p), 0) << out;
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  EXPECT_EQ(out, mj_versionString());
+  EXPECT_EQ(mj_version(), mjVERSION_HEADER);
+}
 
 TEST_F(HumanoidModelTest, TotalMassIs56kg) {
   EXPECT_NEAR(mj_getTotalmass(model_.get()), 56.0, 1.0);

@@ -1,0 +1,272 @@
+"""The Python API: robots, runs, logs, the controller in a caller's loop, errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+import mstep
+
+ROOT = Path(__file__).resolve().parents[2]
+CLI = Path(sys.executable).parent / "mstep"
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([str(CLI), *args], capture_output=True, text=True, timeout=600)
+
+
+def user_loop(pushes, sim_time, **options):
+    """The README's loop: the caller's model and data, mj_step by the caller."""
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    controller = mstep.Controller(model, data, pushes=pushes, **options)
+    controller.reset()
+    while data.time < sim_time - 1e-9:
+        controller.step()
+        mujoco.mj_step(model, data)
+    return controller, model, data
+
+
+@pytest.fixture(scope="module")
+def forward_120():
+    """The paper's forward push, through the API (one run for the module)."""
+    return mstep.push(120, 0.5, 0, sim_time=3.0)
+
+
+def test_the_core_and_the_mujoco_package_share_one_libmujoco():
+    assert mstep.mujoco_version() == mujoco.__version__
+    # The extension links the wheel's library: the one `import mujoco` loaded.
+    maps = Path("/proc/self/maps").read_text()
+    libs = {line.split()[-1] for line in maps.splitlines() if "libmujoco.so" in line}
+    assert len(libs) == 1, libs
+
+
+def test_load_robot_reports_the_description():
+    robot = mstep.load_robot()
+    assert robot.mass == pytest.approx(56, abs=1)
+    assert robot.nv == 39 and robot.nu == 33
+    assert robot.mjcf_path.is_file()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    assert robot.default_qpos.shape == (model.nq,)
+    assert [f.body for f in robot.feet] == ["foot_left", "foot_right"]
+    # The standing CoM height is that of the default pose in MuJoCo.
+    data = mujoco.MjData(model)
+    data.qpos[:] = robot.default_qpos
+    mujoco.mj_forward(model, data)
+    assert robot.standing_com_height == pytest.approx(data.subtree_com[1, 2], abs=1e-9)
+
+
+def test_push_is_recovered_by_stepping_and_not_without(forward_120):
+    summary = forward_120.summary
+    assert summary.recovered and not summary.fell
+    first = summary.steps[0]
+    assert first.land_pos[0] - first.lift_pos[0] > 0.3  # a long step forward
+    postural = mstep.push(120, 0.5, 0, sim_time=3.0, stepping=False).summary
+    assert postural.fell and postural.steps == ()
+
+
+def test_log_arrays_are_named_and_shaped_like_log_csv(forward_120, tmp_path):
+    log = forward_120.log
+    model = mujoco.MjModel.from_xml_path(str(mstep.load_robot().mjcf_path))
+    ticks = round(3.0 / model.opt.timestep)
+    assert log.ticks == ticks and log.array.shape == (ticks, len(log.columns))
+    out = tmp_path / "cli"
+    assert run_cli("push", "--force", "10", "--duration", "0.1", "--heading", "0", "--sim-time",
+                   "0.01", "--out", str(out)).returncode == 0
+    assert list(log.columns) == (out / "log.csv").read_text().splitlines()[0].split(",")
+    assert set(log.columns) == set(log.keys()) and len(log) == len(log.columns)
+    assert np.allclose(np.diff(log["time"]), model.opt.timestep)
+    assert set(log["phase"]) == {"balance", "preparatory", "lifting", "landing"}
+    flying = np.isin(log["phase"], ["lifting", "landing"])
+    assert np.all(np.isfinite(log["swing_z"][flying])) and np.all(np.isnan(log["swing_z"][~flying]))
+    assert set(log["swing_foot"][flying]) <= {"left", "right"}
+    # The momentum the log carries is the CoM velocity times the mass.
+    mass = mstep.load_robot().mass
+    assert np.allclose(log["l_x"], mass * log["comvel_x"], atol=1e-9)
+    with pytest.raises(KeyError, match="not a log column"):
+        log["no_such_column"]
+    with pytest.raises(ValueError):
+        log.array[0, 0] = 1.0  # read-only
+
+
+def test_controller_in_a_users_loop_is_bit_for_bit_the_cli(forward_120, tmp_path):
+    push = mstep.Push(force=120, duration=0.5, heading_deg=0, time=1.0)
+    controller, model, data = user_loop([push], 3.0)
+    mine = controller.summary()
+    api = forward_120.summary
+    for name in ("fell", "recovered", "foot_collisions", "max_com_speed", "solver_failures",
+                 "max_root_residual", "sim_time"):
+        assert getattr(mine, name) == getattr(api, name), name
+    assert np.array_equal(mine.final_com, api.final_com)
+    assert np.array_equal(mine.initial_com, api.initial_com)
+    assert len(mine.steps) == len(api.steps) >= 1
+    for a, b in zip(mine.steps, api.steps):
+        assert (a.foot, a.lift_time, a.land_time, a.length) == (b.foot, b.lift_time, b.land_time,
+                                                                b.length)
+        assert np.array_equal(a.land_pos, b.land_pos)
+    assert np.array_equal(controller.log().array, forward_120.log.array, equal_nan=True)
+
+    # And the API is the CLI: the same files, byte for byte.
+    cli, py = tmp_path / "cli", tmp_path / "py"
+    assert run_cli("push", "--force", "120", "--duration", "0.5", "--heading", "0", "--sim-time",
+                   "3", "--out", str(cli)).returncode == 0
+    mstep.push(120, 0.5, 0, sim_time=3.0, out=py)
+    for name in ("log.csv", "steps.csv", "scenario.yaml", "controller.yaml"):
+        assert (cli / name).read_bytes() == (py / name).read_bytes(), name
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (cli, py))
+    a.pop("wall_time"), b.pop("wall_time")
+    assert a == b
+    assert a["recovered"] == mine.recovered and len(a["steps"]) == len(mine.steps)
+    assert a["steps"][0]["length"] == pytest.approx(mine.steps[0].length, abs=1e-5)
+
+
+def test_controller_telemetry_follows_the_phases_of_a_step():
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    controller = mstep.Controller(model, data, pushes=[mstep.Push(100, 0.5, 0)])
+    controller.reset()
+    seen = []
+    while data.time < 2.0:
+        controller.step()
+        t = controller.telemetry
+        if not seen or seen[-1] != t.phase:
+            seen.append(t.phase)
+        assert np.all(np.isfinite(data.ctrl))
+        if t.phase == "landing":
+            assert t.has_step_target and np.all(np.isfinite(t.s_des))
+            # The support foot carries the robot's weight, the swing foot nothing.
+            support = 0 if t.swing_foot == "right" else 1
+            assert t.planned_force[support][2] > 0.5 * robot.mass * 9.81
+        mujoco.mj_step(model, data)
+    assert seen[:4] == ["balance", "preparatory", "lifting", "landing"]
+    # The controller's momentum is MuJoCo's.
+    mujoco.mj_forward(model, data)
+    mujoco.mj_subtreeVel(model, data)
+    controller.step()
+    assert np.allclose(controller.telemetry.l, robot.mass * data.subtree_linvel[1], atol=1e-9)
+
+
+def test_the_callers_own_forces_are_kept():
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    controller = mstep.Controller(model, data, pushes=[mstep.Push(50, 0.05, 90, time=0.0)])
+    controller.reset()
+    head = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "head")
+    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk)
+    data.xfrc_applied[head] = [1, 2, 3, 0, 0, 0]
+    for _ in range(100):
+        controller.step()
+        mujoco.mj_step(model, data)
+    assert np.array_equal(data.xfrc_applied[head], [1, 2, 3, 0, 0, 0])
+    assert np.allclose(data.xfrc_applied[trunk], 0, atol=1e-12)  # the push has ended
+
+
+def test_scenario_files_load_and_run_as_from_yaml(tmp_path):
+    scenario = mstep.Scenario.load(ROOT / "scenarios" / "boxes.yaml")
+    assert len(scenario.boxes) == 3 and scenario.boxes[0].mass > 0
+    scenario.sim_time = 3.0
+    scenario.boxes = scenario.boxes[:1]
+    result = mstep.run(scenario)
+    assert not result.summary.fell
+    # A box moves toward the robot once released: the CoM is hit, not untouched.
+    assert result.summary.max_com_speed > 0.05
+    # Pushes built in Python run as from a file.
+    built = mstep.Scenario(sim_time=2.0, pushes=[mstep.Push(60, 0.2, 180, time=0.5)])
+    path = tmp_path / "built.yaml"
+    path.write_text(built.to_yaml())
+    again = mstep.Scenario.load(path)
+    assert again.pushes[0].force == 60 and again.pushes[0].heading_deg == 180
+    a, b = mstep.run(built), mstep.run(again)
+    assert np.array_equal(a.log.array, b.log.array, equal_nan=True)
+
+
+def test_a_gain_changed_from_python_changes_the_run():
+    base = mstep.load_config()
+    assert "alpha" in base.to_yaml()
+    stiff = base.with_values({"momentum.gamma_lp": [80.0, 80.0, 80.0]})
+    assert "gamma_lp: [80, 80, 80]" in stiff.to_yaml().replace(".0", "")
+    a = mstep.push(40, 0.2, 0, sim_time=1.5, stepping=False)
+    b = mstep.push(40, 0.2, 0, sim_time=1.5, stepping=False, controller=stiff)
+    # A stiffer CoM gain holds the CoM closer to where it stood.
+    drift = lambda r: np.max(np.abs(r.log["com_x"] - r.log["com_x"][0]))
+    assert drift(b) < drift(a)
+
+
+@pytest.mark.parametrize(
+    "call, error, words",
+    [
+        (lambda: mstep.load_robot("/no/such/robot.yaml"), FileNotFoundError, "robot.yaml"),
+        (lambda: mstep.load_config("/no/such/gains.yaml"), FileNotFoundError, "gains.yaml"),
+        (lambda: mstep.load_config(overrides={"stepping.alfa": 1.0}), ValueError, "alfa"),
+        (lambda: mstep.load_config(overrides={"stepping.alpha": "x"}), ValueError, "alpha"),
+        (lambda: mstep.load_config(overrides={"stepping.alpha": math.nan}), ValueError, "alpha"),
+        (lambda: mstep.push(100, -0.5, 0), ValueError, "duration"),
+        (lambda: mstep.push(math.inf, 0.5, 0), ValueError, "force"),
+        (lambda: mstep.push(100, 0.5, 0, priority="sideways"), ValueError, "priority"),
+        (lambda: mstep.push(100, 0.5, 0, body="tail"), ValueError, "tail"),
+        (lambda: mstep.push(100, 0.5, 0, robot="/no/robot.yaml"), FileNotFoundError, "robot"),
+        (lambda: mstep.run("/no/such/scenario.yaml"), FileNotFoundError, "scenario.yaml"),
+        (lambda: mstep.Scenario(sim_time=0).to_yaml(), ValueError, "sim_time"),
+    ],
+)
+def test_bad_input_raises_with_a_one_line_message(call, error, words):
+    with pytest.raises(error) as info:
+        call()
+    message = str(info.value)
+    assert words in message and "\n" not in message
+    # The interpreter is fine afterwards.
+    assert mstep.push(10, 0.1, 0, sim_time=0.2).summary.sim_time == pytest.approx(0.2)
+
+
+def test_errors_say_what_the_cli_says(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("stepping:\n  alfa: 0.1\n")
+    with pytest.raises(ValueError) as info:
+        mstep.load_config(bad)
+    cli = run_cli("push", "--force", "1", "--duration", "0.1", "--heading", "0", "--controller",
+                  str(bad), "--out", str(tmp_path / "o"))
+    assert cli.returncode == 2
+    assert cli.stderr.strip() == f"mstep: error: {info.value}"
+
+
+def test_controller_refuses_what_is_not_a_model_of_the_robot():
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    other = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><freejoint/>"
+                                           "<geom size='0.1'/></body></worldbody></mujoco>")
+    with pytest.raises(TypeError, match="MjModel"):
+        mstep.Controller("model", mujoco.MjData(model))
+    with pytest.raises(ValueError, match="another model"):
+        mstep.Controller(model, mujoco.MjData(other))
+    with pytest.raises(ValueError, match="default_pose_key|no body"):
+        mstep.Controller(other, mujoco.MjData(other))
+
+
+def test_the_mstep_command_is_installed(tmp_path):
+    ok = run_cli("push", "--force", "60", "--duration", "0.2", "--heading", "90", "--sim-time",
+                 "1.5", "--out", str(tmp_path / "p"))
+    assert ok.returncode == 0 and (tmp_path / "p" / "summary.json").is_file()
+    bad = run_cli("push", "--force", "nan", "--duration", "0.2", "--heading", "0", "--out",
+                  str(tmp_path / "q"))
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_the_example_runs_headless(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    out = tmp_path / "example.png"
+    done = subprocess.run([sys.executable, str(ROOT / "examples" / "push_in_my_loop.py"),
+                           "--sim-time", "3", "--out", str(out)], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "recovered" in done.stdout and out.stat().st_size > 10_000
