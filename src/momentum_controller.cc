@@ -6,6 +6,59 @@
 
 namespace mstep {
 
+namespace {
+
+// Dense kernels for stage 2 on column-major storage (leading dimension ld),
+// plain loops whose inner loops run down a column (so they vectorise). At
+// the sizes here (n ≈ 40) Eigen's blocked LLT, triangular solve and GEMM
+// spend most of their time packing and dispatching.
+
+// In-place Cholesky of the lower triangle of the n x n matrix a: a = L Lᵀ,
+// L in the lower triangle (the strict upper triangle is not read). False if
+// a pivot is not positive (or not finite): a is not positive definite.
+bool CholeskyLower(double* a, int n, int ld) {
+  for (int j = 0; j < n; ++j) {
+    double* cj = a + static_cast<std::ptrdiff_t>(j) * ld;
+    for (int k = 0; k < j; ++k) {
+      const double* ck = a + static_cast<std::ptrdiff_t>(k) * ld;
+      const double ljk = ck[j];
+      for (int i = j; i < n; ++i) cj[i] -= ck[i] * ljk;
+    }
+    const double d = cj[j];
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double l = std::sqrt(d);
+    cj[j] = l;
+    const double inv = 1.0 / l;
+    for (int i = j + 1; i < n; ++i) cj[i] *= inv;
+  }
+  return true;
+}
+
+// b <- L⁻¹ b for the m columns of b (n x m, leading dimension ldb).
+void ForwardSolve(const double* l, int n, int ld, double* b, int m, int ldb) {
+  for (int c = 0; c < m; ++c) {
+    double* bc = b + static_cast<std::ptrdiff_t>(c) * ldb;
+    for (int j = 0; j < n; ++j) {
+      const double* lj = l + static_cast<std::ptrdiff_t>(j) * ld;
+      const double x = bc[j] / lj[j];
+      bc[j] = x;
+      for (int i = j + 1; i < n; ++i) bc[i] -= lj[i] * x;
+    }
+  }
+}
+
+// b <- L⁻ᵀ b for one vector b (n).
+void BackSolve(const double* l, int n, int ld, double* b) {
+  for (int j = n - 1; j >= 0; --j) {
+    const double* lj = l + static_cast<std::ptrdiff_t>(j) * ld;
+    double s = b[j];
+    for (int i = j + 1; i < n; ++i) s -= lj[i] * b[i];
+    b[j] = s / lj[j];
+  }
+}
+
+}  // namespace
+
 MomentumController::MomentumController(const RobotModel& robot, const ControllerConfig& config)
     : robot_(robot),
       config_(config),
@@ -16,20 +69,26 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
       g1_(32),
       beta_(32),
       nnls_(32),
-      H2_(nv_, nv_),
-      Jc_(18, nv_),
-      Y_(nv_, 18),
-      g2_(nv_),
-      bc_(18),
-      qacc0_(nv_),
-      lambda_(18),
+      dH_(nv_),
+      gH_(nv_),
       pd_(nv_),
       tmp_nv_(robot.m()->nv),
-      llt_(nv_),
-      llt_s_{Eigen::LLT<Eigen::MatrixXd>(6), Eigen::LLT<Eigen::MatrixXd>(12),
-             Eigen::LLT<Eigen::MatrixXd>(18)},
-      S_{Eigen::MatrixXd(6, 6), Eigen::MatrixXd(12, 12), Eigen::MatrixXd(18, 18)},
+      P_(6, std::max(nv_ - 6, 0)),
+      Jt_(6, std::max(nv_ - 6, 0)),
+      Kt_(std::max(nv_ - 6, 0), 24),
+      S2_(24, 24),
+      sj_(std::max(nv_ - 6, 0)),
+      gt_(std::max(nv_ - 6, 0)),
+      e_(24),
+      lambda_(24),
+      u_(std::max(nv_ - 6, 0)),
+      H2_(nv_, nv_),
+      B_(nv_, 19),
       Mqacc_(robot.m()->nv) {
+  swing_cols_.reserve(nv_);
+  H2_.setZero();
+  B_.setZero();
+  S2_.setZero();
   const double mu = config_.contact.friction;
 
   const double norm = std::sqrt(1 + mu * mu);
@@ -102,7 +161,11 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
   auto H = H1_.topLeftCorner(n, n);
   auto WPhi = WPhi_.leftCols(n);
   WPhi.noalias() = w.asDiagonal() * Phi;
-  H.noalias() = WPhi.transpose() * WPhi;
+  // H = (WΦ)ᵀ WΦ: inner products of 6-vectors, formed once per pair.
+  for (int j = 0; j < n; ++j) {
+    const Vector6d cj = WPhi.col(j);
+    for (int i = j; i < n; ++i) H(i, j) = H(j, i) = WPhi.col(i).dot(cj);
+  }
   // ε is relative to the lower-priority rows (weight 1), so it never swamps them.
   H.diagonal().array() += config_.contact.regularization;
   const Vector6d w_target = w.cwiseProduct(target);
@@ -159,27 +222,24 @@ void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp, dou
 }
 
 // Stage 2: q̈ minimising the weighted momentum, upper-body, swing-foot and
-// posture errors, with each support foot's acceleration held (J_c q̈ + J̇_c q̇
-// = -K v_c), solved through the KKT system's Schur complement.
+// posture errors, with the admissible momentum rate and each support foot's
+// acceleration held (J_c q̈ + J̇_c q̇ = -K v_c).
 bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotState& s,
                                                  const MomentumInputs& in, MomentumOutputs* out) {
   const TaskConfig& t = config_.tasks;
-  // Momentum, as a soft objective beside the hard constraint below:
-  // ‖A q̈ + Ȧq̇ - ḣ_a‖² keeps H well conditioned along the momentum rows.
-  const Vector6d h_target = out->hdot_a - s.A_dot_qvel;
-  H2_.noalias() = t.momentum_weight * s.A.transpose() * s.A;
-  g2_.noalias() = -t.momentum_weight * (s.A.transpose() * h_target);
-
+  // The tasks on single dofs make a diagonal Hessian dH and a gradient gH.
+  dH_.setZero();
+  gH_.setZero();
   // Posture (weak, every actuated dof) and upper body: PD to the default pose.
   DefaultPoseAcceleration(d, t.posture_kp, t.posture_kd, &pd_);
   for (int j = 6; j < nv_; ++j) {
-    H2_(j, j) += t.posture_weight;
-    g2_[j] -= t.posture_weight * pd_[j];
+    dH_[j] += t.posture_weight;
+    gH_[j] -= t.posture_weight * pd_[j];
   }
   DefaultPoseAcceleration(d, t.upper_body_kp, t.upper_body_kd, &pd_);
   for (int j : robot_.upper_body_dofs) {
-    H2_(j, j) += t.upper_body_weight;
-    g2_[j] -= t.upper_body_weight * pd_[j];
+    dH_[j] += t.upper_body_weight;
+    gH_[j] -= t.upper_body_weight * pd_[j];
   }
 
   // Swing leg twist: with the swing foot's pose a task, the leg's swivel
@@ -188,8 +248,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
   if (in.has_swing && t.leg_twist_weight > 0) {
     DefaultPoseAcceleration(d, t.leg_twist_kp, t.leg_twist_kd, &pd_);
     for (int j : robot_.feet[Index(in.swing)].twist_dofs) {
-      H2_(j, j) += t.leg_twist_weight;
-      g2_[j] -= t.leg_twist_weight * pd_[j];
+      dH_[j] += t.leg_twist_weight;
+      gH_[j] -= t.leg_twist_weight * pd_[j];
     }
   }
 
@@ -203,16 +263,18 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     const Eigen::Vector3d a_d =
         R.transpose() * (t.pelvis_kp * err.angle() * err.axis() - t.pelvis_kd * omega);
     for (int i = 0; i < 3; ++i) {
-      H2_(3 + i, 3 + i) += t.pelvis_weight;
-      g2_[3 + i] -= t.pelvis_weight * a_d[i];
+      dH_[3 + i] += t.pelvis_weight;
+      gH_[3 + i] -= t.pelvis_weight * a_d[i];
     }
   }
+  dH_.array() += t.regularization;
 
-  // Swing foot: a_s^d = K_p (T_d ⊖ T) + K_d (v_d - v).
+  // Swing foot: a_s^d = K_p (T_d ⊖ T) + K_d (v_d - v); the task is
+  // w_s ‖J_s q̈ + J̇_s q̇ - a_s^d‖².
+  Vector6d a_s = Vector6d::Zero();
   if (in.has_swing) {
     const FootState& f = s.foot(in.swing);
     const Eigen::AngleAxisd rot_err(in.swing_rotation_d * f.rotation.transpose());
-    Vector6d a_s;
     a_s.head<3>() = in.swing_kp * (in.swing_position_d - f.position) +
                     in.swing_kd * (in.swing_velocity_d.head<3>() - f.velocity.head<3>());
     a_s.tail<3>() = t.swing_rot_kp * rot_err.angle() * rot_err.axis() +
@@ -222,52 +284,197 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     if (in.swing_max_acc > 0 && n > in.swing_max_acc) a_s.head<3>() *= in.swing_max_acc / n;
     out->swing_acc_d = a_s;
     a_s -= f.bias;
-    H2_.noalias() += t.swing_foot_weight * f.jacobian.transpose() * f.jacobian;
-    g2_.noalias() -= t.swing_foot_weight * (f.jacobian.transpose() * a_s);
   }
-  H2_.diagonal().array() += t.regularization;
 
   // Hard constraints: the admissible momentum rate, A q̈ = ḣ_a - Ȧq̇, so the
   // torques of stage 3 agree with the contact forces of stage 1; and each
   // support foot held, J_c q̈ = -J̇_c q̇ - K v_c.
-  Jc_.topRows<6>() = s.A;
-  bc_.head<6>() = h_target;
-  int nc = 6;
+  const Vector6d h_target = out->hdot_a - s.A_dot_qvel;
   for (int side = 0; side < 2; ++side) {
     if (!in.support[side]) continue;
     const FootState& f = s.feet[side];
-    Jc_.middleRows<6>(nc) = f.jacobian;
-    bc_.segment<6>(nc) = -f.bias - t.contact_kd * f.velocity;
+    bc_foot_[side] = -f.bias - t.contact_kd * f.velocity;
     // A sole that has started to roll onto an edge is turned back flat.
-    bc_.segment<3>(nc + 3) += t.contact_kp * f.rotation.col(2).cross(Eigen::Vector3d::UnitZ());
-    nc += 6;
+    bc_foot_[side].tail<3>() += t.contact_kp * f.rotation.col(2).cross(Eigen::Vector3d::UnitZ());
   }
 
-  llt_.compute(H2_);
-  if (llt_.info() != Eigen::Success) return false;
-  qacc0_ = -g2_;
-  llt_.solveInPlace(qacc0_);
-  auto Jc = Jc_.topRows(nc);
-  auto Y = Y_.leftCols(nc);
-  Y = Jc.transpose();
-  llt_.solveInPlace(Y);
-  const int which = nc / 6 - 1;  // 0: momentum only, 1: one foot, 2: two feet
-  Eigen::MatrixXd& S = S_[which];
-  Eigen::LLT<Eigen::MatrixXd>& llt_s = llt_s_[which];
-  S.noalias() = Jc * Y;
-  llt_s.compute(S);
-  if (llt_s.info() != Eigen::Success) return false;
-  auto lambda = lambda_.head(nc);
-  lambda.noalias() = Jc * qacc0_;
-  lambda -= bc_.head(nc);
-  llt_s.solveInPlace(lambda);
-  out->qacc = qacc0_;
-  out->qacc.noalias() -= Y * lambda;
+  // The reduced solve needs the joints' diagonal weights positive and of
+  // comparable size (its accuracy goes with their spread); else the dense one.
+  bool reduced = nv_ > 6;
+  if (reduced) {
+    const auto dj = dH_.tail(nv_ - 6);
+    const double lo = dj.minCoeff(), hi = dj.maxCoeff();
+    reduced = lo > 0 && std::isfinite(hi) && hi <= 1e6 * lo;
+  }
+  const bool ok = reduced ? SolveReduced(s, in, h_target, a_s, out)
+                          : SolveDense(s, in, h_target, a_s, out);
+  if (!ok) return false;
   if (in.has_swing) {
     const FootState& f = s.foot(in.swing);
     out->swing_acc = f.jacobian * out->qacc + f.bias;
   }
   return out->qacc.allFinite();
+}
+
+// The QP of stage 2 is
+//   min ½ q̈ᵀ H q̈ + gᵀ q̈   s.t.  A q̈ = h,  J_f q̈ = b_f (each support foot),
+// H = w_m AᵀA + diag(dH) + w_s J_sᵀJ_s, g = -w_m Aᵀh + gH - w_s J_sᵀ a_s.
+// On the feasible set the momentum term w_m ‖A q̈ - h‖² is zero, so it does
+// not move the minimiser; the reduced solve leaves it out. A's root block
+// A_r (the whole body's inertia seen from the root) is invertible, so the
+// momentum constraint gives the root's accelerations from the joints':
+// q̈_r = t - P q̈_j, t = A_r⁻¹ h, P = A_r⁻¹ A_j. What remains, in q̈_j only, is
+// a diagonal D_j (the joints' dH, all positive) plus the root's and the swing
+// foot's squared terms; each becomes an auxiliary variable with unit weight,
+//   z_r = D_r^½ (t - P q̈_j),   z_s = √w_s (J̃_s q̈_j + J_s,r t - a_s),
+// with J̃ = J_j - J_r P, so the Hessian is diagonal, and the KKT system is
+// solved through its Schur complement (at most 24 x 24) in the constraints
+//   D_r^½ P q̈_j + z_r = D_r^½ t,  -√w_s J̃_s q̈_j + z_s = √w_s (J_s,r t - a_s),
+//   J̃_f q̈_j = b_f - J_f,r t.
+// With K the rows of these constraints on q̈_j and Ks = K D_j^-½ (kept as
+// the columns of Kt_), S = Ks Ksᵀ + I on the auxiliary rows, the multipliers
+// solve S λ = -Ks g̃ - e, g̃ = D_j^-½ (g_j - Pᵀ g_r), and q̈_j = D_j^-½
+// (-g̃ - Ksᵀ λ). Exactly the minimiser of the dense form, in fewer flops
+// (no nv x nv factorisation), and better conditioned: the diagonal it
+// inverts is the joints' task weights (≥ the posture weight).
+bool MomentumController::SolveReduced(const RobotState& s, const MomentumInputs& in,
+                                      const Vector6d& h_target, const Vector6d& a_s,
+                                      MomentumOutputs* out) {
+  const TaskConfig& t = config_.tasks;
+  const int nj = nv_ - 6;
+  lu_root_.compute(s.A.leftCols<6>());
+  P_.noalias() = lu_root_.solve(s.A.rightCols(nj));
+  const Vector6d root_t = lu_root_.solve(h_target);
+  sj_ = dH_.tail(nj).cwiseSqrt().cwiseInverse();  // D_j^-½
+
+  // J̃ = J_j - J_r P and J_r t for a 6-row Jacobian J.
+  auto reduce = [&](const Matrix6Xd& J, Vector6d* c) {
+    const Eigen::Matrix<double, 6, 6> Jr = J.leftCols<6>();
+    Jt_ = J.rightCols(nj);
+    Jt_.noalias() -= Jr.lazyProduct(P_);
+    *c = Jr * root_t;
+  };
+  int m = 0;
+  for (int k = 0; k < 6; ++k) {  // the root's diagonal task, z_r
+    const double w = std::sqrt(dH_[k]);
+    Kt_.col(m) = (w * P_.row(k).transpose()).cwiseProduct(sj_);
+    e_[m] = w * root_t[k];
+    ++m;
+  }
+  const int m_aux = in.has_swing ? 12 : 6;  // rows with an auxiliary variable
+  if (in.has_swing) {
+    Vector6d c;
+    reduce(s.foot(in.swing).jacobian, &c);
+    const double w = std::sqrt(t.swing_foot_weight);
+    for (int k = 0; k < 6; ++k) {
+      Kt_.col(m) = (-w * Jt_.row(k).transpose()).cwiseProduct(sj_);
+      e_[m] = w * (c[k] - a_s[k]);
+      ++m;
+    }
+  }
+  for (int side = 0; side < 2; ++side) {
+    if (!in.support[side]) continue;
+    Vector6d c;
+    reduce(s.feet[side].jacobian, &c);
+    for (int k = 0; k < 6; ++k) {
+      Kt_.col(m) = Jt_.row(k).transpose().cwiseProduct(sj_);
+      e_[m] = bc_foot_[side][k] - c[k];
+      ++m;
+    }
+  }
+  // g̃ = D_j^-½ (g_j - Pᵀ g_r).
+  gt_ = gH_.tail(nj);
+  gt_.noalias() -= P_.transpose() * gH_.head<6>();
+  gt_.array() *= sj_.array();
+
+  auto lambda = lambda_.head(m);
+  for (int b = 0; b < m; ++b) {
+    const auto kb = Kt_.col(b);
+    for (int a = b; a < m; ++a) S2_(a, b) = Kt_.col(a).dot(kb);
+    if (b < m_aux) S2_(b, b) += 1.0;
+    lambda[b] = -kb.dot(gt_) - e_[b];
+  }
+  const int lds = static_cast<int>(S2_.rows());
+  if (!CholeskyLower(S2_.data(), m, lds)) return false;
+  ForwardSolve(S2_.data(), m, lds, lambda.data(), 1, m);
+  BackSolve(S2_.data(), m, lds, lambda.data());
+  u_ = -gt_;
+  u_.noalias() -= Kt_.leftCols(m) * lambda;
+  out->qacc.tail(nj) = u_.cwiseProduct(sj_);
+  out->qacc.head<6>() = root_t;
+  out->qacc.head<6>().noalias() -= P_ * out->qacc.tail(nj);
+  return true;
+}
+
+// The same QP with the dense H: H = L Lᵀ, W = L⁻¹ J_cᵀ and w = -L⁻¹ g, then
+// (Wᵀ W) λ = Wᵀ w - b_c and q̈ = L⁻ᵀ (w - W λ). For weights the reduced solve
+// does not take (a joint without any weight).
+bool MomentumController::SolveDense(const RobotState& s, const MomentumInputs& in,
+                                    const Vector6d& h_target, const Vector6d& a_s,
+                                    MomentumOutputs* out) {
+  const TaskConfig& t = config_.tasks;
+  const int n = nv_;
+  const int ldh = static_cast<int>(H2_.rows()), ldb = static_cast<int>(B_.rows());
+  // The first six columns of B are Aᵀ, the momentum rows of J_cᵀ.
+  for (int k = 0; k < 6; ++k) B_.col(k) = s.A.row(k).transpose();
+  const double wm = t.momentum_weight;
+  for (int j = 0; j < n; ++j) {  // lower triangle of w_m AᵀA + diag(dH)
+    double* hj = H2_.col(j).data();
+    for (int i = j; i < n; ++i) hj[i] = 0.0;
+    for (int k = 0; k < 6; ++k) {
+      const double* ak = B_.col(k).data();
+      const double c = wm * ak[j];
+      for (int i = j; i < n; ++i) hj[i] += c * ak[i];
+    }
+    hj[j] += dH_[j];
+  }
+  auto g2 = tmp_nv_.head(n);  // g (stage 3 reuses the scratch)
+  g2 = gH_;
+  g2.noalias() -= B_.leftCols<6>() * (wm * h_target);
+  if (in.has_swing) {
+    // w Jᵀ J on the foot's chain only: the Jacobian's other columns are zero.
+    const Matrix6Xd& J = s.foot(in.swing).jacobian;
+    swing_cols_.clear();
+    for (int j = 0; j < n; ++j)
+      if (!(J.col(j).array() == 0.0).all()) swing_cols_.push_back(j);
+    const double ws = t.swing_foot_weight;
+    const int nz = static_cast<int>(swing_cols_.size());
+    for (int b = 0; b < nz; ++b) {
+      const int j = swing_cols_[b];
+      for (int a = b; a < nz; ++a) {
+        const int i = swing_cols_[a];
+        H2_(i, j) += ws * J.col(i).dot(J.col(j));
+      }
+    }
+    g2.noalias() -= J.transpose() * (ws * a_s);
+  }
+  int nc = 6;
+  e_.head<6>() = h_target;
+  for (int side = 0; side < 2; ++side) {
+    if (!in.support[side]) continue;
+    B_.middleCols<6>(nc) = s.feet[side].jacobian.transpose();
+    e_.segment<6>(nc) = bc_foot_[side];
+    nc += 6;
+  }
+  B_.col(nc) = -g2;
+
+  if (!CholeskyLower(H2_.data(), n, ldh)) return false;
+  ForwardSolve(H2_.data(), n, ldh, B_.data(), nc + 1, ldb);
+  const auto w = B_.col(nc);
+  auto lambda = lambda_.head(nc);
+  for (int b = 0; b < nc; ++b) {
+    const auto wb = B_.col(b);
+    for (int a = b; a < nc; ++a) S2_(a, b) = B_.col(a).dot(wb);
+    lambda[b] = wb.dot(w) - e_[b];
+  }
+  const int lds = static_cast<int>(S2_.rows());
+  if (!CholeskyLower(S2_.data(), nc, lds)) return false;
+  ForwardSolve(S2_.data(), nc, lds, lambda.data(), 1, nc);
+  BackSolve(S2_.data(), nc, lds, lambda.data());
+  out->qacc = w;
+  out->qacc.noalias() -= B_.leftCols(nc) * lambda;
+  BackSolve(H2_.data(), n, ldh, out->qacc.data());
+  return true;
 }
 
 // Stage 3: τ = M q̈ + C q̇ + g - passive - Σ J_footᵀ [f; n], motors clamped.

@@ -38,22 +38,12 @@ NnlsStatus NnlsSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     return status;
   }
 
-  double h_max = 0.0;
-  double g_max = 0.0;
-  bool finite = true;
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const double v = H(i, j);
-      finite = finite && std::isfinite(v);
-      h_max = std::max(h_max, std::abs(v));
-    }
-    finite = finite && std::isfinite(g(j));
-    g_max = std::max(g_max, std::abs(g(j)));
-  }
-  if (!finite) {
+  if (n > 0 && !(H.allFinite() && g.allFinite())) {
     x.setZero();
     return status;
   }
+  const double h_max = n > 0 ? H.cwiseAbs().maxCoeff() : 0.0;
+  const double g_max = n > 0 ? g.cwiseAbs().maxCoeff() : 0.0;
 
   ClearPassive(n);
   if (warm_start) {
@@ -164,13 +154,13 @@ NnlsSolver::InnerResult NnlsSolver::InnerLoop(const Eigen::Ref<const Eigen::Matr
 bool NnlsSolver::ExtendFactor(const Eigen::Ref<const Eigen::MatrixXd>& H) {
   for (int j = num_factored_; j < num_passive_; ++j) {
     const int pj = passive_[j];
+    // Columns of factor_ are contiguous: the inner products vectorise.
+    auto fj = factor_.col(j);
     for (int k = 0; k < j; ++k) {
-      double s = H(passive_[k], pj);
-      for (int m = 0; m < k; ++m) s -= factor_(m, k) * factor_(m, j);
-      factor_(k, j) = s / factor_(k, k);
+      const double s = H(passive_[k], pj) - factor_.col(k).head(k).dot(fj.head(k));
+      fj(k) = s / factor_(k, k);
     }
-    double d = H(pj, pj);
-    for (int m = 0; m < j; ++m) d -= factor_(m, j) * factor_(m, j);
+    const double d = H(pj, pj) - fj.head(j).squaredNorm();
     if (!(d > kPivotTolerance * std::abs(H(pj, pj)))) return false;
     factor_(j, j) = std::sqrt(d);
     num_factored_ = j + 1;
@@ -181,8 +171,7 @@ bool NnlsSolver::ExtendFactor(const Eigen::Ref<const Eigen::MatrixXd>& H) {
 void NnlsSolver::SolvePassive(const Eigen::Ref<const Eigen::VectorXd>& g) {
   const int p = num_passive_;
   for (int j = 0; j < p; ++j) {
-    double s = -g(passive_[j]);
-    for (int m = 0; m < j; ++m) s -= factor_(m, j) * z_(m);
+    const double s = -g(passive_[j]) - factor_.col(j).head(j).dot(z_.head(j));
     z_(j) = s / factor_(j, j);
   }
   for (int j = p - 1; j >= 0; --j) {

@@ -320,12 +320,28 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file, MjMod
 
 }  // namespace
 
-RobotState::RobotState(int nv) : A(6, nv), qvel(nv) {
-  for (auto& f : feet) f.jacobian.resize(6, nv);
+RobotState::RobotState(int nv) : A(Matrix6Xd::Zero(6, nv)), qvel(Eigen::VectorXd::Zero(nv)) {
+  // Nothing is left uninitialised: a state read before it is first computed
+  // is zero, not whatever the heap held.
+  com.setZero();
+  com_vel.setZero();
+  l.setZero();
+  k.setZero();
+  A_dot_qvel.setZero();
+  pelvis_rotation.setIdentity();
+  pelvis_position.setZero();
+  for (auto& f : feet) {
+    f.position.setZero();
+    f.rotation.setIdentity();
+    f.velocity.setZero();
+    f.jacobian.setZero(6, nv);
+    f.bias.setZero();
+    for (auto& c : f.corners) c.setZero();
+  }
 }
 
 RobotStateWorkspace::RobotStateWorkspace(const RobotModel& robot)
-    : M(robot.m()->nv, robot.m()->nv), jacp(3, robot.m()->nv), jacr(3, robot.m()->nv) {
+    : M(RowMatrixXd::Zero(6, robot.m()->nv)), jacp(3, robot.m()->nv), jacr(3, robot.m()->nv) {
   const mjModel* m = robot.m();
   for (const auto& f : robot.feet) {
     std::vector<int> chain;
@@ -362,7 +378,18 @@ void ComputeRobotState(const RobotModel& robot, const mjData* d, RobotStateWorks
   const int n = robot.nv();
   s->time = d->time;
   s->qvel = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
-  mj_fullM(m, d, ws->M.data());
+  // M's free-joint rows, read from MuJoCo's sparse lower triangle (row i
+  // holds M(i, c) for i's ancestors c, in increasing c): the root's dofs are
+  // the first columns of every robot dof's row. No dense nv x nv M needed.
+  for (int i = 0; i < m->nv; ++i) {
+    const int adr = m->M_rowadr[i], end = adr + m->M_rownnz[i];
+    for (int a = adr; a < end; ++a) {
+      const int c = m->M_colind[a];
+      if (c >= 6) break;
+      ws->M(c, i) = d->M[a];
+      if (i < 6) ws->M(i, c) = d->M[a];
+    }
+  }
   ComputeCentroidalMomentumMatrix(m, d, robot.mass, ws->M, &s->A, &s->A_dot_qvel);
   s->com = Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis);
   const Vector6d h = s->A * s->qvel;

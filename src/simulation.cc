@@ -97,6 +97,8 @@ void Simulation::Reset() {
   mj_resetData(m, data_.get());
   for (int i = 0; i < m->nq; ++i) data_->qpos[i] = robot_.default_qpos[i];
   mj_forward(m, data_.get());
+  // state() is read before the first step (a run's start): make it the start's.
+  ComputeRobotState(robot_, data_.get(), workspace_.get(), &state_);
   std::fill(applied_.begin(), applied_.end(), 0.0);
   ResetRun();
   RecordStart();

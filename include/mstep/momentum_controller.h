@@ -5,7 +5,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <array>
+#include <vector>
 
 #include "mstep/config.h"
 #include "mstep/nnls.h"
@@ -97,12 +99,25 @@ class MomentumController {
   int last_n_beta_ = 0;  // size of the last solved stage 1 (its β warm-starts the next)
   std::array<int, 2> beta_offset_{-1, -1};
 
-  // Stage 2 scratch.
-  Eigen::MatrixXd H2_, Jc_, Y_;
-  Eigen::VectorXd g2_, bc_, qacc0_, lambda_, pd_, tmp_nv_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  std::array<Eigen::LLT<Eigen::MatrixXd>, 3> llt_s_;  // 6, 12, 18 constraints
-  std::array<Eigen::MatrixXd, 3> S_;
+  // Stage 2, the two ways of solving its KKT system (see the .cc file).
+  bool SolveReduced(const RobotState& s, const MomentumInputs& in, const Vector6d& h_target,
+                    const Vector6d& a_s, MomentumOutputs* out);
+  bool SolveDense(const RobotState& s, const MomentumInputs& in, const Vector6d& h_target,
+                  const Vector6d& a_s, MomentumOutputs* out);
+
+  // Stage 2 scratch: the objective is ½ q̈ᵀ diag(dH) q̈ + gHᵀ q̈ plus the
+  // momentum and swing-foot terms.
+  Eigen::VectorXd dH_, gH_, pd_, tmp_nv_;
+  Vector6d bc_foot_[2];
+  // Reduced path: the root eliminated through the momentum constraint.
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu_root_;
+  Matrix6Xd P_, Jt_;         // A_root⁻¹ A_joints; a Jacobian on the joints
+  Eigen::MatrixXd Kt_, S2_;  // scaled constraint rows (as columns), Schur complement
+  Eigen::VectorXd sj_, gt_, e_, lambda_, u_;
+  // Dense path: H2_ holds H's lower triangle, then its Cholesky factor L;
+  // B_ holds [J_cᵀ | -g], then L⁻¹ [J_cᵀ | -g].
+  Eigen::MatrixXd H2_, B_;
+  std::vector<int> swing_cols_;  // columns of the swing foot's Jacobian that are not zero
 
   // Stage 3 scratch.
   Eigen::VectorXd Mqacc_;

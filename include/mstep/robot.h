@@ -124,7 +124,7 @@ struct RobotState {
 // Scratch for ComputeRobotState, sized once.
 struct RobotStateWorkspace {
   explicit RobotStateWorkspace(const RobotModel& robot);
-  RowMatrixXd M;                             // nv x nv
+  RowMatrixXd M;                             // 6 x nv: the free joint's rows of M
   RowMatrixXd jacp, jacr;                    // 3 x nv
   std::vector<std::vector<int>> foot_chain;  // dofs from each foot to the root
 };
