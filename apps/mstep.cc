@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 
 #include "bench.h"
@@ -19,7 +20,27 @@ namespace fs = std::filesystem;
 
 namespace mstep {
 
+namespace {
+std::string MujocoMessage(const char* msg) {
+  std::string text = msg ? msg : "";
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+}  // namespace
+
 int CliMain(int argc, const char* const* argv) {
+  // MuJoCo's messages on one line each; its errors (which end the process)
+  // exit with 2, as bad input does.
+  mju_user_warning = [](const char* msg) {
+    fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessage(msg));
+  };
+  mju_user_error = [](const char* msg) {
+    fmt::print(stderr, "mstep: error: MuJoCo: {}\n", MujocoMessage(msg));
+    std::fflush(stderr);
+    std::_Exit(2);
+  };
   CLI::App app{"mstep: trajectory-free reactive stepping of a humanoid (Choi et al.)"};
   app.require_subcommand(1);
 

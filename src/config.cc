@@ -127,6 +127,7 @@ void Serialize(A* a, ScenarioOptions* o) {
   a->Visit("stepping", &o->stepping);
   a->Visit("collision_avoidance", &o->collision_avoidance);
   a->Visit("priority", &o->priority);
+  a->Visit("max_wall_time", &o->max_wall_time, Bound::kPositive);
 }
 
 template <class A>

@@ -1,5 +1,7 @@
 #include "mstep/robot.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -168,6 +170,40 @@ RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) 
 
 namespace {
 
+// Refuses a model whose numbers would make the simulation unstable from the
+// first step: a time step, masses, inertias or joint properties that are not
+// finite, or negative.
+void CheckModelNumbers(const mjModel* m, const std::string& file) {
+  auto fail = [&](const std::string& what, double v) {
+    throw Error(file + ": " + what + ": expected a finite number " +
+                (what == "option timestep" ? "> 0" : ">= 0") + ", got " + fmt::format("{}", v));
+  };
+  auto name = [&](int type, int id) {
+    const char* n = mj_id2name(m, type, id);
+    return n ? "'" + std::string(n) + "'" : "#" + std::to_string(id);
+  };
+  if (!std::isfinite(m->opt.timestep) || m->opt.timestep <= 0)
+    fail("option timestep", m->opt.timestep);
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(m->opt.gravity[i])) fail("option gravity", m->opt.gravity[i]);
+  for (int b = 1; b < m->nbody; ++b) {
+    if (!std::isfinite(m->body_mass[b]) || m->body_mass[b] < 0)
+      fail("body " + name(mjOBJ_BODY, b) + " mass", m->body_mass[b]);
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(m->body_inertia[3 * b + i]) || m->body_inertia[3 * b + i] < 0)
+        fail("body " + name(mjOBJ_BODY, b) + " inertia", m->body_inertia[3 * b + i]);
+  }
+  for (int j = 0; j < m->nv; ++j) {
+    const std::string joint = "joint " + name(mjOBJ_JOINT, m->dof_jntid[j]);
+    if (!std::isfinite(m->dof_armature[j]) || m->dof_armature[j] < 0)
+      fail(joint + " armature", m->dof_armature[j]);
+    if (!std::isfinite(m->dof_damping[j]) || m->dof_damping[j] < 0)
+      fail(joint + " damping", m->dof_damping[j]);
+  }
+  for (int i = 0; i < m->nq; ++i)
+    if (!std::isfinite(m->qpos0[i])) fail("qpos0", m->qpos0[i]);
+}
+
 RobotModel Describe(const RobotDescription& desc, const std::string& file, MjModelPtr model,
                     const Eigen::VectorXd& key_qpos) {
   RobotModel robot;
@@ -175,6 +211,11 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file, MjMod
   robot.mjcf_path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
   robot.model = std::move(model);
   const mjModel* m = robot.model.get();
+  CheckModelNumbers(m, robot.mjcf_path);
+  for (int i = 0; i < key_qpos.size(); ++i)
+    if (!std::isfinite(key_qpos[i]))
+      throw Error(file + ": default_pose_key: keyframe '" + desc.default_pose_key +
+                  "' has a qpos that is not finite");
 
   robot.pelvis = BodyId(m, desc.pelvis, file, "pelvis");
   robot.trunk = BodyId(m, desc.trunk, file, "trunk");

@@ -61,6 +61,7 @@ Simulation::Simulation(const Scenario& scenario, const ControllerConfig& config,
 }
 
 void Simulation::CheckScenario() {
+  scenario_pushes_ = scenario_.pushes;
   if (!scenario_.options.priority.empty())
     config_.balance_priority = config_.balance_priority_stepping =
         ParsePriority(scenario_.options.priority, "options.priority");
@@ -94,6 +95,7 @@ void Simulation::Init() {
 
 void Simulation::Reset() {
   const mjModel* m = robot_.m();
+  scenario_.pushes = scenario_pushes_;  // pushes added since were for the run before
   mj_resetData(m, data_.get());
   for (int i = 0; i < m->nq; ++i) data_->qpos[i] = robot_.default_qpos[i];
   mj_forward(m, data_.get());
@@ -126,6 +128,9 @@ void Simulation::ResetRun() {
   push_force_.setZero();
   pending_ = false;
   started_ = false;
+  unstable_ = false;
+  for (int w = 0; w < mjNWARNING; ++w) warnings_seen_[w] = data_->warning[w].number;
+  last_time_ = data_->time;
   log_rows_.clear();
 }
 
@@ -282,7 +287,30 @@ void Simulation::BeginStep() {
   ApplyPerturbations();
 }
 
+void Simulation::ReadWarnings() {
+  const mjData* d = data_.get();
+  bool bad = d->time < last_time_;  // MuJoCo reset the data after a bad number
+  for (int w = 0; w < mjNWARNING; ++w) {
+    const int n = d->warning[w].number;
+    if (n == warnings_seen_[w]) continue;
+    summary_.mujoco_warnings += 1;
+    if (w == mjWARN_BADQPOS || w == mjWARN_BADQVEL || w == mjWARN_BADQACC || w == mjWARN_BADCTRL)
+      bad = true;
+    warnings_seen_[w] = n;
+  }
+  if (!bad) last_time_ = d->time;
+  if (bad && !unstable_) {
+    unstable_ = true;
+    if (!summary_.fell) {
+      summary_.fell = true;
+      summary_.fall_time = state_.time;
+      fall_body_ = -2;
+    }
+  }
+}
+
 void Simulation::EndStep() {
+  ReadWarnings();
   MeasureContacts();
   DetectFall();
   summary_.max_com_speed = std::max(summary_.max_com_speed, state_.com_vel.norm());
@@ -310,9 +338,16 @@ void Simulation::FinishControl() {
 
 RunSummary Simulation::Run() {
   const auto start = std::chrono::steady_clock::now();
-  while (data_->time < scenario_.sim_time - 1e-9) {
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  for (long tick = 0; data_->time < scenario_.sim_time - 1e-9; ++tick) {
     Step();
-    if (summary_.fell && data_->time > summary_.fall_time + kAfterFall) break;
+    if (unstable_ || (summary_.fell && data_->time > summary_.fall_time + kAfterFall)) break;
+    if (tick % 256 == 0 && elapsed() > scenario_.options.max_wall_time) {
+      summary_.timed_out = true;
+      break;
+    }
   }
   RunSummary s = Summary();
   s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -324,14 +359,15 @@ RunSummary Simulation::Summary() const {
   if (s.fell)
     s.fall_reason = fall_body_ >= 0 ? std::string(mj_id2name(robot_.m(), mjOBJ_BODY, fall_body_)) +
                                           " touched the ground"
-                                    : "pelvis below 60 % of its standing height";
+                    : fall_body_ == -2 ? "simulation unstable"
+                                       : "pelvis below 60 % of its standing height";
   s.steps = controller_->steps();
   for (std::size_t i = 0; i < s.steps.size() && i < lift_measured_.size(); ++i) {
     s.steps[i].lift_cop_measured = lift_measured_[i].first;
     s.steps[i].lift_contact = lift_measured_[i].second;
   }
   s.solver_failures = controller_->solver_failures();
-  s.sim_time = data_->time;
+  s.sim_time = unstable_ ? last_time_ : data_->time;  // MuJoCo resets the time when unstable
   s.final_com = state_.com;
   s.recovered = !s.fell && measured_[0].contact && measured_[1].contact &&
                 controller_->phase() == Phase::kBalance && state_.com_vel.norm() < kRestSpeed;
@@ -500,6 +536,8 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
   out << "  \"final_com\": " << vec3(s.final_com) << ",\n";
   out << fmt::format("  \"solver_failures\": {},\n", s.solver_failures);
   out << fmt::format("  \"max_root_residual\": {:.4f},\n", s.max_root_residual);
+  out << fmt::format("  \"mujoco_warnings\": {},\n", s.mujoco_warnings);
+  out << fmt::format("  \"timed_out\": {},\n", s.timed_out);
   out << fmt::format("  \"sim_time\": {:.4f},\n", s.sim_time);
   out << fmt::format("  \"wall_time\": {:.4f}\n", s.wall_time);
   out << "}\n";

@@ -2,6 +2,8 @@
 // one line on stderr.
 #include <gtest/gtest.h>
 
+#include "test_util.h"
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -20,7 +22,7 @@ std::string Read(const std::string& path) {
   return ss.str();
 }
 
-std::string Temp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+std::string Temp(const std::string& name) { return mstep::test::TempDir() + "/" + name; }
 
 TEST(Cli, PushWritesSummaryAndLog) {
   const std::string out = Temp("cli_push");

@@ -11,7 +11,7 @@ namespace mstep {
 namespace {
 
 std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = mstep::test::TempDir() + "/" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -3,6 +3,8 @@
 // robot.
 #include <gtest/gtest.h>
 
+#include "test_util.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,7 +40,7 @@ std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
 }
 
 std::string Temp(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name;
+  const std::string d = mstep::test::TempDir() + "/" + name;
   fs::remove_all(d);
   return d;
 }

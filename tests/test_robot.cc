@@ -162,7 +162,7 @@ TEST_F(RobotTest, ShankRadiusIsThatOfTheLegSegmentAboveEachFoot) {
 }
 
 TEST_F(RobotTest, DescriptionErrorsNameFileAndKey) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = mstep::test::TempDir();
   auto write = [&](const std::string& name, const std::string& text) {
     const std::string path = dir + "/" + name;
     std::ofstream(path) << text;

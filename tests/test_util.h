@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <string>
 
 #include "mstep/config.h"
@@ -10,6 +13,17 @@
 #include "mstep/simulation.h"
 
 namespace mstep::test {
+
+// A temporary folder of this test process's own, so that test runs side by
+// side (two builds, ctest -j) never share files.
+inline std::string TempDir() {
+  static const std::string dir = [] {
+    const std::string d = ::testing::TempDir() + "/mstep-test-" + std::to_string(::getpid());
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
 
 inline std::string RobotPath() { return MSTEP_SOURCE_DIR "/models/humanoid56.yaml"; }
 inline std::string ConfigPath() { return MSTEP_SOURCE_DIR "/config/paper.yaml"; }

@@ -135,6 +135,9 @@ struct ScenarioOptions {
   bool stepping = true;
   bool collision_avoidance = true;
   std::string priority;  // "linear" or "angular"; empty: the controller's
+  // A run that takes longer than this on the wall clock is stopped (s): no
+  // input may make a run go on for ever.
+  double max_wall_time = 600.0;
 };
 
 struct Scenario {

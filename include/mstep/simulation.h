@@ -36,6 +36,11 @@ struct RunSummary {
   double sim_time = 0.0;
   double wall_time = 0.0;
   double max_root_residual = 0.0;
+  // MuJoCo's warnings during the run (each counted once per step it is
+  // raised); an unstable simulation (a bad qpos, qvel, qacc or ctrl) ends the
+  // run as fallen with fall_reason "simulation unstable".
+  int mujoco_warnings = 0;
+  bool timed_out = false;  // stopped at the scenario's max_wall_time
 };
 
 // MJCF bodies for the scenario's boxes, to compose into the robot's model.
@@ -104,6 +109,8 @@ class Simulation {
   const MeasuredFoot& measured(Side s) const { return measured_[Index(s)]; }
   const Eigen::Vector3d& push_force() const { return push_force_; }
   bool fallen() const { return summary_.fell; }
+  // The run cannot go on: fallen, or the simulation went unstable.
+  bool unstable() const { return unstable_; }
   // Trunk pitch (forward +) and roll (leftward +) from the vertical (rad).
   Eigen::Vector2d TrunkTilt() const;
 
@@ -126,6 +133,7 @@ class Simulation {
   void ApplyPerturbations();
   void MeasureContacts();
   void DetectFall();
+  void ReadWarnings();
   void WriteLogRow();
 
   Scenario scenario_;
@@ -153,6 +161,10 @@ class Simulation {
   bool pending_ = false;         // Control(): a physics step to end
   bool started_ = false;         // the run's start recorded
   bool record_log_ = false;
+  bool unstable_ = false;
+  std::array<int, mjNWARNING> warnings_seen_{};
+  double last_time_ = 0.0;
+  std::vector<Push> scenario_pushes_;  // the scenario's own, without AddPush's
   std::vector<double> log_rows_;
 };
 
