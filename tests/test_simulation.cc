@@ -1,0 +1,192 @@
+// The simulation harness: instability and time limits end a run, bad models are
+// refused at load, a caller's own loop gives the harness's results, resets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "mstep/simulation.h"
+#include "test_util.h"
+
+namespace mstep {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The project's robot with its MJCF edited by `edit`, in a folder of its own.
+std::string EditedRobot(const std::string& name,
+                        const std::function<std::string(std::string)>& edit) {
+  const std::string dir = test::TempDir() + "/" + name;
+  fs::create_directories(dir);
+  std::ofstream(dir + "/robot.xml") << edit(ReadText(MSTEP_SOURCE_DIR "/models/humanoid56.xml"));
+  std::string desc = ReadText(test::RobotPath());
+  desc = std::regex_replace(desc, std::regex("humanoid56\\.xml"), "robot.xml");
+  std::ofstream(dir + "/robot.yaml") << desc;
+  return dir + "/robot.yaml";
+}
+
+TEST(Simulation, BadNumbersInTheModelAreRefusedAtLoadOnOneLine) {
+  const struct {
+    const char* name;
+    const char* from;
+    const char* to;
+    const char* key;
+  } cases[] = {
+      {"negative_timestep", "timestep=\"0.001\"", "timestep=\"-1\"", "option timestep"},
+      {"zero_timestep", "timestep=\"0.001\"", "timestep=\"0\"", "option timestep"},
+      {"negative_armature", "<joint ", "<joint armature=\"-1\" ", "armature"},
+  };
+  for (const auto& c : cases) {
+    const std::string robot = EditedRobot(c.name, [&](std::string xml) {
+      const std::size_t at = xml.find(c.from);
+      EXPECT_NE(at, std::string::npos) << c.name;
+      return xml.replace(at, std::strlen(c.from), c.to);
+    });
+    try {
+      LoadRobot(robot);
+      ADD_FAILURE() << c.name << ": loaded";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("robot.xml"), std::string::npos) << what;
+      EXPECT_NE(what.find(c.key), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    } catch (const std::exception& e) {
+      // MuJoCo's compiler may refuse it first: also an Error, never another exception.
+      ADD_FAILURE() << c.name << ": " << e.what();
+    }
+  }
+}
+
+TEST(Simulation, MujocoLoadErrorsAreOneLine) {
+  const std::string robot =
+      EditedRobot("broken_xml", [](std::string xml) { return xml.replace(xml.find("<geom"), 5, "<goem"); });
+  try {
+    LoadRobot(robot);
+    FAIL() << "loaded";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("robot.xml"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(Simulation, AnUnstableSimulationEndsTheRunAsFallen) {
+  // A 50 ms step (50 times the robot's) is unstable under a strong push;
+  // MuJoCo then resets the data, and without a check the run would start over
+  // for ever.
+  const std::string robot = EditedRobot("coarse", [](std::string xml) {
+    return xml.replace(xml.find("timestep=\"0.001\""), 16, "timestep=\"0.05\"");
+  });
+  Scenario s = test::PushScenario(300, 0.5, 0, true, 30.0);
+  s.robot = robot;
+  s.pushes[0].time = 0.5;
+  Simulation sim(s);
+  const RunSummary r = sim.Run();
+  EXPECT_TRUE(r.fell);
+  EXPECT_GT(r.mujoco_warnings, 0);
+  EXPECT_LT(r.sim_time, 5.0);  // not 30 s of starting over
+  EXPECT_FALSE(r.recovered);
+}
+
+TEST(Simulation, NonFiniteStateIsCaughtAndTheRunEnds) {
+  Simulation sim(test::PushScenario(0, 0, 0, true, 3.0));
+  for (int i = 0; i < 200; ++i) sim.Step();
+  sim.d()->qvel[7] = std::nan("");
+  for (int i = 0; i < 5; ++i) sim.Step();
+  const RunSummary r = sim.Summary();
+  EXPECT_TRUE(r.fell);
+  EXPECT_EQ(r.fall_reason, "simulation unstable");
+  EXPECT_TRUE(sim.unstable());
+  for (int a = 0; a < sim.m()->nu; ++a) EXPECT_TRUE(std::isfinite(sim.d()->ctrl[a])) << a;
+}
+
+TEST(Simulation, AWallClockLimitStopsARun) {
+  Scenario s = test::PushScenario(0, 0, 0, true, 1000.0);
+  s.options.max_wall_time = 0.2;
+  Simulation sim(s);
+  const RunSummary r = sim.Run();
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(r.sim_time, 0.0);
+  EXPECT_LT(r.sim_time, 1000.0);
+}
+
+TEST(Simulation, ResetForgetsPushesAddedForTheRunBefore) {
+  Simulation sim(test::PushScenario(0, 0, 0, true, 2.0));
+  for (int i = 0; i < 100; ++i) sim.Step();
+  sim.AddPush(Push{0.5, 0.2, 150, 0, "", Eigen::Vector3d::Zero()});
+  sim.Reset();
+  double most = 0;
+  while (sim.d()->time < 1.0) {
+    sim.Step();
+    most = std::max(most, sim.push_force().norm());
+  }
+  EXPECT_EQ(most, 0.0);
+  EXPECT_EQ(sim.controller().steps().size(), 0u);
+}
+
+TEST(Simulation, StateIsTheStandingRobotBeforeTheFirstStep) {
+  Simulation sim(test::PushScenario(0, 0, 0, true, 1.0));
+  EXPECT_NEAR(sim.state().com.z(), sim.robot().standing_com_height, 1e-9);
+  EXPECT_NEAR(sim.state().com_vel.norm(), 0.0, 1e-9);
+}
+
+// A caller that owns the model and data and calls mj_step itself gets the
+// harness's results bit for bit (the Python Controller is this loop).
+TEST(Simulation, ACallersOwnLoopGivesTheSameRunBitForBit) {
+  const Scenario s = test::PushScenario(120, 0.5, 0, true, 2.5);
+  Simulation own(s);
+  own.RecordLog(3000);
+  const RunSummary a = own.Run();
+
+  const RobotModel robot = LoadRobot(s.robot);
+  MjModelPtr m(mj_copyModel(nullptr, robot.m()));
+  MjDataPtr d(mj_makeData(m.get()));
+  Simulation caller(s, own.config(), m.get(), d.get());
+  caller.RecordLog(3000);
+  caller.Reset();
+  while (d->time < s.sim_time - 1e-9) {
+    caller.Control();
+    mj_step(m.get(), d.get());
+  }
+  caller.FinishControl();
+  const RunSummary b = caller.Summary();
+  ASSERT_GE(a.steps.size(), 1u);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_EQ(a.steps[i].lift_time, b.steps[i].lift_time);
+    EXPECT_EQ(a.steps[i].land_pos, b.steps[i].land_pos);
+  }
+  EXPECT_EQ(a.final_com, b.final_com);
+  EXPECT_EQ(a.recovered, b.recovered);
+  ASSERT_EQ(own.log_rows().size(), caller.log_rows().size());
+  for (std::size_t i = 0; i < own.log_rows().size(); ++i) {
+    const double x = own.log_rows()[i], y = caller.log_rows()[i];
+    ASSERT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << "log value " << i;
+  }
+}
+
+TEST(Simulation, LogRowsHaveOneValuePerColumn) {
+  Simulation sim(test::PushScenario(0, 0, 0, true, 0.05));
+  sim.RecordLog(100);
+  sim.Run();
+  const std::size_t columns = LogColumnNames().size();
+  EXPECT_EQ(sim.log_rows().size(), 50 * columns);
+  EXPECT_DOUBLE_EQ(sim.log_rows()[0], 0.0);  // time of the first tick
+  EXPECT_DOUBLE_EQ(sim.log_rows()[columns], 0.001);
+}
+
+}  // namespace
+}  // namespace mstep
