@@ -391,6 +391,7 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     step.land_time = s.time;
     step.land_pos = s.foot(swing_).position.head<2>();
     step.length = (step.land_pos - step.lift_pos).norm();
+    step.crossover = crossover_;
     last_touchdown_ = s.time;
   }
   phase_ = next;

@@ -136,6 +136,7 @@ void Simulation::ResetRun() {
 
 void Simulation::RecordStart() {
   started_ = true;
+  summary_.min_com_height = data_->subtree_com[3 * robot_.pelvis + 2];
   summary_.initial_com = Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * robot_.pelvis);
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot_.feet[side];
@@ -314,6 +315,10 @@ void Simulation::EndStep() {
   MeasureContacts();
   DetectFall();
   summary_.max_com_speed = std::max(summary_.max_com_speed, state_.com_vel.norm());
+  const Eigen::Vector2d tilt = TrunkTilt();
+  summary_.max_trunk_pitch = std::max(summary_.max_trunk_pitch, std::abs(tilt.x()));
+  summary_.max_trunk_roll = std::max(summary_.max_trunk_roll, std::abs(tilt.y()));
+  summary_.min_com_height = std::min(summary_.min_com_height, state_.com.z());
   summary_.max_root_residual =
       std::max(summary_.max_root_residual, controller_->outputs().root_residual);
   if (log_ || record_log_) WriteLogRow();
@@ -524,10 +529,10 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
         << fmt::format(
                "    {{\"foot\": \"{}\", \"lift_time\": {:.4f}, \"land_time\": {}, "
                "\"lift_pos\": [{:.5f}, {:.5f}], \"land_pos\": [{:.5f}, {:.5f}], \"length\": "
-               "{:.5f}}}",
+               "{:.5f}, \"crossover\": {}}}",
                SideName(st.foot), st.lift_time,
                st.land_time >= 0 ? fmt::format("{:.4f}", st.land_time) : "null", st.lift_pos.x(),
-               st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length);
+               st.lift_pos.y(), st.land_pos.x(), st.land_pos.y(), st.length, st.crossover);
   }
   out << (s.steps.empty() ? "],\n" : "\n  ],\n");
   out << fmt::format("  \"foot_collisions\": {},\n", s.foot_collisions);
@@ -536,6 +541,9 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
   out << "  \"final_com\": " << vec3(s.final_com) << ",\n";
   out << fmt::format("  \"solver_failures\": {},\n", s.solver_failures);
   out << fmt::format("  \"max_root_residual\": {:.4f},\n", s.max_root_residual);
+  out << fmt::format("  \"max_trunk_pitch\": {:.4f},\n", s.max_trunk_pitch);
+  out << fmt::format("  \"max_trunk_roll\": {:.4f},\n", s.max_trunk_roll);
+  out << fmt::format("  \"min_com_height\": {:.4f},\n", s.min_com_height);
   out << fmt::format("  \"mujoco_warnings\": {},\n", s.mujoco_warnings);
   out << fmt::format("  \"timed_out\": {},\n", s.timed_out);
   out << fmt::format("  \"sim_time\": {:.4f},\n", s.sim_time);

@@ -56,7 +56,8 @@ struct StepRecord {
   std::array<Eigen::Vector2d, 2> lift_cop_measured{Eigen::Vector2d::Zero(),
                                                    Eigen::Vector2d::Zero()};
   std::array<bool, 2> lift_contact{false, false};
-  double length = 0.0;  // horizontal distance the foot travelled (m)
+  double length = 0.0;     // horizontal distance the foot travelled (m)
+  bool crossover = false;  // it landed across the support foot (as decided at touchdown)
 };
 
 // What a tick decided, for logs and drawing.

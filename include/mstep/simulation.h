@@ -40,6 +40,11 @@ struct RunSummary {
   // raised); an unstable simulation (a bad qpos, qvel, qacc or ctrl) ends the
   // run as fallen with fall_reason "simulation unstable".
   int mujoco_warnings = 0;
+  // How far the trunk leant from upright (rad, either way) and how low the
+  // CoM went (m) over the run.
+  double max_trunk_pitch = 0.0;
+  double max_trunk_roll = 0.0;
+  double min_com_height = 0.0;
   bool timed_out = false;  // stopped at the scenario's max_wall_time
 };
 
