@@ -57,13 +57,15 @@ add_library(mstep STATIC
   src/balance.cc
   src/config.cc
   src/controller.cc
+  src/envelope.cc
   src/momentum_controller.cc
   src/nnls.cc
   src/robot.cc
   src/simulation.cc
 )
 target_include_directories(mstep PUBLIC include PRIVATE src)
-target_link_libraries(mstep PUBLIC mujoco::mujoco Eigen3::Eigen yaml-cpp fmt::fmt)
+find_package(Threads REQUIRED)
+target_link_libraries(mstep PUBLIC mujoco::mujoco Eigen3::Eigen yaml-cpp fmt::fmt Threads::Threads)
 target_compile_definitions(mstep PRIVATE MSTEP_DATA_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(mstep PRIVATE -Wall -Wextra)
 
@@ -103,7 +105,7 @@ if(MSTEP_TESTS)
   find_package(benchmark QUIET)
   enable_testing()
   include(GoogleTest)
-  set(MSTEP_TESTS model nnls robot momentum_controller balance config controller simulation push_recovery stepping cli figures viewer)
+  set(MSTEP_TESTS model nnls robot momentum_controller balance config controller envelope simulation push_recovery stepping cli figures viewer)
   foreach(name ${MSTEP_TESTS})
     if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
       add_executable(test_${name} tests/test_${name}.cc)

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "mstep/envelope.h"
 #include "mstep/simulation.h"
 
 namespace mstep {
@@ -85,47 +86,65 @@ int PlotRun(const std::string& dir) {
   return 0;
 }
 
-// mstep sweep: one push a force, survival and the first step's length.
+// mstep sweep: pushes over headings x forces x start times x durations; the
+// envelope, and for one heading the first step's length against the force.
 double Sweep(const SweepOptions& o, const std::string& dir) {
-  double lo = 0, hi = 0, step = 0;
-  Require(std::sscanf(o.forces.c_str(), "%lf:%lf:%lf", &lo, &hi, &step) == 3 && step > 0 &&
-              lo >= 0 && hi >= lo && std::isfinite(hi),
-          "sweep: --forces: expected FROM:TO:STEP with 0 <= FROM <= TO and STEP > 0, got '" +
-              o.forces + "'");
-  Require(o.duration >= 0 && std::isfinite(o.duration),
-          "sweep: --duration: expected a number >= 0");
+  EnvelopeSpec spec;
+  spec.headings_deg =
+      o.headings.empty() ? std::vector<double>{o.heading} : ParseNumberList(o.headings, "sweep: --headings");
+  spec.forces = ParseNumberList(o.forces, "sweep: --forces");
+  Require(spec.forces.front() >= 0, "sweep: --forces: expected forces >= 0, got '" + o.forces + "'");
+  spec.start_times = ParseNumberList(o.times, "sweep: --times");
+  spec.durations = o.durations.empty() ? std::vector<double>{o.duration}
+                                       : ParseNumberList(o.durations, "sweep: --durations");
+  spec.stepping = o.both ? std::vector<bool>{true, false} : std::vector<bool>{o.stepping};
+  spec.robot = o.robot;
+  spec.controller = o.controller;
+  spec.sim_time = o.sim_time;
+  spec.workers = o.workers;
   MakeFolder(dir);
-  std::ofstream csv(dir + "/sweep.csv");
-  csv << "force,heading_deg,duration,fell,recovered,steps,first_step_length,max_com_speed\n";
-  double best = -1;
-  bool streak = true;
-  for (double f = lo; f <= hi + 1e-9; f += step) {
-    Scenario s;
-    s.robot = o.robot.empty() ? DefaultRobotPath() : o.robot;
-    s.controller = o.controller.empty() ? DefaultControllerPath() : o.controller;
-    s.sim_time = o.sim_time;
-    s.pushes.push_back(Push{1.0, o.duration, f, o.heading, "", Eigen::Vector3d::Zero()});
-    s.options.stepping = o.stepping;
-    Simulation sim(s);
-    const RunSummary r = sim.Run();
-    const double first = r.steps.empty() ? 0.0 : r.steps[0].length;
-    csv << fmt::format("{},{},{},{:d},{:d},{},{:.4f},{:.4f}\n", f, o.heading, o.duration, r.fell,
-                       r.recovered, r.steps.size(), first, r.max_com_speed);
-    if (!o.quiet)
-      fmt::print("{:6.1f} N  {:9s}  {} step(s)  first {:.3f} m\n", f,
-                 r.fell        ? "fell"
-                 : r.recovered ? "recovered"
-                               : "standing",
-                 r.steps.size(), first);
-    streak = streak && r.recovered;
-    if (streak) best = f;
+  const bool one_heading = spec.headings_deg.size() == 1;
+  const std::vector<EnvelopeRun> runs = RunEnvelope(spec, [&](int done, int total) {
+    if (!o.quiet && !one_heading && (done % 20 == 0 || done == total))
+      fmt::print(stderr, "\rsweep: {}/{} pushes", done, total);
+    if (!o.quiet && !one_heading && done == total) fmt::print(stderr, "\n");
+  });
+  const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
+  WriteEnvelopeCsv(runs, limits, dir);
+
+  const bool primary = spec.stepping.front();
+  const double best = primary ? limits.front().stepping : limits.front().postural;
+  if (one_heading) {
+    // The Fig. 9 view: one row a force, at the first start time and duration.
+    std::ofstream csv(dir + "/sweep.csv");
+    csv << "force,heading_deg,duration,fell,recovered,steps,first_step_length,max_com_speed\n";
+    for (const EnvelopeRun& r : runs) {
+      if (r.stepping != primary || r.start_time != spec.start_times.front() ||
+          r.duration != spec.durations.front())
+        continue;
+      csv << fmt::format("{},{},{},{:d},{:d},{},{:.4f},{:.4f}\n", r.force, r.heading_deg,
+                         r.duration, r.fell, r.recovered, r.steps, r.first_step_length,
+                         r.max_com_speed);
+      if (!o.quiet)
+        fmt::print("{:6.1f} N  {:9s}  {} step(s)  first {:.3f} m\n", r.force,
+                   r.fell        ? "fell"
+                   : r.recovered ? "recovered"
+                                 : "standing",
+                   r.steps, r.first_step_length);
+    }
+    csv.close();
+    Gnuplot("sweep", dir);
+  } else {
+    Gnuplot("envelope", dir);
   }
-  csv.close();
-  Gnuplot("sweep", dir);
   if (!o.quiet) {
-    fmt::print("largest force recovered from {} N up without a failure: {}\n", lo,
-               best >= 0 ? fmt::format("{} N", best) : "none");
-    fmt::print("results in {}/sweep.csv and {}/sweep.png\n", dir, dir);
+    if (one_heading)
+      fmt::print("largest force recovered from {} N up without a failure: {}\n",
+                 spec.forces.front(), best >= 0 ? fmt::format("{} N", best) : "none");
+    fmt::print("{}\n", EnvelopeSummaryLine(runs, limits));
+    fmt::print("results in {}/runs.csv and {}/envelope.csv{}\n", dir, dir,
+               one_heading ? fmt::format(", {}/sweep.png", dir)
+                           : fmt::format(", {}/envelope.png", dir));
   }
   return best;
 }

@@ -33,14 +33,21 @@ int PlotRun(const std::string& dir);
 
 struct SweepOptions {
   double heading = 0, duration = 0.5, sim_time = 5.0;
+  std::string headings;   // "FROM:TO:STEP" or "A,B,..." (deg); empty: heading
   std::string forces = "40:200:10";
+  std::string times = "1.0";  // push start times (s)
+  std::string durations;      // empty: duration
   std::string robot, controller;  // empty: the defaults
   bool stepping = true;
+  bool both = false;  // stepping and postural balance alone
+  int workers = 1;
   bool quiet = false;
 };
 
-// mstep sweep: one push a force; sweep.csv and sweep.png. Returns the
-// largest force recovered with every weaker one recovered too (-1: none).
+// mstep sweep: runs.csv (every push) and envelope.csv (the limit per
+// heading), envelope.png for several headings, sweep.csv and sweep.png (the
+// first step against the force) for one. Returns the first heading's largest
+// force recovered with every weaker one too (-1: none).
 double Sweep(const SweepOptions& options, const std::string& dir);
 
 }  // namespace mstep

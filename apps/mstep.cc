@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <cstdlib>
 #include <fstream>
+#include <thread>
 
 #include "bench.h"
 #include "commands.h"
@@ -95,14 +96,22 @@ int CliMain(int argc, const char* const* argv) {
   plot->add_option("dir", plot_dir, "Run folder")->required();
 
   SweepOptions sweep_options;
-  auto* sweep =
-      app.add_subcommand("sweep", "Push with a range of forces; survival and step length");
-  sweep->add_option("--heading", sweep_options.heading, "Heading (deg)");
-  sweep->add_option("--duration", sweep_options.duration, "Push duration (s)");
+  sweep_options.workers = std::max(1u, std::thread::hardware_concurrency());
+  auto* sweep = app.add_subcommand(
+      "sweep", "Pushes over headings, forces, start times, durations: the recovery envelope");
+  sweep->add_option("--heading", sweep_options.heading, "Heading (deg), one");
+  sweep->add_option("--headings", sweep_options.headings,
+                    "Headings (deg): FROM:TO:STEP or A,B,... (e.g. 0:345:15)");
+  sweep->add_option("--duration", sweep_options.duration, "Push duration (s), one");
+  sweep->add_option("--durations", sweep_options.durations, "Push durations (s): list");
   sweep->add_option("--forces", sweep_options.forces, "FROM:TO:STEP in N (default 40:200:10)");
+  sweep->add_option("--times", sweep_options.times, "Push start times (s): list (default 1.0)");
   sweep->add_option("--sim-time", sweep_options.sim_time, "Simulated time per push (s)");
   bool sweep_no_stepping = false;
   sweep->add_flag("--no-stepping", sweep_no_stepping, "Postural balance only");
+  sweep->add_flag("--both", sweep_options.both, "Stepping and postural balance alone");
+  sweep->add_option("--workers", sweep_options.workers,
+                    "Pushes run at once (default: the cores); the results do not depend on it");
   sweep->add_option("--robot", sweep_options.robot, "Robot description YAML");
   sweep->add_option("--controller", sweep_options.controller, "Controller gains YAML");
   sweep->add_option("--out", out_dir, "Output folder")->required();

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <vector>
 
 #include "commands.h"
@@ -85,6 +86,7 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
   if (o.sweeps) {
     SweepOptions so;
     so.quiet = true;
+    so.workers = std::max(1u, std::thread::hardware_concurrency());
     so.forces = "40:200:10";
     so.heading = 0;
     const double fwd = Sweep(so, dir + "/sweep_forward");

@@ -7,6 +7,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "commands.h"
 #include "mstep/config.h"
 #include "mstep/controller.h"
+#include "mstep/envelope.h"
 #include "mstep/simulation.h"
 
 namespace nb = nanobind;
@@ -171,6 +173,75 @@ class LoopController {
   std::unique_ptr<Simulation> sim_;
 };
 
+// An envelope sweep: (run columns, runs array, limits array, summary line).
+nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<double>& forces,
+                        const std::vector<double>& start_times, const std::vector<double>& durations,
+                const std::vector<bool>& stepping, const std::string& robot,
+                const std::string& controller, double sim_time, int workers,
+                const std::string& out) {
+  EnvelopeSpec spec;
+  spec.headings_deg = headings;
+  spec.forces = forces;
+  spec.start_times = start_times;
+  spec.durations = durations;
+  spec.stepping = stepping;
+  spec.robot = robot;
+  spec.controller = controller;
+  spec.sim_time = sim_time;
+  spec.workers = workers;
+  std::vector<EnvelopeRun> runs;
+  std::vector<EnvelopeLimit> limits;
+  {
+    nb::gil_scoped_release release;
+    runs = RunEnvelope(spec);
+    limits = EnvelopeLimits(spec, runs);
+    if (!out.empty()) {
+      MakeFolder(out);
+      WriteEnvelopeCsv(runs, limits, out);
+      if (headings.size() > 1) Gnuplot("envelope", out);
+    }
+  }
+  const std::vector<std::string> columns{
+      "heading_deg",     "force",           "start_time",     "duration",       "stepping",
+      "fell",            "recovered",       "timed_out",      "fall_time",      "steps",
+      "crossovers",      "foot_collisions", "first_step_length", "max_com_speed",
+      "max_trunk_pitch", "max_trunk_roll",  "min_com_height", "standing_com_height"};
+  auto* table = new std::vector<double>;
+  for (const EnvelopeRun& r : runs) {
+    const double row[] = {r.heading_deg,
+                          r.force,
+                          r.start_time,
+                          r.duration,
+                          double(r.stepping),
+                          double(r.fell),
+                          double(r.recovered),
+                          double(r.timed_out),
+                          r.fell ? r.fall_time : std::nan(""),
+                          double(r.steps),
+                          double(r.crossovers),
+                          double(r.foot_collisions),
+                          r.first_step_length,
+                          r.max_com_speed,
+                          r.max_trunk_pitch,
+                          r.max_trunk_roll,
+                          r.min_com_height,
+                          r.standing_com_height};
+    table->insert(table->end(), std::begin(row), std::end(row));
+  }
+  nb::capsule owner(table, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  nb::ndarray<nb::numpy, double, nb::ndim<2>> runs_array(table->data(), {runs.size(), columns.size()},
+                                                         owner);
+  auto* lim = new std::vector<double>;
+  for (const EnvelopeLimit& l : limits) {
+    lim->push_back(l.heading_deg);
+    lim->push_back(l.stepping >= 0 ? l.stepping : std::nan(""));
+    lim->push_back(l.postural >= 0 ? l.postural : std::nan(""));
+  }
+  nb::capsule lim_owner(lim, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  nb::ndarray<nb::numpy, double, nb::ndim<2>> lim_array(lim->data(), {limits.size(), 3}, lim_owner);
+  return nb::make_tuple(columns, runs_array, lim_array, EnvelopeSummaryLine(runs, limits));
+}
+
 int CliMainFromPython(const std::vector<std::string>& args) {
   std::vector<const char*> argv;
   for (const std::string& a : args) argv.push_back(a.c_str());
@@ -242,6 +313,9 @@ NB_MODULE(_core, m) {
   m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, "scenario"); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);
+  m.def("sweep", &SweepEnvelope, "headings"_a, "forces"_a, "start_times"_a, "durations"_a, "stepping"_a,
+        "robot"_a, "controller"_a, "sim_time"_a, "workers"_a, "out"_a);
+  m.def("parse_number_list", &ParseNumberList, "text"_a, "what"_a);
 
   nb::class_<RobotModel>(m, "RobotModel")
       .def_prop_ro("description_path", [](const RobotModel& r) { return r.description_path; })

@@ -52,6 +52,7 @@ __all__ = [
     "Step",
     "Summary",
     "Telemetry",
+    "Envelope",
     "data_dir",
     "load_config",
     "load_robot",
@@ -59,6 +60,7 @@ __all__ = [
     "mujoco_version",
     "push",
     "run",
+    "sweep",
 ]
 
 __version__ = "0.2.0"
@@ -594,3 +596,64 @@ class Controller:
     def log(self) -> Log:
         """The run's log so far (if ``record_log``)."""
         return Log(self._core.log())
+
+
+# ----------------------------------------------------------------- sweeps
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """A push-recovery envelope: every push, and the limit per heading.
+
+    ``runs[name]`` is an array with one value a push (columns as in
+    ``runs.csv``: heading_deg, force, start_time, duration, stepping, fell,
+    recovered, steps, crossovers, max_trunk_pitch, min_com_height, ...).
+    ``stepping_limit[i]`` and ``postural_limit[i]`` are, for ``headings[i]``,
+    the largest force recovered with every weaker one at every start time and
+    duration (NaN: none, or that mode was not run).
+    """
+
+    runs: dict[str, np.ndarray]
+    headings: np.ndarray
+    stepping_limit: np.ndarray
+    postural_limit: np.ndarray
+    summary_line: str
+
+    def summary(self) -> dict[str, float]:
+        """The summary line's values: stepping_min_N, postural_median_N, ..."""
+        items = (item.split("=") for item in self.summary_line.split()[1:])
+        return {key: float(value) for key, value in items}
+
+
+def _numbers(values: float | Sequence[float] | str, what: str) -> list[float]:
+    if isinstance(values, str):
+        return list(_core.parse_number_list(values, what))
+    if isinstance(values, (int, float, np.integer, np.floating)):
+        return [float(values)]
+    return [float(v) for v in values]
+
+
+def sweep(headings: float | Sequence[float] | str = 0.0,
+          forces: Sequence[float] | str = "40:200:10", *,
+          start_times: float | Sequence[float] | str = 1.0,
+          durations: float | Sequence[float] | str = 0.5,
+          stepping: bool | Sequence[bool] = (True, False), sim_time: float = 5.0,
+          robot: PathLike | None = None, controller: PathLike | None = None,
+          workers: int | None = None, out: PathLike | None = None) -> Envelope:
+    """Pushes at every heading x force x start time x duration, as ``mstep sweep``.
+
+    Lists are sequences or ``"FROM:TO:STEP"`` / ``"A,B,C"`` strings, e.g.
+    ``sweep("0:345:15", "60:150:10", start_times=(1.0, 1.17))``. ``stepping``
+    is True, False or both (the default). The pushes run on ``workers``
+    threads (default: the cores); the results do not depend on how many.
+    With ``out``, runs.csv, envelope.csv and envelope.png are written there.
+    """
+    modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
+    columns, runs, limits, line = _core.sweep(
+        _numbers(headings, "sweep: headings"), _numbers(forces, "sweep: forces"),
+        _numbers(start_times, "sweep: start_times"), _numbers(durations, "sweep: durations"),
+        modes, _path(robot), _path(controller), float(sim_time),
+        int(workers if workers is not None else (os.cpu_count() or 1)), _path(out))
+    runs.flags.writeable = False
+    table = {name: runs[:, i] for i, name in enumerate(columns)}
+    return Envelope(table, limits[:, 0].copy(), limits[:, 1].copy(), limits[:, 2].copy(), line)

@@ -1,0 +1,65 @@
+// Push-recovery envelopes: many pushes (headings x forces x start times x
+// durations, with stepping and postural balance alone), run in parallel, and
+// for each heading the largest force that is recovered with every weaker one.
+// The results depend only on the inputs, never on the number of workers.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace mstep {
+
+struct EnvelopeSpec {
+  std::vector<double> headings_deg{0.0};
+  std::vector<double> forces;  // N, ascending
+  std::vector<double> start_times{1.0};
+  std::vector<double> durations{0.5};
+  std::vector<bool> stepping{true};  // stepping on, off, or both
+  std::string robot, controller;     // files; empty: the defaults
+  double sim_time = 5.0;
+  int workers = 1;
+};
+
+// One push of the envelope and how it ended.
+struct EnvelopeRun {
+  double heading_deg = 0, force = 0, start_time = 0, duration = 0;
+  bool stepping = true;
+  bool fell = false, recovered = false, timed_out = false;
+  double fall_time = -1;
+  int steps = 0, crossovers = 0, foot_collisions = 0;
+  double first_step_length = 0;
+  double max_com_speed = 0;
+  double max_trunk_pitch = 0, max_trunk_roll = 0;  // rad, either way
+  double min_com_height = 0;                       // m
+  double standing_com_height = 0;                  // m, for the CoM drop
+};
+
+// For a heading: the largest force recovered with every weaker force, at every
+// start time and duration (-1: not even the weakest).
+struct EnvelopeLimit {
+  double heading_deg = 0;
+  double stepping = -1, postural = -1;  // N; -1 also where that mode was not run
+};
+
+// Checks the spec (bad input throws Error) and runs every push, in a fixed
+// order (heading, then force, start time, duration, stepping on before off).
+// progress, if given, is called from the calling thread as runs finish.
+std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec,
+                                     const std::function<void(int done, int total)>& progress = {});
+
+std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
+                                          const std::vector<EnvelopeRun>& runs);
+
+// "FROM:TO:STEP" or "A,B,C" as numbers; `what` names the option in errors.
+std::vector<double> ParseNumberList(const std::string& text, const std::string& what);
+
+// runs.csv and envelope.csv (one row a heading) in dir.
+void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
+                      const std::vector<EnvelopeLimit>& limits, const std::string& dir);
+
+// One line a script can parse: "envelope: key=value ...".
+std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,
+                                const std::vector<EnvelopeLimit>& limits);
+
+}  // namespace mstep

@@ -1,0 +1,246 @@
+#include "mstep/envelope.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "mstep/config.h"
+#include "mstep/simulation.h"
+
+namespace mstep {
+namespace fs = std::filesystem;
+
+namespace {
+
+void Check(bool ok, const std::string& what) {
+  if (!ok) throw Error(what);
+}
+
+bool AllFinite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+EnvelopeRun RunOne(const EnvelopeSpec& spec, const ControllerConfig& config, double heading,
+                   double force, double start, double duration, bool stepping) {
+  Scenario s;
+  s.robot = spec.robot;
+  s.controller = spec.controller;
+  s.sim_time = spec.sim_time;
+  s.pushes.push_back(Push{start, duration, force, heading, "", Eigen::Vector3d::Zero()});
+  s.options.stepping = stepping;
+  Simulation sim(s, config);
+  const RunSummary r = sim.Run();
+  EnvelopeRun e;
+  e.heading_deg = heading;
+  e.force = force;
+  e.start_time = start;
+  e.duration = duration;
+  e.stepping = stepping;
+  e.fell = r.fell;
+  e.recovered = r.recovered;
+  e.timed_out = r.timed_out;
+  e.fall_time = r.fall_time;
+  e.steps = static_cast<int>(r.steps.size());
+  e.crossovers = static_cast<int>(
+      std::count_if(r.steps.begin(), r.steps.end(), [](const StepRecord& st) { return st.crossover; }));
+  e.foot_collisions = r.foot_collisions;
+  e.first_step_length = r.steps.empty() ? 0.0 : r.steps[0].length;
+  e.max_com_speed = r.max_com_speed;
+  e.max_trunk_pitch = r.max_trunk_pitch;
+  e.max_trunk_roll = r.max_trunk_roll;
+  e.min_com_height = r.min_com_height;
+  e.standing_com_height = sim.robot().standing_com_height;
+  return e;
+}
+
+}  // namespace
+
+std::vector<double> ParseNumberList(const std::string& text, const std::string& what) {
+  std::vector<double> out;
+  double lo = 0, hi = 0, step = 0;
+  char tail = 0;
+  if (text.find(':') != std::string::npos) {
+    const bool ok = std::sscanf(text.c_str(), "%lf:%lf:%lf%c", &lo, &hi, &step, &tail) == 3 &&
+                    std::isfinite(lo) && std::isfinite(hi) && std::isfinite(step) && step > 0 &&
+                    hi >= lo && (hi - lo) / step < 1e5;
+    Check(ok, what + ": expected FROM:TO:STEP with FROM <= TO and STEP > 0, got '" + text + "'");
+    const int n = static_cast<int>(std::floor((hi - lo) / step + 1e-9));
+    for (int i = 0; i <= n; ++i) out.push_back(lo + i * step);
+    return out;
+  }
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    Check(used > 0 && used == item.size() && std::isfinite(v),
+          what + ": expected numbers separated by commas, or FROM:TO:STEP, got '" + text + "'");
+    out.push_back(v);
+  }
+  Check(!out.empty(), what + ": expected at least one number");
+  return out;
+}
+
+std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
+                                     const std::function<void(int, int)>& progress) {
+  EnvelopeSpec spec = spec_in;
+  if (spec.robot.empty()) spec.robot = DefaultRobotPath();
+  if (spec.controller.empty()) spec.controller = DefaultControllerPath();
+  Check(fs::is_regular_file(spec.robot), "sweep: --robot: file not found: " + spec.robot);
+  Check(fs::is_regular_file(spec.controller),
+        "sweep: --controller: file not found: " + spec.controller);
+  Check(!spec.headings_deg.empty() && AllFinite(spec.headings_deg),
+        "sweep: --headings: expected finite numbers");
+  Check(!spec.forces.empty() && AllFinite(spec.forces) &&
+            std::is_sorted(spec.forces.begin(), spec.forces.end()) && spec.forces.front() >= 0,
+        "sweep: --forces: expected ascending numbers >= 0");
+  Check(!spec.start_times.empty() && AllFinite(spec.start_times) &&
+            *std::min_element(spec.start_times.begin(), spec.start_times.end()) >= 0,
+        "sweep: --times: expected numbers >= 0");
+  Check(!spec.durations.empty() && AllFinite(spec.durations) &&
+            *std::min_element(spec.durations.begin(), spec.durations.end()) >= 0,
+        "sweep: --duration: expected numbers >= 0");
+  Check(!spec.stepping.empty(), "sweep: no mode to run");
+  Check(std::isfinite(spec.sim_time) && spec.sim_time > 0,
+        "sweep: --sim-time: expected a number > 0");
+  Check(spec.workers >= 1 && spec.workers <= 256, "sweep: --workers: expected 1 to 256");
+  const ControllerConfig config = LoadControllerConfig(spec.controller);
+  LoadRobot(spec.robot);  // a bad robot is reported here, once
+
+  struct Job {
+    double heading, force, start, duration;
+    bool stepping;
+  };
+  std::vector<Job> jobs;
+  for (double h : spec.headings_deg)
+    for (double f : spec.forces)
+      for (double t : spec.start_times)
+        for (double d : spec.durations)
+          for (bool st : spec.stepping) jobs.push_back({h, f, t, d, st});
+
+  std::vector<EnvelopeRun> runs(jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&](bool report) {
+    for (std::size_t i = next++; i < jobs.size() && !failed; i = next++) {
+      try {
+        const Job& j = jobs[i];
+        runs[i] = RunOne(spec, config, j.heading, j.force, j.start, j.duration, j.stepping);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+      ++done;
+      if (report && progress) progress(done, static_cast<int>(jobs.size()));
+    }
+  };
+  const int extra = std::min<int>(spec.workers, static_cast<int>(jobs.size())) - 1;
+  std::vector<std::thread> threads;
+  for (int w = 0; w < extra; ++w) threads.emplace_back(work, false);
+  work(true);
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  if (progress) progress(static_cast<int>(jobs.size()), static_cast<int>(jobs.size()));
+  return runs;
+}
+
+std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
+                                          const std::vector<EnvelopeRun>& runs) {
+  std::vector<EnvelopeLimit> limits;
+  for (double h : spec.headings_deg) {
+    EnvelopeLimit lim;
+    lim.heading_deg = h;
+    for (bool stepping : {true, false}) {
+      if (std::find(spec.stepping.begin(), spec.stepping.end(), stepping) == spec.stepping.end())
+        continue;
+      double best = -1;
+      for (double f : spec.forces) {
+        bool all = true;
+        for (const EnvelopeRun& r : runs)
+          if (r.heading_deg == h && r.force == f && r.stepping == stepping) all = all && r.recovered;
+        if (!all) break;
+        best = f;
+      }
+      (stepping ? lim.stepping : lim.postural) = best;
+    }
+    limits.push_back(lim);
+  }
+  return limits;
+}
+
+void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
+                      const std::vector<EnvelopeLimit>& limits, const std::string& dir) {
+  std::ofstream csv(dir + "/runs.csv");
+  Check(static_cast<bool>(csv), dir + "/runs.csv: cannot write");
+  csv << "heading_deg,force,start_time,duration,stepping,fell,recovered,timed_out,fall_time,"
+         "steps,crossovers,foot_collisions,first_step_length,max_com_speed,max_trunk_pitch,"
+         "max_trunk_roll,min_com_height,com_drop\n";
+  for (const EnvelopeRun& r : runs)
+    csv << fmt::format(
+        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+        r.heading_deg, r.force, r.start_time, r.duration, r.stepping, r.fell, r.recovered,
+        r.timed_out, r.fell ? fmt::format("{:.4f}", r.fall_time) : "", r.steps, r.crossovers,
+        r.foot_collisions, r.first_step_length, r.max_com_speed, r.max_trunk_pitch,
+        r.max_trunk_roll, r.min_com_height, 1.0 - r.min_com_height / r.standing_com_height);
+  std::ofstream env(dir + "/envelope.csv");
+  Check(static_cast<bool>(env), dir + "/envelope.csv: cannot write");
+  env << "heading_deg,stepping,postural\n";
+  auto text = [](double v) { return v >= 0 ? fmt::format("{}", v) : std::string(); };
+  for (const EnvelopeLimit& l : limits)
+    env << fmt::format("{},{},{}\n", l.heading_deg, text(l.stepping), text(l.postural));
+}
+
+std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,
+                                const std::vector<EnvelopeLimit>& limits) {
+  std::string line = "envelope:";
+  for (bool stepping : {true, false}) {
+    std::vector<std::pair<double, double>> v;  // limit, heading
+    for (const EnvelopeLimit& l : limits) {
+      const double x = stepping ? l.stepping : l.postural;
+      v.emplace_back(std::max(x, 0.0), l.heading_deg);
+    }
+    const bool ran = std::any_of(runs.begin(), runs.end(),
+                                 [&](const EnvelopeRun& r) { return r.stepping == stepping; });
+    if (!ran || v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    const char* mode = stepping ? "stepping" : "postural";
+    line += fmt::format(" {0}_min_N={1} {0}_min_heading_deg={2} {0}_median_N={3} {0}_max_N={4}",
+                        mode, v.front().first, v.front().second, v[v.size() / 2].first,
+                        v.back().first);
+    int n = 0, ok = 0;
+    double pitch = 0, roll = 0, drop = 0;
+    for (const EnvelopeRun& r : runs) {
+      if (r.stepping != stepping) continue;
+      ++n;
+      if (!r.recovered) continue;
+      ++ok;
+      pitch = std::max(pitch, r.max_trunk_pitch);
+      roll = std::max(roll, r.max_trunk_roll);
+      drop = std::max(drop, 1.0 - r.min_com_height / r.standing_com_height);
+    }
+    line += fmt::format(
+        " {0}_recovered={1} {0}_runs={2} {0}_worst_pitch_rad={3:.3f} {0}_worst_roll_rad={4:.3f} "
+        "{0}_worst_com_drop={5:.3f}",
+        mode, ok, n, pitch, roll, drop);
+  }
+  return line;
+}
+
+}  // namespace mstep

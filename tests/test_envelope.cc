@@ -1,0 +1,119 @@
+// Envelope sweeps: the limit per heading, number lists, workers that do not
+// change the results.
+#include <gtest/gtest.h>
+
+#include "mstep/config.h"
+#include "mstep/envelope.h"
+#include "test_util.h"
+
+namespace mstep {
+namespace {
+
+EnvelopeRun MadeUp(double heading, double force, double start, bool stepping, bool recovered) {
+  EnvelopeRun r;
+  r.heading_deg = heading;
+  r.force = force;
+  r.start_time = start;
+  r.stepping = stepping;
+  r.recovered = recovered;
+  return r;
+}
+
+TEST(Envelope, TheLimitIsTheLargestForceRecoveredWithEveryWeakerOneAtEveryStart) {
+  EnvelopeSpec spec;
+  spec.headings_deg = {0, 90};
+  spec.forces = {50, 100, 150, 200};
+  spec.start_times = {1.0, 1.2};
+  spec.stepping = {true, false};
+  std::vector<EnvelopeRun> runs;
+  for (double f : spec.forces)
+    for (double t : spec.start_times) {
+      // Heading 0: stepping recovers up to 150 N except 100 N late (a gap);
+      // heading 90: up to 200 N. Postural: 50 N only, at both.
+      const bool gap = f == 100 && t == 1.2;
+      runs.push_back(MadeUp(0, f, t, true, f <= 150 && !gap));
+      runs.push_back(MadeUp(0, f, t, false, f <= 50));
+      runs.push_back(MadeUp(90, f, t, true, true));
+      runs.push_back(MadeUp(90, f, t, false, f <= 50 || f == 200));  // 200 N alone does not count
+    }
+  const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
+  ASSERT_EQ(limits.size(), 2u);
+  EXPECT_EQ(limits[0].stepping, 50);  // the late 100 N push ends the streak
+  EXPECT_EQ(limits[0].postural, 50);
+  EXPECT_EQ(limits[1].stepping, 200);
+  EXPECT_EQ(limits[1].postural, 50);
+  const std::string line = EnvelopeSummaryLine(runs, limits);
+  EXPECT_NE(line.find("stepping_min_N=50 stepping_min_heading_deg=0"), std::string::npos) << line;
+  EXPECT_NE(line.find("postural_max_N=50"), std::string::npos) << line;
+}
+
+TEST(Envelope, NoneRecoveredIsMinusOne) {
+  EnvelopeSpec spec;
+  spec.forces = {50};
+  const std::vector<EnvelopeRun> runs{MadeUp(0, 50, 1.0, true, false)};
+  EXPECT_EQ(EnvelopeLimits(spec, runs)[0].stepping, -1);
+}
+
+TEST(Envelope, NumberListsAndRanges) {
+  EXPECT_EQ(ParseNumberList("0:90:45", "x"), (std::vector<double>{0, 45, 90}));
+  EXPECT_EQ(ParseNumberList("1.0,1.17, 1.3", "x").size(), 3u);
+  EXPECT_EQ(ParseNumberList("60:150:10", "x").back(), 150);
+  for (const char* bad : {"", "a", "1,,2", "10:0:5", "0:10:0", "0:10:-1", "1:2:3:4", "nan"}) {
+    try {
+      ParseNumberList(bad, "sweep: --forces");
+      ADD_FAILURE() << "'" << bad << "' accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("--forces"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Envelope, BadSpecsAreRefused) {
+  EnvelopeSpec spec;
+  spec.forces = {100, 50};
+  EXPECT_THROW(RunEnvelope(spec), Error);  // not ascending
+  spec.forces = {50};
+  spec.durations = {-0.5};
+  EXPECT_THROW(RunEnvelope(spec), Error);
+  spec.durations = {0.5};
+  spec.workers = 0;
+  EXPECT_THROW(RunEnvelope(spec), Error);
+  spec.workers = 1;
+  spec.robot = "/no/such/robot.yaml";
+  EXPECT_THROW(RunEnvelope(spec), Error);
+}
+
+// The same pushes give the same results, bit for bit, with one worker or two.
+TEST(Envelope, WorkersDoNotChangeTheResults) {
+  EnvelopeSpec spec;
+  spec.headings_deg = {0, 90};
+  spec.forces = {0, 90};
+  spec.start_times = {0.3};
+  spec.durations = {0.4};
+  spec.stepping = {true, false};
+  spec.sim_time = 2.0;
+  spec.workers = 1;
+  const std::vector<EnvelopeRun> one = RunEnvelope(spec);
+  spec.workers = 2;
+  const std::vector<EnvelopeRun> two = RunEnvelope(spec);
+  ASSERT_EQ(one.size(), 8u);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].heading_deg, two[i].heading_deg);
+    EXPECT_EQ(one[i].force, two[i].force);
+    EXPECT_EQ(one[i].stepping, two[i].stepping);
+    EXPECT_EQ(one[i].recovered, two[i].recovered);
+    EXPECT_EQ(one[i].steps, two[i].steps);
+    EXPECT_EQ(one[i].max_com_speed, two[i].max_com_speed);
+    EXPECT_EQ(one[i].min_com_height, two[i].min_com_height);
+    EXPECT_EQ(one[i].max_trunk_pitch, two[i].max_trunk_pitch);
+  }
+  // The runs are what they say: no push stands still, a 90 N push moves the CoM.
+  EXPECT_LT(one[0].max_com_speed, 0.05);
+  EXPECT_GT(one[2].max_com_speed, 0.3);
+  EXPECT_GE(one[2].steps, 1);  // 90 N forward with stepping steps
+  EXPECT_EQ(one[3].steps, 0);  // postural balance alone never does
+}
+
+}  // namespace
+}  // namespace mstep
