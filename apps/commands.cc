@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -54,12 +55,12 @@ void Require(bool ok, const std::string& what) {
 }
 
 // Runs gnuplot on one of plots/*.gp for the folder, as PNG and SVG.
-void Gnuplot(const std::string& script, const std::string& dir) {
+void Gnuplot(const std::string& script, const std::string& dir, const std::string& vars) {
   const std::string path = DataDir() + "/plots/" + script + ".gp";
   Require(fs::exists(path), "plot: " + path + ": file not found");
   for (const char* ext : {"png", "svg"}) {
     const std::string cmd =
-        fmt::format("gnuplot -e \"dir='{}'; ext='{}'\" '{}' 2>&1", dir, ext, path);
+        fmt::format("gnuplot -e \"dir='{}'; ext='{}'; {}\" '{}' 2>&1", dir, ext, vars, path);
     std::FILE* p = popen(cmd.c_str(), "r");
     Require(p != nullptr, "plot: cannot run gnuplot");
     std::string output;
@@ -84,6 +85,13 @@ int PlotRun(const std::string& dir) {
       "(CoP at lift), as PNG and SVG\n",
       dir);
   return 0;
+}
+
+std::string EnvelopePlotVars(const EnvelopeSpec& spec) {
+  auto has = [&](bool mode) {
+    return std::find(spec.stepping.begin(), spec.stepping.end(), mode) != spec.stepping.end();
+  };
+  return fmt::format("has_stepping={:d}; has_postural={:d}", has(true), has(false));
 }
 
 // mstep sweep: pushes over headings x forces x start times x durations; the
@@ -135,7 +143,7 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
     csv.close();
     Gnuplot("sweep", dir);
   } else {
-    Gnuplot("envelope", dir);
+    Gnuplot("envelope", dir, EnvelopePlotVars(spec));
   }
   if (!o.quiet) {
     if (one_heading)

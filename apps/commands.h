@@ -4,6 +4,7 @@
 #include <string>
 
 #include "mstep/config.h"
+#include "mstep/envelope.h"
 #include "mstep/simulation.h"
 
 namespace mstep {
@@ -26,7 +27,11 @@ RunSummary RunToFolder(const Scenario& scenario, const std::string& out_dir);
 int RunScenario(const Scenario& scenario, const std::string& out_dir);
 
 // Runs gnuplot on plots/NAME.gp for a folder, as PNG and SVG.
-void Gnuplot(const std::string& script, const std::string& dir);
+// vars: more gnuplot variables, "a=1; b=2".
+void Gnuplot(const std::string& script, const std::string& dir, const std::string& vars = "");
+
+// The envelope plot's variables: which modes the sweep ran.
+std::string EnvelopePlotVars(const EnvelopeSpec& spec);
 
 // mstep plot DIR: fig12 and cop figures of a run folder.
 int PlotRun(const std::string& dir);

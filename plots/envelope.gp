@@ -2,17 +2,19 @@
 # largest force recovered with every weaker one, with stepping and with
 # postural balance alone, as a polar plot in the robot's frame (0 deg forward,
 # up the page; 90 deg its left).
-# Use: gnuplot -e "dir='SWEEP'; ext='png'" plots/envelope.gp
+# Use: gnuplot -e "dir='SWEEP'; ext='png'; has_postural=0" plots/envelope.gp
 if (!exists("ext")) ext = 'png'
 if (ext eq 'svg') set terminal svg size 700,700 dynamic font 'Sans,11'; \
 else set terminal pngcairo size 700,700 font 'Sans,10'
 set output dir.'/envelope.'.ext
 set datafile separator ','
-set datafile missing ''
-stats dir.'/envelope.csv' using 'stepping' nooutput
-rmax = STATS_max > 0 ? STATS_max * 1.15 : 100
-stats dir.'/envelope.csv' using 'postural' nooutput
-if (STATS_max * 1.15 > rmax) rmax = STATS_max * 1.15
+# has_stepping, has_postural: which modes the sweep ran (mstep sets them).
+if (!exists("has_stepping")) has_stepping = 1
+if (!exists("has_postural")) has_postural = 1
+rmax = 0
+if (has_stepping) { stats dir.'/envelope.csv' using 'stepping' nooutput; rmax = STATS_max }
+if (has_postural) { stats dir.'/envelope.csv' using 'postural' nooutput; rmax = STATS_max > rmax ? STATS_max : rmax }
+rmax = rmax > 0 ? rmax * 1.15 : 100
 set polar
 set angles degrees
 set theta top counterclockwise
@@ -26,7 +28,7 @@ set grid polar 45
 set ttics 0,45 format '%g°'
 set key bottom right box opaque
 set title "largest push recovered (N), every weaker one too\nheading in the robot's frame: 0° forward (up), 90° its left"
-plot dir.'/envelope.csv' using 'heading_deg':'stepping' with filledcurves closed fs transparent solid 0.25 lc rgb '#2ca02c' notitle, \
-     '' using 'heading_deg':'stepping' with points pt 7 ps 1.2 lc rgb '#2ca02c' title 'with reactive stepping', \
-     '' using 'heading_deg':'postural' with filledcurves closed fs transparent solid 0.25 lc rgb '#1f77b4' notitle, \
-     '' using 'heading_deg':'postural' with points pt 5 ps 1.0 lc rgb '#1f77b4' title 'postural balance only'
+stepping_area = "'".dir."/envelope.csv' using 'heading_deg':'stepping' with filledcurves closed fs transparent solid 0.25 lc rgb '#2ca02c' notitle, '' using 'heading_deg':'stepping' with points pt 7 ps 1.2 lc rgb '#2ca02c' title 'with reactive stepping'"
+postural_area = "'".dir."/envelope.csv' using 'heading_deg':'postural' with filledcurves closed fs transparent solid 0.25 lc rgb '#1f77b4' notitle, '' using 'heading_deg':'postural' with points pt 5 ps 1.0 lc rgb '#1f77b4' title 'postural balance only'"
+if (has_stepping && has_postural) { eval('plot '.stepping_area.', '.postural_area) } \
+else { if (has_stepping) { eval('plot '.stepping_area) } else { eval('plot '.postural_area) } }

@@ -198,7 +198,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
     if (!out.empty()) {
       MakeFolder(out);
       WriteEnvelopeCsv(runs, limits, out);
-      if (headings.size() > 1) Gnuplot("envelope", out);
+      if (headings.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
     }
   }
   const std::vector<std::string> columns{
