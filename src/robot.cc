@@ -98,7 +98,7 @@ MjModelPtr LoadMjcf(const std::string& path, const std::string& extra) {
        b = mjs_nextElement(child.get(), b))
     if (b != child_world->element && mjs_getParent(b) == child_world) bodies.push_back(b);
   for (mjsElement* b : bodies) {
-    if (!mjs_attach(frame->element, b, "", ""))
+    if (!mjs_attach(frame->element, b, kExtraPrefix, ""))
       throw Error(path + ": cannot compose the extra bodies: " + OneLine(mjs_getError(spec.get())));
   }
   MjModelPtr m(mj_compile(spec.get(), nullptr));

@@ -21,6 +21,8 @@ constexpr double kAfterFall = 0.5;          // simulated after a fall (s)
 Eigen::Vector3d Heading(double deg) { return {std::cos(deg * kDeg), std::sin(deg * kDeg), 0.0}; }
 }  // namespace
 
+std::string BoxBodyName(std::size_t i) { return kExtraPrefix + std::string("box") + std::to_string(i); }
+
 std::string BoxesMjcf(const std::vector<Box>& boxes) {
   std::string xml;
   for (std::size_t i = 0; i < boxes.size(); ++i) {
@@ -83,7 +85,7 @@ void Simulation::Init() {
 
   box_bodies_.clear();
   for (std::size_t i = 0; i < scenario_.boxes.size(); ++i)
-    box_bodies_.push_back(mj_name2id(m, mjOBJ_BODY, ("box" + std::to_string(i)).c_str()));
+    box_bodies_.push_back(mj_name2id(m, mjOBJ_BODY, BoxBodyName(i).c_str()));
   box_released_.assign(scenario_.boxes.size(), false);
 
   leg_of_body_.assign(m->nbody, {false, false});

@@ -60,7 +60,7 @@ TEST(Boxes, ComposedIntoTheModelAndHitTheTrunk) {
   s.boxes.push_back(Box{0.5, 4.0, Eigen::Vector3d(0.25, 0.25, 0.25), 6.0, 180.0, 1.1});
   Simulation sim(s);
   const mjModel* m = sim.m();
-  const int box = mj_name2id(m, mjOBJ_BODY, "box0");
+  const int box = mj_name2id(m, mjOBJ_BODY, BoxBodyName(0).c_str());
   ASSERT_GT(box, 0);
   EXPECT_EQ(sim.robot().nv(), 39);  // the box's dofs are not the robot's
   bool hit = false;

@@ -83,7 +83,9 @@ struct RobotModel {
 };
 
 // Loads a robot description YAML and the MJCF it names. extra_worldbody is
-// MJCF inserted into <worldbody> (for thrown boxes). Throws Error.
+// MJCF inserted into <worldbody> (for thrown boxes), its names prefixed with
+// kExtraPrefix. Throws Error.
+inline constexpr const char* kExtraPrefix = "scenario_";
 RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody = "");
 
 // The description applied to a model loaded elsewhere (the same MJCF, loaded

@@ -50,6 +50,8 @@ struct RunSummary {
 
 // MJCF bodies for the scenario's boxes, to compose into the robot's model.
 std::string BoxesMjcf(const std::vector<Box>& boxes);
+// The body of the scenario's box i in the composed model.
+std::string BoxBodyName(std::size_t i);
 
 // The names of log.csv's columns, in order; also the columns of a recorded log.
 std::vector<std::string> LogColumnNames();
