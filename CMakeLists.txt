@@ -11,6 +11,13 @@ endif()
 
 option(MSTEP_PYTHON "Build the Python extension (mstep._core)" ON)
 option(MSTEP_TESTS "Build the C++ tests and benchmarks" ON)
+option(MSTEP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MSTEP_FUZZ "Build the libFuzzer targets (clang)" OFF)
+
+if(MSTEP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # One MuJoCo for C++ and Python: the libmujoco and headers that the `mujoco`
 # wheel ships (its version is pinned in pyproject.toml). CMake asks the Python
@@ -98,6 +105,18 @@ if(MSTEP_PYTHON)
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../mujoco")
   install(TARGETS _core LIBRARY DESTINATION mstep)
   install(DIRECTORY models config scenarios plots DESTINATION mstep/data)
+endif()
+
+if(MSTEP_FUZZ)
+  # Coverage-guided fuzzing of the input loaders and the command line's
+  # parsing (fuzz/README.md); each target with ASan and UBSan.
+  foreach(target scenario config robot cli)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cc)
+    target_link_libraries(fuzz_${target} PRIVATE mstep_cli_lib)
+    target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_compile_definitions(fuzz_${target} PRIVATE MSTEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
 endif()
 
 if(MSTEP_TESTS)

@@ -10,8 +10,10 @@
 namespace mstep {
 
 // The whole mstep command line: parses argv, runs the command, returns the
-// exit code (2 for bad input, with a one-line message on stderr).
-int CliMain(int argc, const char* const* argv);
+// exit code (2 for bad input, with a one-line message on stderr). With
+// parse_only, it stops after the arguments (and the files they name for run
+// and push) are checked, and runs nothing.
+int CliMain(int argc, const char* const* argv, bool parse_only = false);
 
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);

@@ -31,7 +31,7 @@ std::string MujocoMessage(const char* msg) {
 }
 }  // namespace
 
-int CliMain(int argc, const char* const* argv) {
+int CliMain(int argc, const char* const* argv, bool parse_only) {
   // MuJoCo's messages on one line each; its errors (which end the process)
   // exit with 2, as bad input does.
   mju_user_warning = [](const char* msg) {
@@ -133,7 +133,10 @@ int CliMain(int argc, const char* const* argv) {
   }
 
   try {
-    if (*run) return RunScenario(LoadScenario(scenario_path), out_dir);
+    if (*run) {
+      const Scenario s = LoadScenario(scenario_path);
+      return parse_only ? 0 : RunScenario(s, out_dir);
+    }
     if (*push) {
       for (auto [name, v] : {std::pair{"--force", force},
                              {"--duration", duration},
@@ -156,8 +159,9 @@ int CliMain(int argc, const char* const* argv) {
       s.options.collision_avoidance = !no_avoidance;
       if (!priority.empty()) ParsePriority(priority, "push: --priority");
       s.options.priority = priority;
-      return RunScenario(s, out_dir);
+      return parse_only ? 0 : RunScenario(s, out_dir);
     }
+    if (parse_only) return 0;  // what follows runs, plots, renders or opens windows
     if (*bench) return RunBench(bench_options);
     if (*plot) return PlotRun(plot_dir);
     if (*paper) {

@@ -1,0 +1,74 @@
+# Controller gains and thresholds. Values the paper gives are marked "paper";
+# the others it leaves open and were chosen by experiment on the 56 kg robot
+# (models/humanoid56.xml); the reason stands beside each. Those marked
+# "searched" were then refined together by a local search that maximised the
+# 0.5 s pushes recovered in eight directions (README: "How the defaults were
+# chosen"); the earlier hand-chosen value is given.
+
+momentum:                    # Sec. II, eq. (1)-(2)
+  gamma_lp: [40, 40, 40]     # Γ_lp (1/s²): CoM stiffness; ~1 Hz, as in Lee & Goswami's examples
+  gamma_ld: [12, 12, 12]     # Γ_ld (1/s): ≈ 2√Γ_lp, critically damped CoM
+  gamma_kd: [8, 8, 8]        # Γ_kd (1/s): angular momentum damping
+
+contact:                     # stage 1: admissible contact forces
+  friction: 0.8              # μ of the friction pyramid, below the soles' 1.0 for margin
+  priority_weight: 1000      # weight of the prioritised momentum over the other (≈ strict)
+  regularization: 1.0e-2     # ε on the corner forces (weight of the lower-priority rows is 1)
+  sole_margin: 0.01          # m: planned CoPs stay this far inside the sole edges; a CoP on the very edge tips the foot in MuJoCo's soft contact
+
+tasks:                       # stage 2: secondary objectives (weights relative to momentum)
+  momentum_weight: 1.0
+  upper_body_weight: 2.5     # default upper-body pose (the paper: upper body holds its pose); searched (was 2.0)
+  swing_foot_weight: 524.9     # swing foot to T_d; searched (was 420)
+  posture_weight: 0.3        # pull of every joint to the default pose (null space); searched (was 0.05): a firmer posture keeps the legs from drifting between fast successive steps
+  pelvis_weight: 12          # pelvis upright, heading free: keeps the trunk up under angular priority; searched (was 10)
+  leg_twist_weight: 1        # the swing leg's twist about the vertical (hip and ankle) held at the default pose (0: off): the swivel is redundant with the swing-foot task, and left free it can drift to the joint limits in a fast swing and the foot spins; searched
+  regularization: 1.0e-4
+  upper_body_kp: 200
+  upper_body_kd: 28
+  posture_kp: 60
+  posture_kd: 15
+  pelvis_kp: 100
+  pelvis_kd: 20
+  leg_twist_kp: 100
+  leg_twist_kd: 20
+  swing_kp: 422.4            # swing foot: reaches s_proj in ~0.3 s without overshoot; a slower swing lets a stronger push carry the foot farther (Fig. 9); searched (was 400)
+  swing_kd: 41.11            # = 2√kp, critically damped
+  swing_rot_kp: 150
+  swing_rot_kd: 25
+  swing_max_acc: 88.38       # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded); searched (was 67)
+  contact_kp: 0              # a_c = K_p (n × z) turns a support sole that rolls onto an edge back flat (0: off); searched (was 100; 100 recovers the same pushes)
+  contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
+
+balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
+balance_priority_stepping: angular  # postural balance when stepping is available: the trunk stays upright (the hip strategy folds it by 0.3 rad or more before a step, and the step then fails); a push beyond the ankle strategy is taken by a step
+stepping_priority: angular   # paper: angular first while stepping (trunk upright)
+
+stepping:                    # Sec. III-IV
+  trigger: {d_l: 4, d_k: 4}    # paper: desired CoP for the control trigger
+  lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
+  target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
+  lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
+  lift_unload: 1.0             # ... and once the planned load on the swing foot is below 10 % of the weight: a loaded foot cannot lift, and a strong push can send p_l out before the CoM shift of eq. (4) has begun
+  max_preparatory_time: 0.2    # s: lift after this long in the preparatory phase regardless; searched (was 0.3)
+  lift_clearance: 0.03748      # m: the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor; searched (was 0.035)
+  alpha: 0.05015               # eq. (4) CoM shift toward the support foot (m): about half the half stance width; searched (was 0.047)
+  lift_length_scale: 0.8      # paper: L = 80 % of the CoM-support foot distance while lifting
+  landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
+  land_on_ground: true         # landing: L = ‖r_G - support foot‖ (paper), but at least ‖r_G - s_des‖: with a bent support knee the paper's L leaves the foot above the ground
+  leg_use: 0.85                # the CoM height target while stepping lets both legs reach across the stride to s_des at this fraction of their length (paper: current height; ours must drop for a long step); searched (was 0.95): lower, the swing foot reaches the ground ahead of a CoM vaulting over the support leg
+  swing_follows_com: false      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
+  max_lift_time: 0.07022      # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air; searched (was 0.08)
+  max_landing_time: 0.4465     # s: a landing still in the air after this plants the foot where it is (a sole over the support foot first moves out past its edge); the next step takes the rest; searched (was 0.21)
+  l0: 0.24                     # collision triangle half base (m): sole half width + shank radius + margin; searched (was 0.2)
+  ld: 0.77                     # collision triangle height (m); searched (was 0.8)
+  swing_clearance: 0.018       # m (0: off): with avoidance on, the swing foot goes round the support foot instead of through it, keeping this clear of its sole (behind, beside) and of its shank (in front, passing over the toes); the paper moves s_des only, which leaves the path crossing the support leg; searched (was off)
+  max_step_length: 0.7207     # s_des kept within this of the support foot (m): leg reach; searched (was 0.74)
+  min_step_width: 0.22         # s_des at least this far from the support foot on the swing side (m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs; searched (was 0.15)
+  crossover_depth: 0.0945      # m: s_des this far across the support foot, toward the other side, makes the step a crossover, which lands there; nearer, the foot lands min_step_width on its own side; searched (was 0.11, half the stance width)
+  crossover_swing_kp: 1000     # a crossover's swing foot goes the long way round the support foot, and must be fast about it (at 400, 70 N sideways is lost); searched
+  crossover_swing_kd: 63.25    # = 2√kp
+  crossover_swing_max_acc: 0   # m/s² (0: unbounded)
+  hold_step_side: false        # decide before the lift whether the step crosses over the support foot, and hold it through the swing: otherwise s_des can flip from one side of the support foot to the other in mid-air
+  settle_time: 0.05            # after touchdown, before deciding to step again (s); searched (was 0.15): against a strong push the next step must follow at once, or the CoM runs past the front foot before the rear foot lifts
+  recovery_time: 0.6969        # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet; searched (was 0.45)

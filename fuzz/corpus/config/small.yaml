@@ -1,0 +1,4 @@
+momentum:
+  gamma_lp: [1, 2, 3]
+stepping:
+  alpha: -1

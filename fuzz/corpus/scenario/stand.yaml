@@ -1,0 +1,2 @@
+# Quiet standing: no push.
+sim_time: 10
