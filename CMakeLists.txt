@@ -14,6 +14,11 @@ option(MSTEP_TESTS "Build the C++ tests and benchmarks" ON)
 option(MSTEP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MSTEP_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
+if(MSTEP_FUZZ)
+  # The whole of mstep instrumented for the fuzzers' coverage, with the sanitizers.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(MSTEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -197,11 +197,13 @@ ControllerConfig LoadControllerConfig(const std::string& path,
       start = dot + 1;
     }
   }
-  YamlLoader loader(root, path);
-  ControllerConfig config;
-  Serialize(&loader, &config);
-  loader.Finish();
-  return config;
+  return WithYamlErrors(path, [&] {
+    YamlLoader loader(root, path);
+    ControllerConfig config;
+    Serialize(&loader, &config);
+    loader.Finish();
+    return config;
+  });
 }
 
 namespace {
@@ -213,10 +215,13 @@ std::string Resolve(const std::string& path, const std::string& relative_to) {
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
-  YamlLoader loader(LoadYamlFile(path), path);
-  Scenario s;
-  Serialize(&loader, &s);
-  loader.Finish();
+  Scenario s = WithYamlErrors(path, [&] {
+    YamlLoader loader(LoadYamlFile(path), path);
+    Scenario loaded;
+    Serialize(&loader, &loaded);
+    loader.Finish();
+    return loaded;
+  });
   if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);

@@ -121,7 +121,8 @@ class YamlLoader {
   void Finish() const {
     if (!node_.IsMap()) return;
     for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) Fail("", "expected keys that are names, got " + Text(kv.first));
+      const std::string k = kv.first.Scalar();
       if (!seen_.count(k)) Fail(k, "unknown key");
     }
   }
@@ -240,6 +241,17 @@ class YamlSaver {
 
   YAML::Emitter* out_;
 };
+
+// Runs f, turning any error of yaml-cpp's (a node of an unexpected kind deep
+// in a bad file) into an Error naming the file.
+template <class F>
+auto WithYamlErrors(const std::string& file, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const YAML::Exception& e) {
+    throw Error(file + ": not valid YAML: " + e.msg);
+  }
+}
 
 // Loads a YAML file, turning parse errors into one-line Errors.
 inline YAML::Node LoadYamlFile(const std::string& path) {

@@ -2,6 +2,7 @@
 // bad input is a one-line error naming the file and the key.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "mstep/config.h"
@@ -118,6 +119,38 @@ TEST(Scenario, BadInputIsAnError) {
   ExpectError(load("options: {priority: up}\n"), f, "options.priority: expected linear or angular");
   ExpectError(load("robot: nowhere.yaml\n"), f, "robot: file not found");
   ExpectError(load("wind: 3\n"), f, "wind: unknown key");
+}
+
+// Inputs the fuzzers found (fuzz/regressions/KIND-NAME): each is refused with
+// an Error whose message is one line, or loads.
+TEST(Config, FuzzFindingsAreRefusedOnOneLine) {
+  namespace fs = std::filesystem;
+  const std::string dir = test::TempDir() + "/regressions";
+  fs::create_directories(dir);
+  fs::copy_file(MSTEP_SOURCE_DIR "/models/humanoid56.xml", dir + "/humanoid56.xml",
+                fs::copy_options::overwrite_existing);
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(MSTEP_SOURCE_DIR "/fuzz/regressions")) {
+    const std::string name = entry.path().filename().string();
+    const std::string kind = name.substr(0, name.find('-'));
+    const std::string input = dir + "/input.yaml";
+    fs::copy_file(entry.path(), input, fs::copy_options::overwrite_existing);
+    try {
+      if (kind == "scenario") LoadScenario(input);
+      else if (kind == "config") LoadControllerConfig(input);
+      else if (kind == "robot") LoadRobot(input);
+      else ADD_FAILURE() << name << ": unknown kind";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << name << ": " << e.what();
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+}
+
+TEST(Config, ErrorMessagesEscapeControlCharacters) {
+  const Error e("a.yaml: key 'x\ny\x01': unknown key");
+  EXPECT_STREQ(e.what(), "a.yaml: key 'x\\ny\\x01': unknown key");
 }
 
 }  // namespace

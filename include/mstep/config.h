@@ -16,7 +16,32 @@ namespace mstep {
 // expected, on one line.
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  // Control characters (a newline from a bad input's text, say) are written
+  // as escapes, so the message stays one line whatever the input held.
+  explicit Error(const std::string& what) : std::runtime_error(OneLine(what)) {}
+
+  static std::string OneLine(const std::string& text) {
+    static const char* hex = "0123456789abcdef";
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+      const unsigned char u = static_cast<unsigned char>(c);
+      if (c == '\n') {
+        out += "\\n";
+      } else if (c == '\r') {
+        out += "\\r";
+      } else if (c == '\t') {
+        out += "\\t";
+      } else if (u < 0x20 || u == 0x7f) {
+        out += "\\x";
+        out += hex[u >> 4];
+        out += hex[u & 15];
+      } else {
+        out += c;
+      }
+    }
+    return out;
+  }
 };
 
 // Which momentum the contact-force stage respects first when the desired rate
