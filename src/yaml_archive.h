@@ -2,10 +2,13 @@
 // YamlLoader reads a YAML mapping with strict checks, YamlSaver writes one.
 #pragma once
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <set>
 #include <string>
 #include <vector>
@@ -154,13 +157,13 @@ class YamlLoader {
   double ToNumber(const YAML::Node& n, const char* key) const {
     if (!n.IsScalar()) Fail(key, "expected a number, got " + Text(n));
     const std::string& s = n.Scalar();
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
+    // strtod, not stod: a number too small for a normal double (underflow)
+    // is still that number, rounded; only one too large is refused below.
+    errno = 0;
+    char* end = nullptr;
+    double v = std::strtod(s.c_str(), &end);
+    std::size_t used = static_cast<std::size_t>(end - s.c_str());
+    if (errno == ERANGE && std::isinf(v)) used = s.size();  // caught as not finite
     if (used == 0 || used != s.size()) {
       // YAML's own spellings (.nan, .inf) parse, but are not finite.
       if (YAML::convert<double>::decode(n, v) && !std::isfinite(v))
@@ -213,7 +216,9 @@ class YamlSaver {
   }
 
  private:
-  void Write(double v) { *out_ << v; }
+  // The shortest text that reads back as the same double: a saved file is
+  // exactly what ran.
+  void Write(double v) { *out_ << fmt::format("{}", v); }
   void Write(int v) { *out_ << v; }
   void Write(bool v) { *out_ << v; }
   void Write(const std::string& v) { *out_ << v; }
@@ -221,7 +226,7 @@ class YamlSaver {
   template <int N>
   void Write(const Eigen::Matrix<double, N, 1>& v) {
     *out_ << YAML::Flow << YAML::BeginSeq;
-    for (int i = 0; i < N; ++i) *out_ << v[i];
+    for (int i = 0; i < N; ++i) *out_ << fmt::format("{}", v[i]);
     *out_ << YAML::EndSeq;
   }
   void Write(const std::vector<std::string>& v) { *out_ << YAML::Flow << v; }

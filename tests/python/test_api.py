@@ -270,3 +270,16 @@ def test_the_example_runs_headless(tmp_path):
                           env=env, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "recovered" in done.stdout and out.stat().st_size > 10_000
+
+
+def test_a_run_folder_holds_exactly_what_ran(tmp_path):
+    # The scenario's priority override is in controller.yaml; every number
+    # reads back as the same double: running the folder's files again gives
+    # the same run, bit for bit.
+    config = mstep.load_config(overrides={"stepping.alpha": 0.0512345678912345})
+    first = mstep.push(70, 0.3, 30, sim_time=1.5, stepping=False, priority="angular",
+                       controller=config, out=tmp_path / "a")
+    assert "balance_priority: angular" in (tmp_path / "a" / "controller.yaml").read_text()
+    scenario = mstep.Scenario.load(tmp_path / "a" / "scenario.yaml")
+    again = mstep.run(scenario, config=mstep.load_config(tmp_path / "a" / "controller.yaml"))
+    assert np.array_equal(first.log.array, again.log.array, equal_nan=True)
