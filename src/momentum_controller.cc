@@ -105,7 +105,11 @@ bool MomentumController::Compute(const mjData* d, const RobotState& state, const
     out->tau.setZero(nv_);
     out->ctrl.setZero(robot_.m()->nu);
   }
-  out->ok = in.ldot_d.allFinite() && in.kdot_d.allFinite() && SolveContactForces(state, in, out) &&
+  // A state or input with a non-finite number goes straight to the fallback.
+  const bool finite = in.ldot_d.allFinite() && in.kdot_d.allFinite() && state.com.allFinite() &&
+                      state.l.allFinite() && state.k.allFinite() && state.qvel.allFinite() &&
+                      state.A.allFinite() && state.A_dot_qvel.allFinite();
+  out->ok = finite && SolveContactForces(state, in, out) &&
             SolveJointAccelerations(d, state, in, out) && ComputeTorques(d, state, out);
   if (!out->ok) FallbackCommand(d, out);
   return out->ok;

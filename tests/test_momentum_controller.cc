@@ -9,6 +9,7 @@
 #include <new>
 
 #include "mstep/balance.h"
+#include "mstep/controller.h"
 #include "mstep/momentum_controller.h"
 #include "test_util.h"
 
@@ -204,6 +205,60 @@ TEST_F(MomentumControllerTest, NonFiniteInputFallsBackWithoutNaN) {
   EXPECT_TRUE(out.ctrl.allFinite());
 }
 
+// Faults injected into each stage: the tick falls back to its PD hold, counts
+// the failure, and never sends a NaN.
+TEST_F(MomentumControllerTest, NonFiniteStateFallsBackAndIsCounted) {
+  RobotState s = SettleAndReadState(0.1);
+  const RobotModel& robot = sim_->robot();
+  Controller controller(robot, config_, ControlOptions{});
+  std::vector<double> ctrl(robot.m()->nu, 0.0);
+  controller.Tick(sim_->d(), s, ctrl.data());
+  ASSERT_EQ(controller.solver_failures(), 0);
+  for (double* bad : {&s.com.x(), &s.qvel[7], &s.l.z()}) {
+    const double keep = *bad;
+    *bad = std::nan("");
+    const int before = controller.solver_failures();
+    controller.Tick(sim_->d(), s, ctrl.data());
+    EXPECT_EQ(controller.solver_failures(), before + 1);
+    EXPECT_FALSE(controller.outputs().ok);
+    for (double u : ctrl) EXPECT_TRUE(std::isfinite(u));
+    *bad = keep;
+  }
+  // And back to normal once the state is.
+  controller.Tick(sim_->d(), s, ctrl.data());
+  EXPECT_TRUE(controller.outputs().ok);
+}
+
+TEST_F(MomentumControllerTest, SingularStageTwoFallsBack) {
+  const RobotState s = SettleAndReadState(0.1);
+  TaskConfig& t = config_.tasks;
+  // No objective at all: q̈ is not determined beyond the constraints.
+  t.momentum_weight = t.upper_body_weight = t.swing_foot_weight = t.posture_weight = 0;
+  t.pelvis_weight = t.leg_twist_weight = t.regularization = 0;
+  MomentumController mc(sim_->robot(), config_);
+  MomentumInputs in;
+  in.ldot_d.setZero();
+  in.kdot_d.setZero();
+  MomentumOutputs out;
+  EXPECT_FALSE(mc.Compute(sim_->d(), s, in, &out));
+  EXPECT_TRUE(out.ctrl.allFinite());
+  EXPECT_TRUE(out.tau.allFinite());
+}
+
+TEST_F(MomentumControllerTest, StageOneWithoutAnAdmissibleSolutionFallsBack) {
+  const RobotState s = SettleAndReadState(0.1);
+  // A priority weight so large that the least-squares problem overflows: no
+  // finite contact forces solve it.
+  config_.contact.priority_weight = 1e300;
+  MomentumController mc(sim_->robot(), config_);
+  MomentumInputs in;
+  in.ldot_d = Eigen::Vector3d(1e10, 0, 0);
+  in.kdot_d.setZero();
+  MomentumOutputs out;
+  EXPECT_FALSE(mc.Compute(sim_->d(), s, in, &out));
+  EXPECT_TRUE(out.ctrl.allFinite());
+}
+
 TEST_F(MomentumControllerTest, TickDoesNotAllocate) {
 #if !defined(MSTEP_COUNT_MALLOC)
   GTEST_SKIP() << "malloc counting needs glibc without sanitizers";
@@ -225,6 +280,10 @@ TEST_F(MomentumControllerTest, TickDoesNotAllocate) {
     ASSERT_EQ(g_allocations.load(), 0)
         << "tick " << i << " in " << PhaseName(sim_->controller().phase());
   }
+  // The ticks ran, and through a step: the stepping phases were counted too.
+  EXPECT_NEAR(sim_->d()->time, 1.5, 1e-9);
+  EXPECT_GE(sim_->controller().steps().size(), 1u);
+  EXPECT_EQ(sim_->controller().solver_failures(), 0);
 }
 
 }  // namespace
