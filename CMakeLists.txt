@@ -133,7 +133,7 @@ if(MSTEP_TESTS)
   foreach(name ${MSTEP_TESTS})
     if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
       add_executable(test_${name} tests/test_${name}.cc)
-      target_link_libraries(test_${name} PRIVATE mstep mstep_render GTest::gtest GTest::gtest_main)
+      target_link_libraries(test_${name} PRIVATE mstep_cli_lib GTest::gtest GTest::gtest_main)
       target_include_directories(test_${name} PRIVATE src tests)
       target_compile_definitions(test_${name} PRIVATE
         MSTEP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

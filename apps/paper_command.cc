@@ -12,33 +12,26 @@
 
 namespace mstep {
 
-namespace {
-
-struct Experiment {
-  std::string name;  // folder
-  std::string title;
-  std::string paper;     // what the paper reports
-  std::string scenario;  // file under scenarios/
-  bool collision_avoidance = true;
-};
-
-std::string Outcome(const RunSummary& s) {
+std::string PaperOutcome(const RunSummary& s) {
   if (s.fell) return fmt::format("fell at {:.2f} s", s.fall_time);
   return s.recovered ? "recovered" : "standing, still moving";
 }
 
-std::string Steps(const RunSummary& s) {
+std::string PaperSteps(const RunSummary& s) {
   if (s.steps.empty()) return "none";
   std::string out = fmt::format("{}:", s.steps.size());
   for (const StepRecord& st : s.steps) out += fmt::format(" {:.2f}", st.length);
   return out + " m";
 }
 
-}  // namespace
+std::string PaperTableRow(const PaperExperiment& e, const RunSummary& r) {
+  return fmt::format("| [{}]({}/) | {} | {} | {} | {} |\n", e.title, e.name, e.paper,
+                     PaperOutcome(r), PaperSteps(r), r.foot_collisions);
+}
 
 int RunPaper(const std::string& dir, const PaperOptions& o) {
   MakeFolder(dir);
-  const std::vector<Experiment> experiments = {
+  const std::vector<PaperExperiment> experiments = {
       {"forward_120", "Forward push, 120 N × 0.5 s (Fig. 9a)", "recovered with a step",
        "forward_120.yaml"},
       {"forward_170", "Forward push, 170 N × 0.5 s (Fig. 9b)",
@@ -61,7 +54,7 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
       "| experiment | the paper | mstep | steps (lengths) | swing-leg contacts |\n"
       "|---|---|---|---|---|\n";
   std::string figures;
-  for (const Experiment& e : experiments) {
+  for (const PaperExperiment& e : experiments) {
     Scenario s = LoadScenario(DataDir() + "/scenarios/" + e.scenario);
     s.options.collision_avoidance = e.collision_avoidance;
     const std::string sub = dir + "/" + e.name;
@@ -70,9 +63,8 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
     Gnuplot("cop", sub);
     Gnuplot("lift_cop", sub);
     if (o.video) RenderScenario(s, sub, RenderOptions{});
-    fmt::print("{:28s} {}\n", e.name, Outcome(r));
-    table += fmt::format("| [{}]({}/) | {} | {} | {} | {} |\n", e.title, e.name, e.paper,
-                         Outcome(r), Steps(r), r.foot_collisions);
+    fmt::print("{:28s} {}\n", e.name, PaperOutcome(r));
+    table += PaperTableRow(e, r);
     figures += fmt::format("### {}\n\n", e.title);
     if (o.video)
       figures += fmt::format("![key frames]({0}/strip.png)\n\n[video]({0}/video.mp4)\n\n", e.name);

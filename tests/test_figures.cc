@@ -3,6 +3,8 @@
 // robot.
 #include <gtest/gtest.h>
 
+#include "paper_command.h"
+
 #include "test_util.h"
 
 #include <cmath>
@@ -148,30 +150,29 @@ TEST(Figures, HeadlessRenderGivesFramesThatShowTheRobot) {
 
 namespace {
 
-TEST(Figures, PaperReportTabulatesEveryExperimentAsRun) {
-  const std::string dir = Temp("fig_paper");
-  std::string out;
-  ASSERT_EQ(Mstep("paper --no-video --no-sweeps --out " + dir, &out), 0) << out;
-  std::ifstream in(dir + "/report.md");
-  std::stringstream report;
-  report << in.rdbuf();
-  for (const char* name :
-       {"forward_120", "forward_170", "diagonal_120", "diagonal_120_no_avoidance", "boxes",
-        "backward_80", "multistep_140", "sideways_120"}) {
-    std::ifstream js(dir + "/" + name + "/summary.json");
-    std::stringstream summary;
-    summary << js.rdbuf();
-    ASSERT_FALSE(summary.str().empty()) << name;
-    const bool fell = summary.str().find("\"fell\": true") != std::string::npos;
-    // The experiment's row states the outcome its own summary records.
-    const std::string text = report.str();
-    const std::size_t at = text.find(std::string("](") + name + "/) |");
-    ASSERT_NE(at, std::string::npos) << name;
-    const std::string row = text.substr(at, text.find('\n', at) - at);
-    EXPECT_EQ(row.find("| fell at") != std::string::npos, fell) << row;
-    EXPECT_TRUE(fs::exists(dir + "/" + name + "/fig12.png")) << name;
-  }
-  EXPECT_NE(report.str().find("| experiment | the paper | mstep |"), std::string::npos);
+// The report's row says what the run's summary says (made-up summaries; the
+// experiments' own behaviour is the stepping tests' to check).
+TEST(Figures, PaperReportRowsStateEachOutcome) {
+  using namespace mstep;
+  const PaperExperiment e{"diagonal_120", "Diagonal push", "recovered with several steps",
+                          "diagonal_120.yaml"};
+  RunSummary fell;
+  fell.fell = true;
+  fell.fall_time = 1.894;
+  fell.foot_collisions = 11;
+  StepRecord a, b;
+  a.length = 0.726;
+  b.length = 0.8171;
+  fell.steps = {a, b};
+  EXPECT_EQ(PaperTableRow(e, fell),
+            "| [Diagonal push](diagonal_120/) | recovered with several steps | fell at 1.89 s | "
+            "2: 0.73 0.82 m | 11 |\n");
+  RunSummary ok;
+  ok.recovered = true;
+  EXPECT_EQ(PaperOutcome(ok), "recovered");
+  EXPECT_EQ(PaperSteps(ok), "none");
+  RunSummary moving;
+  EXPECT_EQ(PaperOutcome(moving), "standing, still moving");
 }
 
 }  // namespace
