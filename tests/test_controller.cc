@@ -174,27 +174,63 @@ TEST(SwingDetour, TargetsTooCloseOrFeetAlreadyOverlappingAreHandled) {
   EXPECT_EQ(via, Eigen::Vector2d(0.1, -half.y()));
 }
 
-TEST(SwingDetour, KeepOutReachesTheShankInFrontAndTheSoleBehind) {
-  // The humanoid's sole: 0.22 x 0.09 m, its centre 5 cm ahead of and 5.85 cm
-  // below the ankle; a shank of 5 cm radius above it.
-  FootModel f;
-  f.sole_center = Eigen::Vector3d(0.05, 0, -0.0585);
-  f.length = 0.22;
-  f.width = 0.09;
-  f.shank_radius = 0.05;
-  const double clear = 0.02;
-  const KeepOut k = SupportKeepOut(f, f, clear);
-  // In front, a swing sole centred on the edge has its heel `clear` ahead of
-  // the support shank, over the support toes.
-  const double ankle_x = -f.sole_center.x();
-  EXPECT_NEAR(k.front - f.length / 2, ankle_x + f.shank_radius + clear, 1e-12);
-  EXPECT_LT(k.front - f.length / 2, f.length / 2);  // the toes it passes over
-  // Behind, its toe is `clear` behind the support heel; beside, the soles' long
-  // sides are `clear` apart.
-  EXPECT_NEAR(k.back + f.length / 2, -f.length / 2 - clear, 1e-12);
-  EXPECT_NEAR(k.half_width - f.width / 2, f.width / 2 + clear, 1e-12);
-  // Passing over the toes, the swing sole is `clear` above the ankle.
-  EXPECT_NEAR(k.height, 0.0585 + clear, 1e-12);
+// Distance between two axis-aligned rectangles (centre, half sizes); 0 if they overlap.
+double RectangleGap(const Eigen::Vector2d& a, const Eigen::Vector2d& ha, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& hb) {
+  const Eigen::Vector2d d = ((a - b).cwiseAbs() - ha - hb).cwiseMax(0.0);
+  return d.norm();
+}
+// Distance from a rectangle to a circle; 0 if they overlap.
+double CircleGap(const Eigen::Vector2d& c, const Eigen::Vector2d& h, const Eigen::Vector2d& o,
+                 double r) {
+  const Eigen::Vector2d nearest = o.cwiseMax(c - h).cwiseMin(c + h);
+  return std::max(0.0, (o - nearest).norm() - r);
+}
+
+// The keep-out box, checked by the geometry it stands for: a swing sole
+// centred anywhere on its edge is `clear` away from the support sole (behind,
+// beside) and from the support shank (in front, where it passes over the
+// toes); a little inside the edge, it is not. Beside, a shank wider than the
+// sole (the humanoid's: 5 cm radius, 4.5 cm half width) comes nearer by the
+// difference.
+TEST(SwingDetour, KeepOutKeepsTheSwingSoleClearOfTheSupportSoleAndShank) {
+  for (const double radius : {0.03, 0.05}) {
+    FootModel f;  // the humanoid's sole, its centre ahead of and below the ankle
+    f.sole_center = Eigen::Vector3d(0.05, 0, -0.0585);
+    f.length = 0.22;
+    f.width = 0.09;
+    f.shank_radius = radius;
+    const double clear = 0.02;
+    const KeepOut k = SupportKeepOut(f, f, clear);
+    const Eigen::Vector2d h(f.length / 2, f.width / 2);  // both soles' half sizes
+    const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+    const Eigen::Vector2d shank(-f.sole_center.x(), 0.0);  // the ankle, from the sole centre
+    auto sole_gap = [&](const Eigen::Vector2d& c) { return RectangleGap(c, h, zero, h); };
+    auto shank_gap = [&](const Eigen::Vector2d& c) { return CircleGap(c, h, shank, radius); };
+    // A shank wider than the sole comes that much nearer a sole beside it.
+    const double wider = std::max(0.0, radius - f.width / 2);
+    for (int i = 0; i <= 40; ++i) {
+      const double y = -k.half_width + 2 * k.half_width * i / 40.0;
+      const double x = k.back + (k.front - k.back) * i / 40.0;
+      // Behind: clear of the support sole, and so of the shank above it.
+      EXPECT_GE(sole_gap({k.back, y}), clear - 1e-9) << "behind, y " << y;
+      // Beside: clear of the sole; of the shank, but for its extra width.
+      for (const double side : {-1.0, 1.0}) {
+        EXPECT_GE(sole_gap({x, side * k.half_width}), clear - 1e-9) << "beside, x " << x;
+        EXPECT_GE(shank_gap({x, side * k.half_width}), clear - wider - 1e-9) << "beside, x " << x;
+      }
+      // In front: clear of the shank; where the footprints overlap, the sole
+      // passes over the toes (lifted, below).
+      EXPECT_GE(shank_gap({k.front, y}), clear - 1e-9) << "in front, y " << y;
+    }
+    EXPECT_EQ(sole_gap({k.front, 0}), 0.0);  // over the toes
+    // Passing over the toes, the swing sole is `clear` above the ankle.
+    EXPECT_NEAR(k.height - (-f.sole_center.z()), clear, 1e-12);
+    // Tight: 1 mm further in, the clearance is lost.
+    EXPECT_LT(sole_gap({k.back + 0.001, 0}), clear);
+    EXPECT_LT(shank_gap({k.front - 0.001, 0}), clear);
+    EXPECT_LT(sole_gap({0, k.half_width - 0.001}), clear);
+  }
 }
 
 TEST(SwingDetour, ASoleOverTheSupportSoleIsPlantedOutPastItsNearerEdge) {
