@@ -4,7 +4,10 @@
 
 #include "test_util.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -71,8 +74,14 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
 TEST(Cli, BenchPrintsJson) {
   const mstep::test::CliResult r = RunCli("bench --json --samples 200");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("\"controller_tick_us\": "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"mj_step_us\": "), std::string::npos) << r.out;
+  // Each timing is a positive, finite number of microseconds.
+  for (const char* key : {"controller_tick_us", "mj_step_us", "ratio", "robot_state_us"}) {
+    const std::size_t at = r.out.find(std::string("\"") + key + "\": ");
+    ASSERT_NE(at, std::string::npos) << key << " in " << r.out;
+    const double v = std::strtod(r.out.c_str() + at + std::strlen(key) + 4, nullptr);
+    EXPECT_TRUE(std::isfinite(v) && v > 0) << key << " = " << v;
+  }
+  EXPECT_NE(r.out.find("\"solver_failures\": 0"), std::string::npos) << r.out;
 }
 
 }  // namespace

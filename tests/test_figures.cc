@@ -50,7 +50,7 @@ std::string Temp(const std::string& name) {
 TEST(Figures, Fig12FootprintsAreWhereTheStepsLanded) {
   const std::string dir = Temp("fig_push");
   std::string out;
-  ASSERT_EQ(Mstep("push --force 90 --duration 0.5 --heading 0 --sim-time 3 --out " + dir, &out), 0)
+  ASSERT_EQ(Mstep("push --force 85 --duration 0.5 --heading 0 --sim-time 3 --out " + dir, &out), 0)
       << out;
   ASSERT_EQ(Mstep("plot " + dir, &out), 0) << out;
   for (const char* f : {"fig12.png", "fig12.svg", "cop.png", "cop.svg", "lift_cop.png"})

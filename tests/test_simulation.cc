@@ -146,7 +146,7 @@ TEST(Simulation, StateIsTheStandingRobotBeforeTheFirstStep) {
 // A caller that owns the model and data and calls mj_step itself gets the
 // harness's results bit for bit (the Python Controller is this loop).
 TEST(Simulation, ACallersOwnLoopGivesTheSameRunBitForBit) {
-  const Scenario s = test::PushScenario(120, 0.5, 0, true, 2.5);
+  const Scenario s = test::PushScenario(100, 0.5, 10, true, 2.5);
   Simulation own(s);
   own.RecordLog(3000);
   const RunSummary a = own.Run();

@@ -73,8 +73,9 @@ TEST(Stepping, BackwardPushStepsBackward) {
   EXPECT_GT(Advance(r.summary.steps[0], 180), 0.2);
 }
 
-TEST(Stepping, StrongerPushLongerStep) {
-  // The paper's Fig. 9: the step length grows with the push.
+// The paper's Fig. 9: the step length grows with the push. The 90 N push
+// also checks where its foot lands.
+TEST(Stepping, StrongerPushLongerStepLandingNearTheTargetThatFollowedThePush) {
   const SteppingRun weak = Push(70, 0), strong = Push(90, 0);
   ASSERT_TRUE(weak.summary.recovered);
   ASSERT_TRUE(strong.summary.recovered);
@@ -83,20 +84,16 @@ TEST(Stepping, StrongerPushLongerStep) {
   RecordProperty("step_length_70N", std::to_string(weak.summary.steps[0].length));
   RecordProperty("step_length_90N", std::to_string(strong.summary.steps[0].length));
   EXPECT_GT(strong.summary.steps[0].length, weak.summary.steps[0].length + 0.05);
-}
-
-TEST(Stepping, FootLandsNearTheTargetThatFollowedThePush) {
   // The push lasts through the swing: s_des is recomputed every tick and
   // moves with it; the foot lands near where s_des was at touchdown. The
   // discrepancy the paper mentions is measured here at 6-8 cm; 12 cm bounds it.
-  const SteppingRun r = Push(90, 0);
-  ASSERT_TRUE(r.summary.recovered);
-  ASSERT_FALSE(r.summary.steps.empty());
-  EXPECT_GT(r.s_des_travel, 0.05);
-  EXPECT_LT((r.summary.steps[0].land_pos - r.s_des_at_touchdown).norm(), 0.12);
+  EXPECT_GT(strong.s_des_travel, 0.05);
+  EXPECT_LT((strong.summary.steps[0].land_pos - strong.s_des_at_touchdown).norm(), 0.12);
 }
 
-TEST(Stepping, ForwardPushOfThePaperRecoveredByStepping) {
+// The paper's Fig. 9: 120 N and 170 N for 0.5 s forward, both recovered, the
+// first step at 170 N longer.
+TEST(Stepping, ForwardPushesOfThePaperRecoveredTheStrongerWithALongerFirstStep) {
   // The paper's Fig. 9a: 120 N for 0.5 s forward (Δv ≤ 1.07 m/s); the paper takes one
   // step, mstep two.
   const SteppingRun r = Push(120, 0);
@@ -117,26 +114,21 @@ TEST(Stepping, ForwardPushOfThePaperRecoveredByStepping) {
   // Not a crossover: the swing foot's own gains.
   EXPECT_EQ(r.first_swing_kp, r.config.tasks.swing_kp);
   EXPECT_FALSE(r.first_swing_crossover);
-}
 
-TEST(Stepping, StrongerForwardPushOfThePaperRecoveredWithALongerFirstStep) {
   // The paper's Fig. 9b: 170 N for 0.5 s forward (Δv ≤ 1.5 m/s), recovered,
   // its first step longer than the 120 N one.
   const SteppingRun strong = Push(170, 0, true, 6.0);
   EXPECT_TRUE(strong.summary.recovered) << strong.summary.fall_reason;
-  const SteppingRun paper = Push(120, 0);
   ASSERT_GE(strong.summary.steps.size(), 1u);
-  ASSERT_GE(paper.summary.steps.size(), 1u);
   RecordProperty("step_length_170N", std::to_string(strong.summary.steps[0].length));
   // Fig. 5: every CoP measured at a lift lies in its sole.
-  const RobotModel robot = LoadRobot(test::RobotPath());
-  for (const StepRecord& st : strong.summary.steps)
+  for (const StepRecord& lift : strong.summary.steps)
     for (int side = 0; side < 2; ++side) {
-      if (!st.lift_contact[side]) continue;
-      EXPECT_LE(std::abs(st.lift_cop_measured[side].x()), robot.feet[side].length / 2 + 1e-3);
-      EXPECT_LE(std::abs(st.lift_cop_measured[side].y()), robot.feet[side].width / 2 + 1e-3);
+      if (!lift.lift_contact[side]) continue;
+      EXPECT_LE(std::abs(lift.lift_cop_measured[side].x()), robot.feet[side].length / 2 + 1e-3);
+      EXPECT_LE(std::abs(lift.lift_cop_measured[side].y()), robot.feet[side].width / 2 + 1e-3);
     }
-  EXPECT_GT(Advance(strong.summary.steps[0], 0), Advance(paper.summary.steps[0], 0) + 0.05);
+  EXPECT_GT(Advance(strong.summary.steps[0], 0), Advance(r.summary.steps[0], 0) + 0.05);
 }
 
 TEST(Stepping, SidewaysPushRecoveredWithACrossoverStep) {
