@@ -22,6 +22,30 @@ const char* PhaseName(Phase p) {
   return "?";
 }
 
+Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
+                     const Eigen::Vector2d& target, bool side_step, const Side* last_swing) {
+  if (side_step) {
+    // Beside the stance, beyond a foot: that foot steps out to it, unless it
+    // has just done so; then the other follows it.
+    const Eigen::Vector2d across = left - right;  // toward the left foot
+    const double half = 0.5 * across.norm();
+    if (half > 1e-6) {
+      const Eigen::Vector2d unit = across / (2 * half), forward(unit.y(), -unit.x());
+      const Eigen::Vector2d from_mid = target - 0.5 * (left + right);
+      const double offset = from_mid.dot(unit);
+      // Ahead of the stance only: there the farther foot would cross in front
+      // of the support foot, where the legs tangle; behind it, the paper's
+      // crossover goes round the support heel, which has room.
+      if ((offset > half || offset < -half) && from_mid.dot(forward) > 0) {
+        const Side near = offset > 0 ? Side::kLeft : Side::kRight;
+        return last_swing && *last_swing == near ? Other(near) : near;
+      }
+    }
+  }
+  // Sec. III-B: the foot farther from the target stepping point.
+  return (left - target).norm() > (right - target).norm() ? Side::kLeft : Side::kRight;
+}
+
 Phase NextPhase(Phase current, const PhaseSignals& s) {
   switch (current) {
     case Phase::kBalance:
@@ -364,11 +388,12 @@ void Controller::SetSwingGains(bool crossover, MomentumInputs* in) const {
 void Controller::EnterPhase(Phase next, const RobotState& s) {
   if (next == phase_) return;
   if (next == Phase::kPreparatory) {
-    // The swing foot is the one farther from the target stepping point.
-    const Eigen::Vector2d target = telemetry_.p_target;
-    const double dl = (s.feet[0].position.head<2>() - target).norm();
-    const double dr = (s.feet[1].position.head<2>() - target).norm();
-    swing_ = dl > dr ? Side::kLeft : Side::kRight;
+    // The foot of a step that has just ended (the robot still recovering from it).
+    const bool recent = !steps_.empty() && s.time - last_touchdown_ < config_.stepping.recovery_time;
+    const Side last = recent ? steps_.back().foot : Side::kLeft;
+    swing_ = ChooseSwingFoot(s.feet[0].position.head<2>(), s.feet[1].position.head<2>(),
+                             telemetry_.p_target, config_.stepping.side_step,
+                             recent ? &last : nullptr);
     swing_lifted_ = false;
     crossover_ = false;
   }

@@ -52,6 +52,26 @@ TEST(PhaseMachine, TransitionTable) {
         << PhaseName(r.from) << ": " << r.why << " -> " << PhaseName(NextPhase(r.from, r.signals));
 }
 
+TEST(SwingFoot, ThePapersFartherFootOrASideStepAheadOfTheStance) {
+  const Eigen::Vector2d left(0, 0.09), right(0, -0.09);
+  // The paper: the foot farther from the target swings, crossing over for a
+  // target beside the stance.
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, 0.3}, false), Side::kRight);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.3, 0.02}, false), Side::kRight);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.3, -0.02}, false), Side::kLeft);
+  // Side steps: a target ahead and beyond the left foot, the left foot steps out.
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, 0.3}, true), Side::kLeft);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, -0.3}, true), Side::kRight);
+  // ... unless it has just done so: then the right foot follows.
+  const Side last = Side::kLeft;
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, 0.3}, true, &last), Side::kRight);
+  // Behind the stance, or within it, the paper's rule (a rear crossover has room).
+  EXPECT_EQ(ChooseSwingFoot(left, right, {-0.1, 0.3}, true), Side::kRight);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.3, 0.02}, true), Side::kRight);
+  // The stance turned: its own axes (the feet side by side along x, facing -y).
+  EXPECT_EQ(ChooseSwingFoot({0.09, 0}, {-0.09, 0}, {0.3, -0.1}, true), Side::kLeft);
+}
+
 TEST(PhaseMachine, EveryPhaseHasAName) {
   for (int p = 0; p < static_cast<int>(Phase::kCount); ++p)
     EXPECT_STRNE(PhaseName(static_cast<Phase>(p)), "?");

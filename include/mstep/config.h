@@ -121,6 +121,10 @@ struct SteppingConfig {
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.25, crossover_swing_max_acc = 0.0;
   bool hold_step_side = false;    // crossover or not decided before the lift, then held
+  // Which foot swings. The paper: the one farther from the target (a target
+  // beside the stance makes a crossover). With side_step, a target beside the
+  // stance, beyond the near foot, is stepped to by the near foot (a side step).
+  bool side_step = false;
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
   double recovery_time = 0.6969;  // after a touchdown, balance keeps the stepping priority (s)
 };

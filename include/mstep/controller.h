@@ -30,6 +30,15 @@ struct PhaseSignals {
   bool recovered = false;    // back inside: preparatory phase abandoned
 };
 
+// Which foot swings toward `target` (the target indicator, at the
+// preparatory phase's start): the farther one (Sec. III-B), or with
+// side_step, for a target beside the stance beyond a foot, that foot (a side
+// step) -- unless it was `last_swing` (the step just taken), when the other
+// follows it.
+Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
+                     const Eigen::Vector2d& target, bool side_step,
+                     const Side* last_swing = nullptr);
+
 // The one transition function of the phase machine.
 Phase NextPhase(Phase current, const PhaseSignals& signals);
 
