@@ -9,6 +9,8 @@
 # Needs scripts/setup.sh first (the virtual environment's MuJoCo).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The virtual environment's tools (ninja, cmake if pip brought one) come first.
+export PATH="$PWD/.venv/bin:$PATH"
 SECONDS_PER_TARGET=${1:-30}
 shift || true
 TARGETS=("$@")

@@ -4,6 +4,8 @@
 # Any sanitizer report fails the test it happens in. Needs scripts/setup.sh first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The virtual environment's tools (ninja, cmake if pip brought one) come first.
+export PATH="$PWD/.venv/bin:$PATH"
 JOBS=${JOBS:-$(nproc)}
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMSTEP_SANITIZE=ON \
   -DMSTEP_PYTHON=OFF -DPython_EXECUTABLE="$PWD/.venv/bin/python" >/dev/null

@@ -8,6 +8,8 @@
 #   tests, so build/mstep, the tests and the Python package come from one build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The virtual environment's tools (ninja, cmake if pip brought one) come first.
+export PATH="$PWD/.venv/bin:$PATH"
 
 PACKAGES=(
   build-essential cmake pkg-config python3-venv
