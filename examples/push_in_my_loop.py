@@ -30,7 +30,7 @@ def main() -> None:
     parser.add_argument("--force", type=float, default=100.0, help="push force (N)")
     parser.add_argument("--duration", type=float, default=0.5, help="push duration (s)")
     parser.add_argument("--heading", type=float, default=90.0, help="0 forward, 90 left (deg)")
-    parser.add_argument("--sim-time", type=float, default=4.0, help="simulated time (s)")
+    parser.add_argument("--sim-time", type=float, default=5.0, help="simulated time (s)")
     parser.add_argument("--robot", default=None, help="robot description YAML")
     parser.add_argument("--out", default="push_in_my_loop.png", help="figure to write")
     parser.add_argument("--no-viewer", action="store_true", help="never open mujoco.viewer")

@@ -48,6 +48,7 @@ nb::dict StepDict(const StepRecord& s) {
   d["lift_pos"] = Eigen::Vector2d(s.lift_pos);
   d["land_pos"] = Eigen::Vector2d(s.land_pos);
   d["length"] = s.length;
+  d["crossover"] = s.crossover;
   d["lift_cop"] = std::vector<Eigen::Vector2d>{s.lift_cop[0], s.lift_cop[1]};
   d["lift_cop_measured"] =
       std::vector<Eigen::Vector2d>{s.lift_cop_measured[0], s.lift_cop_measured[1]};
@@ -61,6 +62,12 @@ nb::dict SummaryDict(const RunSummary& s) {
   d["fall_time"] = s.fall_time;
   d["fall_reason"] = s.fall_reason;
   d["recovered"] = s.recovered;
+  d["upright"] = s.upright;
+  d["max_trunk_pitch"] = s.max_trunk_pitch;
+  d["max_trunk_roll"] = s.max_trunk_roll;
+  d["min_com_height"] = s.min_com_height;
+  d["mujoco_warnings"] = s.mujoco_warnings;
+  d["timed_out"] = s.timed_out;
   nb::list steps;
   for (const StepRecord& st : s.steps) steps.append(StepDict(st));
   d["steps"] = steps;

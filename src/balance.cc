@@ -102,13 +102,24 @@ double StanceComHeight(const RobotModel& robot, const RobotState& s) {
   return robot.standing_com_height - drop;
 }
 
+Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState& s,
+                                       const MomentumGains& g) {
+  Eigen::Vector3d k_d = Eigen::Vector3d::Zero();
+  if (g.upright_rate <= 0) return k_d;
+  // k = A q̇, with q̇ the upper body's joints moving toward their default pose.
+  for (int j : robot.upper_body_dofs)
+    k_d += s.A.col(j).tail<3>() * (g.upright_rate * s.pose_error[j]);
+  return k_d;
+}
+
 MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,
                                const ControllerConfig& config, Priority priority) {
   MomentumInputs in;
   const Eigen::Vector3d r_Gd = MidFeetCom(s, StanceComHeight(robot, s));
   in.ldot_d =
       DesiredLinearMomentumRate(config.momentum, robot.mass, r_Gd, s, Eigen::Vector3d::Zero());
-  in.kdot_d = DesiredAngularMomentumRate(config.momentum, s, Eigen::Vector3d::Zero());
+  in.kdot_d =
+      DesiredAngularMomentumRate(config.momentum, s, UprightAngularMomentum(robot, s, config.momentum));
   in.priority = priority;
   in.support = {true, true};
   in.has_swing = false;

@@ -18,6 +18,7 @@ void Serialize(A* a, MomentumGains* c) {
   a->Visit("gamma_lp", &c->gamma_lp, Bound::kNonNegative);
   a->Visit("gamma_ld", &c->gamma_ld, Bound::kNonNegative);
   a->Visit("gamma_kd", &c->gamma_kd, Bound::kNonNegative);
+  a->Visit("upright_rate", &c->upright_rate, Bound::kNonNegative);
 }
 
 template <class A>

@@ -364,7 +364,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file, MjMod
 
 }  // namespace
 
-RobotState::RobotState(int nv) : A(Matrix6Xd::Zero(6, nv)), qvel(Eigen::VectorXd::Zero(nv)) {
+RobotState::RobotState(int nv)
+    : A(Matrix6Xd::Zero(6, nv)), qvel(Eigen::VectorXd::Zero(nv)), pose_error(Eigen::VectorXd::Zero(nv)) {
   // Nothing is left uninitialised: a state read before it is first computed
   // is zero, not whatever the heap held.
   com.setZero();
@@ -422,6 +423,20 @@ void ComputeRobotState(const RobotModel& robot, const mjData* d, RobotStateWorks
   const int n = robot.nv();
   s->time = d->time;
   s->qvel = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+  for (int j = 0; j < m->njnt; ++j) {
+    const int dof = m->jnt_dofadr[j], adr = m->jnt_qposadr[j];
+    if (dof >= n) break;
+    switch (m->jnt_type[j]) {
+      case mjJNT_FREE:
+        for (int i = 0; i < 6; ++i) s->pose_error[dof + i] = 0;
+        break;
+      case mjJNT_BALL:
+        mju_subQuat(s->pose_error.data() + dof, robot.default_qpos.data() + adr, d->qpos + adr);
+        break;
+      default:
+        s->pose_error[dof] = robot.default_qpos[adr] - d->qpos[adr];
+    }
+  }
   // M's free-joint rows, read from MuJoCo's sparse lower triangle (row i
   // holds M(i, c) for i's ancestors c, in increasing c): the root's dofs are
   // the first columns of every robot dof's row. No dense nv x nv M needed.

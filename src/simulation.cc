@@ -16,6 +16,11 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kBoxLaunchDistance = 1.0;  // m from the trunk at release
 constexpr double kRestSpeed = 0.1;          // CoM speed counted as at rest (m/s)
+// Upright: the trunk within this of vertical, in pitch and in roll (rad), and
+// the CoM above this fraction of its standing height (a split stance lowers
+// it a little, a crouch or a fold more).
+constexpr double kUprightTilt = 0.1;
+constexpr double kUprightHeight = 0.9;
 constexpr double kAfterFall = 0.5;          // simulated after a fall (s)
 
 Eigen::Vector3d Heading(double deg) { return {std::cos(deg * kDeg), std::sin(deg * kDeg), 0.0}; }
@@ -376,8 +381,12 @@ RunSummary Simulation::Summary() const {
   s.solver_failures = controller_->solver_failures();
   s.sim_time = unstable_ ? last_time_ : data_->time;  // MuJoCo resets the time when unstable
   s.final_com = state_.com;
+  const Eigen::Vector2d tilt = TrunkTilt();
+  s.upright = std::abs(tilt.x()) < kUprightTilt && std::abs(tilt.y()) < kUprightTilt &&
+              state_.com.z() > kUprightHeight * robot_.standing_com_height;
   s.recovered = !s.fell && measured_[0].contact && measured_[1].contact &&
-                controller_->phase() == Phase::kBalance && state_.com_vel.norm() < kRestSpeed;
+                controller_->phase() == Phase::kBalance && state_.com_vel.norm() < kRestSpeed &&
+                s.upright;
   return s;
 }
 
@@ -524,6 +533,7 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
   out << "  \"fall_time\": " << (s.fell ? fmt::format("{:.4f}", s.fall_time) : "null") << ",\n";
   out << "  \"fall_reason\": " << (s.fell ? "\"" + s.fall_reason + "\"" : "null") << ",\n";
   out << fmt::format("  \"recovered\": {},\n", s.recovered);
+  out << fmt::format("  \"upright\": {},\n", s.upright);
   out << "  \"steps\": [";
   for (std::size_t i = 0; i < s.steps.size(); ++i) {
     const StepRecord& st = s.steps[i];

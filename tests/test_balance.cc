@@ -107,5 +107,30 @@ TEST(PosturalBalance, LinearPriorityYieldsTheTrunkAngularKeepsItUpright) {
   EXPECT_GT(angular.max_com_travel, 1.3 * linear.max_com_travel);
 }
 
+// A trunk bent 0.4 rad at the waist: with k_d = 0 (the paper's) no momentum
+// is left to straighten it and it stays bent; with the upright k_d it comes
+// back to vertical, the robot standing throughout.
+double TrunkPitchAfter(double upright_rate, double seconds) {
+  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  config.momentum.upright_rate = upright_rate;
+  Scenario s = test::BaseScenario(seconds);
+  s.options.stepping = false;
+  Simulation sim(s, config);
+  const mjModel* m = sim.m();
+  const int waist = mj_name2id(m, mjOBJ_JOINT, "waist");
+  double* q = sim.d()->qpos + m->jnt_qposadr[waist];
+  q[0] = std::cos(0.2), q[1] = 0, q[2] = std::sin(0.2), q[3] = 0;  // 0.4 rad about y
+  mj_forward(m, sim.d());
+  const RunSummary r = sim.Run();
+  EXPECT_FALSE(r.fell);
+  EXPECT_EQ(r.solver_failures, 0);
+  return std::abs(sim.TrunkTilt().x());
+}
+
+TEST(PosturalBalance, ABentTrunkStraightensUpOnlyWithTheUprightAngularMomentum) {
+  EXPECT_GT(TrunkPitchAfter(0.0, 3.0), 0.3);
+  EXPECT_LT(TrunkPitchAfter(2.0, 3.0), 0.02);
+}
+
 }  // namespace
 }  // namespace mstep

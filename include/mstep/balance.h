@@ -49,6 +49,11 @@ Eigen::Vector3d MidFeetCom(const RobotState& s, double height);
 // height, lowered as the feet move apart so the legs can reach.
 double StanceComHeight(const RobotModel& robot, const RobotState& s);
 
+// k_d for postural balance: the angular momentum of the upper body's joints
+// moving toward the default pose at g.upright_rate (zero when that is 0).
+Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState& s,
+                                       const MomentumGains& g);
+
 // Postural balance: eq. (1)-(2) with l_d = 0, k_d = 0, r_Gd over the middle
 // of the feet at the standing CoM height; both feet support.
 MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,

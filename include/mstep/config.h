@@ -56,6 +56,11 @@ struct MomentumGains {
   Eigen::Vector3d gamma_lp{40.0, 40.0, 40.0};  // Γ_lp (1/s²), eq. 1
   Eigen::Vector3d gamma_ld{12.0, 12.0, 12.0};  // Γ_ld (1/s), eq. 1
   Eigen::Vector3d gamma_kd{8.0, 8.0, 8.0};     // Γ_kd (1/s), eq. 2
+  // k_d of postural balance (eq. 2): the angular momentum of the upper body
+  // turning back to its default pose at this rate (1/s). 0: the paper's
+  // k_d = 0, with which a bent trunk stays bent, as no momentum is left to
+  // straighten it.
+  double upright_rate = 2.0;
 };
 
 // Stage 1: admissible contact forces.

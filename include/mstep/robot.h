@@ -118,6 +118,9 @@ struct RobotState {
   Eigen::Matrix3d pelvis_rotation;
   Eigen::Vector3d pelvis_position;
   Eigen::VectorXd qvel;  // nv
+  // The default pose minus q, per dof (a ball joint's as a rotation vector;
+  // 0 for the free joint): how far each joint is from standing.
+  Eigen::VectorXd pose_error;  // nv
 
   explicit RobotState(int nv = 0);
   const FootState& foot(Side s) const { return feet[Index(s)]; }

@@ -25,7 +25,10 @@ struct RunSummary {
   bool fell = false;
   double fall_time = -1.0;  // < 0: did not fall
   std::string fall_reason;
+  // At the end: on both feet, at rest and upright (trunk within 0.1 rad of
+  // vertical, CoM above 90 % of its standing height).
   bool recovered = false;
+  bool upright = false;  // the trunk and the CoM as above, at the end
   std::vector<StepRecord> steps;
   int foot_collisions = 0;  // swing-foot contacts with the other leg
   double max_com_speed = 0.0;

@@ -352,6 +352,7 @@ class Step:
     lift_pos: np.ndarray
     land_pos: np.ndarray
     length: float  # horizontal distance travelled (m)
+    crossover: bool  # landed across the support foot
     lift_cop: tuple[np.ndarray, np.ndarray]  # planned CoP of each foot at the lift, sole frame
     lift_cop_measured: tuple[np.ndarray, np.ndarray]  # the same, from MuJoCo's contacts
     lift_contact: tuple[bool, bool]  # which feet touched the ground at the lift
@@ -364,7 +365,8 @@ class Summary:
     fell: bool
     fall_time: float | None
     fall_reason: str | None
-    recovered: bool  # standing on both feet, at rest, at the end
+    recovered: bool  # at the end: on both feet, at rest and upright
+    upright: bool  # at the end: trunk within 0.1 rad of vertical, CoM above 90 % of standing
     steps: tuple[Step, ...]
     foot_collisions: int  # the swing leg touching the other leg
     max_com_speed: float
@@ -372,6 +374,11 @@ class Summary:
     final_com: np.ndarray
     solver_failures: int
     max_root_residual: float
+    max_trunk_pitch: float  # rad, either way, over the run
+    max_trunk_roll: float
+    min_com_height: float  # m
+    mujoco_warnings: int
+    timed_out: bool  # stopped at the scenario's max_wall_time
     sim_time: float
     wall_time: float
 
@@ -379,7 +386,7 @@ class Summary:
     def _from_core(d: dict) -> "Summary":
         steps = tuple(
             Step(s["foot"], s["lift_time"], s["land_time"], np.asarray(s["lift_pos"]),
-                 np.asarray(s["land_pos"]), s["length"],
+                 np.asarray(s["land_pos"]), s["length"], s["crossover"],
                  tuple(np.asarray(c) for c in s["lift_cop"]),
                  tuple(np.asarray(c) for c in s["lift_cop_measured"]),
                  tuple(s["lift_contact"]))
@@ -389,6 +396,7 @@ class Summary:
             fall_time=d["fall_time"] if d["fell"] else None,
             fall_reason=d["fall_reason"] if d["fell"] else None,
             recovered=d["recovered"],
+            upright=d["upright"],
             steps=steps,
             foot_collisions=d["foot_collisions"],
             max_com_speed=d["max_com_speed"],
@@ -396,6 +404,11 @@ class Summary:
             final_com=np.asarray(d["final_com"]),
             solver_failures=d["solver_failures"],
             max_root_residual=d["max_root_residual"],
+            max_trunk_pitch=d["max_trunk_pitch"],
+            max_trunk_roll=d["max_trunk_roll"],
+            min_com_height=d["min_com_height"],
+            mujoco_warnings=d["mujoco_warnings"],
+            timed_out=d["timed_out"],
             sim_time=d["sim_time"],
             wall_time=d["wall_time"],
         )

@@ -39,7 +39,7 @@ def user_loop(pushes, sim_time, **options):
 @pytest.fixture(scope="module")
 def forward_120():
     """The paper's forward push, through the API (one run for the module)."""
-    return mstep.push(120, 0.5, 0, sim_time=3.0)
+    return mstep.push(120, 0.5, 0, sim_time=5.0)
 
 
 def test_the_core_and_the_mujoco_package_share_one_libmujoco():
@@ -77,7 +77,7 @@ def test_push_is_recovered_by_stepping_and_not_without(forward_120):
 def test_log_arrays_are_named_and_shaped_like_log_csv(forward_120, tmp_path):
     log = forward_120.log
     model = mujoco.MjModel.from_xml_path(str(mstep.load_robot().mjcf_path))
-    ticks = round(3.0 / model.opt.timestep)
+    ticks = round(5.0 / model.opt.timestep)
     assert log.ticks == ticks and log.array.shape == (ticks, len(log.columns))
     out = tmp_path / "cli"
     assert run_cli("push", "--force", "10", "--duration", "0.1", "--heading", "0", "--sim-time",
@@ -100,7 +100,7 @@ def test_log_arrays_are_named_and_shaped_like_log_csv(forward_120, tmp_path):
 
 def test_controller_in_a_users_loop_is_bit_for_bit_the_cli(forward_120, tmp_path):
     push = mstep.Push(force=120, duration=0.5, heading_deg=0, time=1.0)
-    controller, model, data = user_loop([push], 3.0)
+    controller, model, data = user_loop([push], 5.0)
     mine = controller.summary()
     api = forward_120.summary
     for name in ("fell", "recovered", "foot_collisions", "max_com_speed", "solver_failures",
@@ -118,8 +118,8 @@ def test_controller_in_a_users_loop_is_bit_for_bit_the_cli(forward_120, tmp_path
     # And the API is the CLI: the same files, byte for byte.
     cli, py = tmp_path / "cli", tmp_path / "py"
     assert run_cli("push", "--force", "120", "--duration", "0.5", "--heading", "0", "--sim-time",
-                   "3", "--out", str(cli)).returncode == 0
-    mstep.push(120, 0.5, 0, sim_time=3.0, out=py)
+                   "5", "--out", str(cli)).returncode == 0
+    mstep.push(120, 0.5, 0, sim_time=5.0, out=py)
     for name in ("log.csv", "steps.csv", "scenario.yaml", "controller.yaml"):
         assert (cli / name).read_bytes() == (py / name).read_bytes(), name
     a, b = (json.loads((d / "summary.json").read_text()) for d in (cli, py))
@@ -266,7 +266,7 @@ def test_the_example_runs_headless(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     out = tmp_path / "example.png"
     done = subprocess.run([sys.executable, str(ROOT / "examples" / "push_in_my_loop.py"),
-                           "--sim-time", "3", "--out", str(out)], capture_output=True, text=True,
+                           "--sim-time", "5", "--out", str(out)], capture_output=True, text=True,
                           env=env, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "recovered" in done.stdout and out.stat().st_size > 10_000
