@@ -1,5 +1,7 @@
 #include "mstep/render.h"
 
+#include <poll.h>
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
@@ -99,11 +101,13 @@ std::string StatusText(const Simulation& sim) {
 bool EnsureDisplay(std::string* reason) {
   const char* display = std::getenv("DISPLAY");
   if (display && *display) return true;
-  for (int n = 99; n >= 90; --n) {
-    const std::string lock = fmt::format("/tmp/.X{}-lock", n);
-    if (access(lock.c_str(), F_OK) == 0) continue;
+  // Xvfb picks a free display itself and tells us which (-displayfd), so two
+  // processes starting one at once never share or race for a number.
+  int fds[2];
+  if (pipe(fds) == 0) {
     const pid_t pid = fork();
     if (pid == 0) {
+      close(fds[0]);
       // Detached from our output, so nobody waits on Xvfb's pipes.
       const int null = open("/dev/null", O_RDWR);
       if (null >= 0) {
@@ -111,22 +115,30 @@ bool EnsureDisplay(std::string* reason) {
         dup2(null, 1);
         dup2(null, 2);
       }
-      const std::string name = fmt::format(":{}", n);
-      execlp("Xvfb", "Xvfb", name.c_str(), "-screen", "0", "1920x1080x24", "-nolisten", "tcp",
-             static_cast<char*>(nullptr));
+      const std::string fd = std::to_string(fds[1]);
+      execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1920x1080x24",
+             "-nolisten", "tcp", static_cast<char*>(nullptr));
       _exit(127);
     }
-    if (pid < 0) break;
-    for (int i = 0; i < 50 && access(lock.c_str(), F_OK) != 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    close(fds[1]);
+    std::string number;
+    if (pid > 0) {
+      pollfd p{fds[0], POLLIN, 0};
+      char c = 0;
+      // Xvfb writes the number and a newline once it is ready (within 10 s).
+      while (poll(&p, 1, 10000) > 0 && read(fds[0], &c, 1) == 1 && c != '\n') number += c;
+    }
+    close(fds[0]);
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) != 0) continue;  // Xvfb exited
-    setenv("DISPLAY", fmt::format(":{}", n).c_str(), 1);
-    g_xvfb = pid;
-    std::atexit([] {
-      if (g_xvfb > 0) kill(g_xvfb, SIGTERM);
-    });
-    return true;
+    if (pid > 0 && !number.empty() && waitpid(pid, &status, WNOHANG) == 0) {
+      setenv("DISPLAY", (":" + number).c_str(), 1);
+      g_xvfb = pid;
+      std::atexit([] {
+        if (g_xvfb > 0) kill(g_xvfb, SIGTERM);
+      });
+      return true;
+    }
+    if (pid > 0) kill(pid, SIGTERM);
   }
   *reason = "no display: set DISPLAY, or install Xvfb (scripts/setup.sh does)";
   return false;
