@@ -65,6 +65,7 @@ nb::dict SummaryDict(const RunSummary& s) {
   d["upright"] = s.upright;
   d["max_trunk_pitch"] = s.max_trunk_pitch;
   d["max_trunk_roll"] = s.max_trunk_roll;
+  d["max_trunk_tilt"] = s.max_trunk_tilt;
   d["min_com_height"] = s.min_com_height;
   d["mujoco_warnings"] = s.mujoco_warnings;
   d["timed_out"] = s.timed_out;
@@ -212,7 +213,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
       "heading_deg",     "force",           "start_time",     "duration",       "stepping",
       "fell",            "recovered",       "timed_out",      "fall_time",      "steps",
       "crossovers",      "foot_collisions", "first_step_length", "max_com_speed",
-      "max_trunk_pitch", "max_trunk_roll",  "min_com_height", "standing_com_height"};
+      "max_trunk_pitch", "max_trunk_roll",  "max_trunk_tilt", "min_com_height", "standing_com_height"};
   auto* table = new std::vector<double>;
   for (const EnvelopeRun& r : runs) {
     const double row[] = {r.heading_deg,
@@ -231,6 +232,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
                           r.max_com_speed,
                           r.max_trunk_pitch,
                           r.max_trunk_roll,
+                          r.max_trunk_tilt,
                           r.min_com_height,
                           r.standing_com_height};
     table->insert(table->end(), std::begin(row), std::end(row));

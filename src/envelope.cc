@@ -56,6 +56,7 @@ EnvelopeRun RunOne(const EnvelopeSpec& spec, const ControllerConfig& config, dou
   e.max_com_speed = r.max_com_speed;
   e.max_trunk_pitch = r.max_trunk_pitch;
   e.max_trunk_roll = r.max_trunk_roll;
+  e.max_trunk_tilt = r.max_trunk_tilt;
   e.min_com_height = r.min_com_height;
   e.standing_com_height = sim.robot().standing_com_height;
   return e;
@@ -191,14 +192,15 @@ void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
   Check(static_cast<bool>(csv), dir + "/runs.csv: cannot write");
   csv << "heading_deg,force,start_time,duration,stepping,fell,recovered,timed_out,fall_time,"
          "steps,crossovers,foot_collisions,first_step_length,max_com_speed,max_trunk_pitch,"
-         "max_trunk_roll,min_com_height,com_drop\n";
+         "max_trunk_roll,max_trunk_tilt,min_com_height,com_drop\n";
   for (const EnvelopeRun& r : runs)
     csv << fmt::format(
-        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
         r.heading_deg, r.force, r.start_time, r.duration, r.stepping, r.fell, r.recovered,
         r.timed_out, r.fell ? fmt::format("{:.4f}", r.fall_time) : "", r.steps, r.crossovers,
         r.foot_collisions, r.first_step_length, r.max_com_speed, r.max_trunk_pitch,
-        r.max_trunk_roll, r.min_com_height, 1.0 - r.min_com_height / r.standing_com_height);
+        r.max_trunk_roll, r.max_trunk_tilt, r.min_com_height,
+        1.0 - r.min_com_height / r.standing_com_height);
   std::ofstream env(dir + "/envelope.csv");
   Check(static_cast<bool>(env), dir + "/envelope.csv: cannot write");
   env << "heading_deg,stepping,postural\n";
@@ -225,7 +227,7 @@ std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,
                         mode, v.front().first, v.front().second, v[v.size() / 2].first,
                         v.back().first);
     int n = 0, ok = 0;
-    double pitch = 0, roll = 0, drop = 0;
+    double pitch = 0, roll = 0, tilt = 0, drop = 0;
     for (const EnvelopeRun& r : runs) {
       if (r.stepping != stepping) continue;
       ++n;
@@ -233,12 +235,13 @@ std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,
       ++ok;
       pitch = std::max(pitch, r.max_trunk_pitch);
       roll = std::max(roll, r.max_trunk_roll);
+      tilt = std::max(tilt, r.max_trunk_tilt);
       drop = std::max(drop, 1.0 - r.min_com_height / r.standing_com_height);
     }
     line += fmt::format(
         " {0}_recovered={1} {0}_runs={2} {0}_worst_pitch_rad={3:.3f} {0}_worst_roll_rad={4:.3f} "
-        "{0}_worst_com_drop={5:.3f}",
-        mode, ok, n, pitch, roll, drop);
+        "{0}_worst_tilt_rad={5:.3f} {0}_worst_com_drop={6:.3f}",
+        mode, ok, n, pitch, roll, tilt, drop);
   }
   return line;
 }

@@ -325,6 +325,8 @@ void Simulation::EndStep() {
   const Eigen::Vector2d tilt = TrunkTilt();
   summary_.max_trunk_pitch = std::max(summary_.max_trunk_pitch, std::abs(tilt.x()));
   summary_.max_trunk_roll = std::max(summary_.max_trunk_roll, std::abs(tilt.y()));
+  summary_.max_trunk_tilt = std::max(
+      summary_.max_trunk_tilt, std::acos(std::clamp(data_->xmat[9 * robot_.trunk + 8], -1.0, 1.0)));
   summary_.min_com_height = std::min(summary_.min_com_height, state_.com.z());
   summary_.max_root_residual =
       std::max(summary_.max_root_residual, controller_->outputs().root_residual);
@@ -555,6 +557,7 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
   out << fmt::format("  \"max_root_residual\": {:.4f},\n", s.max_root_residual);
   out << fmt::format("  \"max_trunk_pitch\": {:.4f},\n", s.max_trunk_pitch);
   out << fmt::format("  \"max_trunk_roll\": {:.4f},\n", s.max_trunk_roll);
+  out << fmt::format("  \"max_trunk_tilt\": {:.4f},\n", s.max_trunk_tilt);
   out << fmt::format("  \"min_com_height\": {:.4f},\n", s.min_com_height);
   out << fmt::format("  \"mujoco_warnings\": {},\n", s.mujoco_warnings);
   out << fmt::format("  \"timed_out\": {},\n", s.timed_out);

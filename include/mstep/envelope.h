@@ -31,6 +31,7 @@ struct EnvelopeRun {
   double first_step_length = 0;
   double max_com_speed = 0;
   double max_trunk_pitch = 0, max_trunk_roll = 0;  // rad, either way
+  double max_trunk_tilt = 0;                       // rad from vertical, whichever way
   double min_com_height = 0;                       // m
   double standing_com_height = 0;                  // m, for the CoM drop
 };

@@ -47,6 +47,7 @@ struct RunSummary {
   // CoM went (m) over the run.
   double max_trunk_pitch = 0.0;
   double max_trunk_roll = 0.0;
+  double max_trunk_tilt = 0.0;  // the trunk's axis from vertical (rad), whichever way
   double min_com_height = 0.0;
   bool timed_out = false;  // stopped at the scenario's max_wall_time
 };

@@ -376,6 +376,7 @@ class Summary:
     max_root_residual: float
     max_trunk_pitch: float  # rad, either way, over the run
     max_trunk_roll: float
+    max_trunk_tilt: float  # the trunk's axis from vertical, whichever way
     min_com_height: float  # m
     mujoco_warnings: int
     timed_out: bool  # stopped at the scenario's max_wall_time
@@ -406,6 +407,7 @@ class Summary:
             max_root_residual=d["max_root_residual"],
             max_trunk_pitch=d["max_trunk_pitch"],
             max_trunk_roll=d["max_trunk_roll"],
+            max_trunk_tilt=d["max_trunk_tilt"],
             min_com_height=d["min_com_height"],
             mujoco_warnings=d["mujoco_warnings"],
             timed_out=d["timed_out"],
