@@ -91,13 +91,8 @@ TEST(Determinism, SameInputsSameResults) {
   const Scenario s = test::PushScenario(90, 0.5, 30, true, 3.0);
   Simulation a(s), b(s);
   const RunSummary ra = a.Run(), rb = b.Run();
-  ASSERT_EQ(ra.steps.size(), rb.steps.size());
-  for (std::size_t i = 0; i < ra.steps.size(); ++i) {
-    EXPECT_EQ(ra.steps[i].lift_time, rb.steps[i].lift_time);
-    EXPECT_EQ(ra.steps[i].land_pos, rb.steps[i].land_pos);
-  }
-  EXPECT_EQ(ra.final_com, rb.final_com);
-  EXPECT_EQ(ra.fell, rb.fell);
+  ASSERT_GE(ra.steps.size(), 1u);
+  test::ExpectSameRun(ra, rb);
   for (int i = 0; i < a.m()->nq; ++i) EXPECT_EQ(a.d()->qpos[i], b.d()->qpos[i]);
 }
 

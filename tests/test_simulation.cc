@@ -164,13 +164,7 @@ TEST(Simulation, ACallersOwnLoopGivesTheSameRunBitForBit) {
   caller.FinishControl();
   const RunSummary b = caller.Summary();
   ASSERT_GE(a.steps.size(), 1u);
-  ASSERT_EQ(a.steps.size(), b.steps.size());
-  for (std::size_t i = 0; i < a.steps.size(); ++i) {
-    EXPECT_EQ(a.steps[i].lift_time, b.steps[i].lift_time);
-    EXPECT_EQ(a.steps[i].land_pos, b.steps[i].land_pos);
-  }
-  EXPECT_EQ(a.final_com, b.final_com);
-  EXPECT_EQ(a.recovered, b.recovered);
+  test::ExpectSameRun(a, b);
   ASSERT_EQ(own.log_rows().size(), caller.log_rows().size());
   for (std::size_t i = 0; i < own.log_rows().size(); ++i) {
     const double x = own.log_rows()[i], y = caller.log_rows()[i];

@@ -45,6 +45,18 @@ inline Scenario PushScenario(double force, double duration, double heading_deg, 
   return s;
 }
 
+// Two runs that must be the same, bit for bit: their steps and where they end.
+inline void ExpectSameRun(const RunSummary& a, const RunSummary& b) {
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_EQ(a.steps[i].lift_time, b.steps[i].lift_time) << "step " << i;
+    EXPECT_EQ(a.steps[i].land_pos, b.steps[i].land_pos) << "step " << i;
+  }
+  EXPECT_EQ(a.final_com, b.final_com);
+  EXPECT_EQ(a.fell, b.fell);
+  EXPECT_EQ(a.recovered, b.recovered);
+}
+
 // Fails the current test on any MuJoCo warning.
 inline void ExpectNoMujocoWarnings(const mjData* d) {
   for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(d->warning[i].number, 0) << "MuJoCo warning " << i;
