@@ -33,7 +33,16 @@ std::string MujocoMessage(const char* msg) {
 
 int CliMain(int argc, const char* const* argv, bool parse_only) {
   // MuJoCo's messages on one line each; its errors (which end the process)
-  // exit with 2, as bad input does.
+  // exit with 2, as bad input does. The handlers before are put back on
+  // return, for a caller in the same process (the Python package).
+  struct RestoreHandlers {
+    void (*warning)(const char*) = mju_user_warning;
+    void (*error)(const char*) = mju_user_error;
+    ~RestoreHandlers() {
+      mju_user_warning = warning;
+      mju_user_error = error;
+    }
+  } restore;
   mju_user_warning = [](const char* msg) {
     fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessage(msg));
   };
