@@ -12,6 +12,7 @@
 #include "mstep/config.h"
 #include "mstep/momentum_controller.h"
 #include "mstep/robot.h"
+#include "mstep/stepping_geometry.h"
 
 namespace mstep {
 
@@ -29,15 +30,6 @@ struct PhaseSignals {
   bool touchdown = false;    // swing foot touched the ground after lifting off
   bool recovered = false;    // back inside: preparatory phase abandoned
 };
-
-// Which foot swings toward `target` (the target indicator, at the
-// preparatory phase's start): the farther one (Sec. III-B), or with
-// side_step, for a target beside the stance beyond a foot, that foot (a side
-// step) -- unless it was `last_swing` (the step just taken), when the other
-// follows it.
-Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
-                     const Eigen::Vector2d& target, bool side_step,
-                     const Side* last_swing = nullptr);
 
 // The one transition function of the phase machine.
 Phase NextPhase(Phase current, const PhaseSignals& signals);
@@ -86,50 +78,6 @@ struct ControllerTelemetry {
   bool detour_active = false;     // the swing foot is steered around the support foot
   bool crossover = false;         // the step lands across the support foot (its own swing gains)
 };
-
-// Collision avoidance (Sec. III-D): moves s_des out of the isosceles
-// triangle with base 2 L_0 at the support foot's centre, height L_d along the
-// line from the swing foot's ground point through it. Returns true if moved.
-bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
-                        double ld, Eigen::Vector2d* s_des);
-
-// The swing foot's path around the support foot (extends Sec. III-D): the
-// swing sole's centre keeps out of a box about the support sole's centre,
-// aligned with its heading, of half extents `half_size` (the sole's length
-// and width plus a clearance: inside it the two soles would overlap). If the
-// straight line from the swing foot to its target crosses the box, `via` is
-// set to the corner of the box on the shortest way round (or, if the corner
-// is nearer than `lookahead`, to the point `lookahead` from the swing foot on
-// the line through it, when that line stays clear of the box), and true
-// returned.
-bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& target,
-                         const Eigen::Vector2d& support, const Eigen::Vector2d& support_forward,
-                         const Eigen::Vector2d& half_size, double lookahead, Eigen::Vector2d* via);
-
-// Where the swing sole's centre keeps out of, about the support sole's centre
-// and along its heading, both soles heading the same way (extends Sec.
-// III-D). Behind and beside the support foot: where the soles would overlap.
-// In front: where the swing sole would hit the support shank, for in front of
-// the shank it passes over the support toes, its sole `height` above the
-// support sole's (the ankle's height). Each edge is `clearance` further out.
-struct KeepOut {
-  double back = 0.0, front = 0.0;  // along the support foot's x (m; back < 0 < front)
-  double half_width = 0.0;         // to either side (m)
-  double height = 0.0;             // above the support sole, passing over it (m)
-};
-KeepOut SupportKeepOut(const FootModel& support, const FootModel& swing, double clearance);
-
-// Whether a swing sole centred at `swing` is clear of the support sole (the
-// two would not overlap, both heading along `support_forward`). If not,
-// `spot` is where it is clear: straight out across the support sole's nearer
-// edge, `clearance` beyond; if so, `spot` is `swing`.
-bool ClearOfSupportSole(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
-                        const Eigen::Vector2d& support_forward, const FootModel& support_foot,
-                        const FootModel& swing_foot, double clearance, Eigen::Vector2d* spot);
-
-// s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
-Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
-                                  double L);
 
 class Controller {
  public:

@@ -1,0 +1,242 @@
+// The stepping geometry: which foot swings, the collision-avoidance triangle,
+// the swing foot's way round the support foot, the keep-out box, where a sole
+// over the support foot is planted, and s_proj.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mstep/stepping_geometry.h"
+
+namespace mstep {
+namespace {
+
+TEST(SwingFoot, ThePapersFartherFootOrASideStepAheadOfTheStance) {
+  const Eigen::Vector2d left(0, 0.09), right(0, -0.09);
+  // The paper: the foot farther from the target swings, crossing over for a
+  // target beside the stance.
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, 0.3}, false), Side::kRight);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.3, 0.02}, false), Side::kRight);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.3, -0.02}, false), Side::kLeft);
+  // Side steps: a target ahead and beyond the left foot, the left foot steps out.
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, 0.3}, true), Side::kLeft);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, -0.3}, true), Side::kRight);
+  // ... unless it has just done so: then the right foot follows.
+  const Side last = Side::kLeft;
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.1, 0.3}, true, &last), Side::kRight);
+  // Behind the stance, or within it, the paper's rule (a rear crossover has room).
+  EXPECT_EQ(ChooseSwingFoot(left, right, {-0.1, 0.3}, true), Side::kRight);
+  EXPECT_EQ(ChooseSwingFoot(left, right, {0.3, 0.02}, true), Side::kRight);
+  // The stance turned: its own axes (the feet side by side along x, facing -y).
+  EXPECT_EQ(ChooseSwingFoot({0.09, 0}, {-0.09, 0}, {0.3, -0.1}, true), Side::kLeft);
+}
+
+TEST(CollisionAvoidance, MovesTargetsOutOfTheTriangleOnly) {
+  // Swing foot at the right (y = -0.2), support at the origin; triangle
+  // pointing left (+y) with half base 0.1 and height 0.3.
+  const Eigen::Vector2d swing(0, -0.2), support(0, 0);
+  Eigen::Vector2d s(0.0, 0.15);  // straight across: inside
+  EXPECT_TRUE(AvoidFootCollision(swing, support, 0.1, 0.3, &s));
+  // Now on the boundary: on a side edge, not the base.
+  const double edge = std::abs(s.x()) - 0.1 * (1 - s.y() / 0.3);
+  EXPECT_NEAR(edge, 0.0, 1e-9);
+  EXPECT_GT(s.y(), 0.0);
+  Eigen::Vector2d far(0.3, 0.15);  // ahead: outside, untouched
+  EXPECT_FALSE(AvoidFootCollision(swing, support, 0.1, 0.3, &far));
+  EXPECT_EQ(far, Eigen::Vector2d(0.3, 0.15));
+  Eigen::Vector2d beyond(0.0, 0.35);  // past the apex: outside
+  EXPECT_FALSE(AvoidFootCollision(swing, support, 0.1, 0.3, &beyond));
+  Eigen::Vector2d ahead(0.05, 0.05);  // inside, nearer the front edge: moves forward
+  EXPECT_TRUE(AvoidFootCollision(swing, support, 0.1, 0.3, &ahead));
+  EXPECT_GT(ahead.x(), 0.05);
+}
+
+// Is a point strictly inside the box |x| < hx, |y| < hy about `c`, axis-aligned?
+bool InsideBox(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eigen::Vector2d& half) {
+  return std::abs(p.x() - c.x()) < half.x() && std::abs(p.y() - c.y()) < half.y();
+}
+
+// Does the straight segment a-b pass through the box (sampled finely)?
+bool PathEntersBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                   const Eigen::Vector2d& half) {
+  for (int i = 0; i <= 1000; ++i)
+    if (InsideBox(a + (b - a) * (i / 1000.0), c, half)) return true;
+  return false;
+}
+
+TEST(SwingDetour, LeavesAPathBesideTheSupportFootAlone) {
+  // A forward step of the left foot 0.18 m beside the right foot: the soles
+  // (0.22 x 0.09, 2 cm clearance) never overlap on the way.
+  const Eigen::Vector2d support(0, -0.09), fwd(1, 0), half(0.24, 0.11);
+  Eigen::Vector2d via;
+  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {0.5, 0.09}, support, fwd, half, 0.0, &via));
+  // Behind the support foot, going away from it.
+  EXPECT_FALSE(DetourAroundSupport({0, 0.09}, {-0.4, 0.2}, support, fwd, half, 0.0, &via));
+}
+
+TEST(SwingDetour, SendsACrossoverRoundACornerOfTheSupportFoot) {
+  // Right foot crossing to the left of the left foot, straight through it.
+  const Eigen::Vector2d support(0, 0.09), fwd(1, 0), half(0.24, 0.11);
+  const Eigen::Vector2d swing(0.05, -0.09), target(0.05, 0.35);
+  ASSERT_TRUE(PathEntersBox(swing, target, support, half));
+  Eigen::Vector2d via;
+  ASSERT_TRUE(DetourAroundSupport(swing, target, support, fwd, half, 0.0, &via));
+  // A corner of the box, reached without entering it; the nearer (front) side.
+  EXPECT_NEAR(std::abs(via.x() - support.x()), half.x(), 1e-12);
+  EXPECT_NEAR(std::abs(via.y() - support.y()), half.y(), 1e-12);
+  EXPECT_GT(via.x(), support.x());
+  const Eigen::Vector2d inner = half - Eigen::Vector2d::Constant(0.011);
+  EXPECT_FALSE(PathEntersBox(swing, via, support, inner));
+  // Following the detour, tick after tick, reaches the target without ever
+  // putting the sole inside the box.
+  Eigen::Vector2d p = swing;
+  for (int i = 0; i < 400 && (p - target).norm() > 1e-3; ++i) {
+    Eigen::Vector2d goal = target;
+    if (DetourAroundSupport(p, target, support, fwd, half, 0.0, &via)) goal = via;
+    const Eigen::Vector2d d = goal - p;
+    p += d.norm() > 0.005 ? Eigen::Vector2d(0.005 * d.normalized()) : d;
+    ASSERT_FALSE(InsideBox(p, support, inner)) << "step " << i << " at " << p.transpose();
+  }
+  EXPECT_LT((p - target).norm(), 1e-3);
+}
+
+TEST(SwingDetour, AimingPastTheCornerStaysClearOfTheSupportFoot) {
+  // Near a corner, the aim is 0.1 m ahead on the line through it: a foot that
+  // moves a fraction of the way to its aim each tick (as under a PD law) keeps
+  // its speed round the corner, never entering the box, and arrives.
+  const Eigen::Vector2d support(0, 0.09), fwd(1, 0), half(0.24, 0.11);
+  const Eigen::Vector2d target(0.05, 0.35);
+  const Eigen::Vector2d inner = half - Eigen::Vector2d::Constant(0.011);
+  Eigen::Vector2d p(0.05, -0.09), via;
+  bool aimed_past = false;
+  int ticks = 0;
+  for (; ticks < 2000 && (p - target).norm() > 1e-3; ++ticks) {
+    Eigen::Vector2d goal = target;
+    if (DetourAroundSupport(p, target, support, fwd, half, 0.1, &via)) {
+      goal = via;
+      const Eigen::Vector2d off = (via - support).cwiseAbs();
+      const bool corner =
+          std::abs(off.x() - half.x()) < 1e-9 && std::abs(off.y() - half.y()) < 1e-9;
+      aimed_past |= !corner;
+    }
+    p += 0.05 * (goal - p);
+    ASSERT_FALSE(InsideBox(p, support, inner)) << "tick " << ticks << " at " << p.transpose();
+  }
+  EXPECT_TRUE(aimed_past);
+  EXPECT_LT((p - target).norm(), 1e-3);
+}
+
+TEST(SwingDetour, FollowsTheSupportFootsHeading) {
+  // The same crossover, support foot turned 90 degrees: the box turns too.
+  const Eigen::Vector2d support(0, 0), fwd(0, 1), half(0.24, 0.11);
+  Eigen::Vector2d via;
+  // Along the foot (its x is world y): a path 0.2 m to the side is clear ...
+  EXPECT_FALSE(DetourAroundSupport({0.2, -0.5}, {0.2, 0.5}, support, fwd, half, 0.0, &via));
+  // ... one 0.05 m to the side is not.
+  ASSERT_TRUE(DetourAroundSupport({0.05, -0.5}, {0.05, 0.5}, support, fwd, half, 0.0, &via));
+  EXPECT_NEAR(std::abs(via.x()), half.y(), 1e-12);
+  EXPECT_NEAR(std::abs(via.y()), half.x(), 1e-12);
+}
+
+TEST(SwingDetour, TargetsTooCloseOrFeetAlreadyOverlappingAreHandled) {
+  const Eigen::Vector2d support(0, 0), fwd(1, 0), half(0.24, 0.11);
+  Eigen::Vector2d via;
+  // A target on the support foot itself: nothing a detour can do.
+  EXPECT_FALSE(DetourAroundSupport({0, -0.5}, {0.05, 0.0}, support, fwd, half, 0.0, &via));
+  // A swing foot already overlapping heads straight out across the long side.
+  ASSERT_TRUE(DetourAroundSupport({0.1, -0.05}, {0.1, 0.5}, support, fwd, half, 0.0, &via));
+  EXPECT_EQ(via, Eigen::Vector2d(0.1, -half.y()));
+}
+
+// Distance between two axis-aligned rectangles (centre, half sizes); 0 if they overlap.
+double RectangleGap(const Eigen::Vector2d& a, const Eigen::Vector2d& ha, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& hb) {
+  const Eigen::Vector2d d = ((a - b).cwiseAbs() - ha - hb).cwiseMax(0.0);
+  return d.norm();
+}
+// Distance from a rectangle to a circle; 0 if they overlap.
+double CircleGap(const Eigen::Vector2d& c, const Eigen::Vector2d& h, const Eigen::Vector2d& o,
+                 double r) {
+  const Eigen::Vector2d nearest = o.cwiseMax(c - h).cwiseMin(c + h);
+  return std::max(0.0, (o - nearest).norm() - r);
+}
+
+// The keep-out box, checked by the geometry it stands for: a swing sole
+// centred anywhere on its edge is `clear` away from the support sole (behind,
+// beside) and from the support shank (in front, where it passes over the
+// toes); a little inside the edge, it is not. Beside, a shank wider than the
+// sole (the humanoid's: 5 cm radius, 4.5 cm half width) comes nearer by the
+// difference.
+TEST(SwingDetour, KeepOutKeepsTheSwingSoleClearOfTheSupportSoleAndShank) {
+  for (const double radius : {0.03, 0.05}) {
+    FootModel f;  // the humanoid's sole, its centre ahead of and below the ankle
+    f.sole_center = Eigen::Vector3d(0.05, 0, -0.0585);
+    f.length = 0.22;
+    f.width = 0.09;
+    f.shank_radius = radius;
+    const double clear = 0.02;
+    const KeepOut k = SupportKeepOut(f, f, clear);
+    const Eigen::Vector2d h(f.length / 2, f.width / 2);  // both soles' half sizes
+    const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+    const Eigen::Vector2d shank(-f.sole_center.x(), 0.0);  // the ankle, from the sole centre
+    auto sole_gap = [&](const Eigen::Vector2d& c) { return RectangleGap(c, h, zero, h); };
+    auto shank_gap = [&](const Eigen::Vector2d& c) { return CircleGap(c, h, shank, radius); };
+    // A shank wider than the sole comes that much nearer a sole beside it.
+    const double wider = std::max(0.0, radius - f.width / 2);
+    for (int i = 0; i <= 40; ++i) {
+      const double y = -k.half_width + 2 * k.half_width * i / 40.0;
+      const double x = k.back + (k.front - k.back) * i / 40.0;
+      // Behind: clear of the support sole, and so of the shank above it.
+      EXPECT_GE(sole_gap({k.back, y}), clear - 1e-9) << "behind, y " << y;
+      // Beside: clear of the sole; of the shank, but for its extra width.
+      for (const double side : {-1.0, 1.0}) {
+        EXPECT_GE(sole_gap({x, side * k.half_width}), clear - 1e-9) << "beside, x " << x;
+        EXPECT_GE(shank_gap({x, side * k.half_width}), clear - wider - 1e-9) << "beside, x " << x;
+      }
+      // In front: clear of the shank; where the footprints overlap, the sole
+      // passes over the toes (lifted, below).
+      EXPECT_GE(shank_gap({k.front, y}), clear - 1e-9) << "in front, y " << y;
+    }
+    EXPECT_EQ(sole_gap({k.front, 0}), 0.0);  // over the toes
+    // Passing over the toes, the swing sole is `clear` above the ankle.
+    EXPECT_NEAR(k.height - (-f.sole_center.z()), clear, 1e-12);
+    // Tight: 1 mm further in, the clearance is lost.
+    EXPECT_LT(sole_gap({k.back + 0.001, 0}), clear);
+    EXPECT_LT(shank_gap({k.front - 0.001, 0}), clear);
+    EXPECT_LT(sole_gap({0, k.half_width - 0.001}), clear);
+  }
+}
+
+TEST(SwingDetour, ASoleOverTheSupportSoleIsPlantedOutPastItsNearerEdge) {
+  FootModel f;
+  f.length = 0.22;
+  f.width = 0.09;
+  const Eigen::Vector2d support(0, 0.09), fwd(1, 0);
+  Eigen::Vector2d spot;
+  // Beside it, clear: planted where it is.
+  EXPECT_TRUE(ClearOfSupportSole({0.05, -0.01}, support, fwd, f, f, 0.02, &spot));
+  EXPECT_EQ(spot, Eigen::Vector2d(0.05, -0.01));
+  // Over its inner side: out sideways, the soles' long sides 2 cm apart.
+  EXPECT_FALSE(ClearOfSupportSole({0.0, 0.03}, support, fwd, f, f, 0.02, &spot));
+  EXPECT_NEAR(spot.y(), support.y() - f.width - 0.02, 1e-12);
+  EXPECT_NEAR(spot.x(), 0.0, 1e-12);
+  // Over its toes, most of the way past them: on ahead.
+  EXPECT_FALSE(ClearOfSupportSole({0.2, 0.1}, support, fwd, f, f, 0.02, &spot));
+  EXPECT_NEAR(spot.x(), f.length + 0.02, 1e-12);
+  EXPECT_NEAR(spot.y(), 0.1, 1e-12);
+  // The support foot turned: its own axes.
+  EXPECT_FALSE(ClearOfSupportSole({0.03, 0.0}, {0, 0}, {0, 1}, f, f, 0.02, &spot));
+  EXPECT_NEAR(std::abs(spot.x()), f.width + 0.02, 1e-12);
+}
+
+TEST(StepTarget, SprojIsAtLFromTheComTowardSdes) {
+  const Eigen::Vector3d com(0, 0, 0.9), s_des(0.6, 0.1, 0.0);
+  const double L = 0.7;
+  const Eigen::Vector3d p = ProjectStepTarget(com, s_des, L);
+  EXPECT_NEAR((p - com).norm(), L, 1e-12);
+  EXPECT_NEAR((p - com).normalized().dot((s_des - com).normalized()), 1.0, 1e-12);
+  // L shorter than the leg: the foot is held above the ground.
+  EXPECT_GT(p.z(), 0.0);
+}
+
+}  // namespace
+}  // namespace mstep
