@@ -50,6 +50,53 @@ int RunScenario(const Scenario& scenario, const std::string& out_dir) {
   return 0;
 }
 
+std::string DescribeRobotModel(const RobotModel& robot) {
+  const mjModel* m = robot.m();
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  mj_forward(m, d.get());
+  double top = 0;
+  for (int g = 0; g < m->ngeom; ++g)
+    if (m->body_rootid[m->geom_bodyid[g]] == robot.pelvis)
+      top = std::max(top, d->geom_xpos[3 * g + 2] + m->geom_rbound[g]);
+  auto body = [&](int b) { return std::string(mj_id2name(m, mjOBJ_BODY, b)); };
+  std::string out;
+  out += fmt::format("robot: {}\nmjcf: {}\n", robot.description_path, robot.mjcf_path);
+  out += fmt::format("mass: {:.2f} kg\nheight: {:.3f} m (top of its highest geom, standing)\n",
+                     robot.mass, top);
+  out += fmt::format("standing CoM height: {:.3f} m\nnq: {}  nv: {}  nu: {}\n",
+                     robot.standing_com_height, m->nq, robot.nv(), m->nu);
+  out += fmt::format("pelvis: {} (free joint)\ntrunk: {}\n", body(robot.pelvis), body(robot.trunk));
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    out += fmt::format(
+        "{} foot: {}, sole {:.3f} x {:.3f} m centred at ({:.3f}, {:.3f}, {:.3f}) in its frame, "
+        "shank radius {:.3f} m\n",
+        SideName(Side(side)), f.body_name, f.length, f.width, f.sole_center.x(), f.sole_center.y(),
+        f.sole_center.z(), f.shank_radius);
+  }
+  out += fmt::format("leg length: {:.3f} m (hip joint to sole, straight)\nhip height: {:.3f} m\n",
+                     robot.leg_length, robot.standing_hip_height);
+  out += fmt::format("stance: {:.3f} m between the soles' centres\n", robot.default_stance.norm());
+  std::string upper;
+  for (int j = 0; j < m->njnt; ++j) {
+    const int dof = m->jnt_dofadr[j];
+    if (std::find(robot.upper_body_dofs.begin(), robot.upper_body_dofs.end(), dof) !=
+        robot.upper_body_dofs.end())
+      upper += (upper.empty() ? "" : ", ") + std::string(mj_id2name(m, mjOBJ_JOINT, j));
+  }
+  out += fmt::format("upper body: {} ({} dofs)\n", upper.empty() ? "none" : upper,
+                     robot.upper_body_dofs.size());
+  double lo = 1e300, hi = 0;
+  for (int j = 6; j < robot.nv(); ++j) {
+    lo = std::min(lo, robot.torque_limit[j]);
+    hi = std::max(hi, robot.torque_limit[j]);
+  }
+  out += fmt::format("actuators: {} motors, one per actuated dof; torque limits {:g} to {:g} N m\n",
+                     m->nu, lo, hi);
+  return out;
+}
+
 void Require(bool ok, const std::string& what) {
   if (!ok) throw Error(what);
 }

@@ -15,6 +15,9 @@ namespace mstep {
 // and push) are checked, and runs nothing.
 int CliMain(int argc, const char* const* argv, bool parse_only = false);
 
+// mstep check: what mstep found in a robot description, as text.
+std::string DescribeRobotModel(const RobotModel& robot);
+
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);
 

@@ -126,6 +126,10 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   sweep->add_option("--out", out_dir, "Output folder")->required();
 
   BenchOptions bench_options;
+  std::string check_robot;
+  auto* check = app.add_subcommand("check", "Load a robot description and print what mstep found");
+  check->add_option("robot", check_robot, "Robot description YAML (default: the humanoid)");
+
   auto* bench = app.add_subcommand("bench", "Time the controller tick against mj_step");
   bench->add_flag("--json", bench_options.json, "Print JSON");
   bench->add_option("--samples", bench_options.samples, "States timed");
@@ -169,6 +173,14 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       if (!priority.empty()) ParsePriority(priority, "push: --priority");
       s.options.priority = priority;
       return parse_only ? 0 : RunScenario(s, out_dir);
+    }
+    if (*check) {
+      const std::string path = check_robot.empty() ? DefaultRobotPath() : check_robot;
+      Require(fs::is_regular_file(path), "check: file not found: " + path);
+      const RobotModel robot = LoadRobot(path);
+      if (parse_only) return 0;
+      fmt::print("{}", DescribeRobotModel(robot));
+      return 0;
     }
     if (parse_only) return 0;  // what follows runs, plots, renders or opens windows
     if (*bench) return RunBench(bench_options);

@@ -71,6 +71,25 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("fly", "mstep: error:");
 }
 
+TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
+  const mstep::test::CliResult r = RunCli("check " MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* found : {"mass: 56.00 kg", "nv: 39", "nu: 33", "pelvis: pelvis (free joint)",
+                            "trunk: chest", "left foot: foot_left, sole 0.220 x 0.090 m",
+                            "right foot: foot_right", "upper body: waist, chest, neck",
+                            "33 motors"})
+    EXPECT_NE(r.out.find(found), std::string::npos) << found << " in\n" << r.out;
+  // A robot that cannot be used: exit 2, one line saying why.
+  const std::string bad = mstep::test::TempDir() + "/no_pelvis.yaml";
+  std::ofstream(bad) << "mjcf: " MSTEP_SOURCE_DIR "/models/humanoid56.xml\ndefault_pose_key: stand\n"
+                        "pelvis: hips\ntrunk: chest\nfeet: {left: {body: foot_left, sole_size: [0.2, 0.1]},"
+                        " right: {body: foot_right, sole_size: [0.2, 0.1]}}\n";
+  const mstep::test::CliResult no = RunCli("check " + bad);
+  EXPECT_EQ(no.code, 2) << no.out;
+  EXPECT_NE(no.out.find("pelvis: no body named 'hips'"), std::string::npos) << no.out;
+  EXPECT_EQ(no.out.find('\n'), no.out.size() - 1) << no.out;
+}
+
 TEST(Cli, BenchPrintsJson) {
   const mstep::test::CliResult r = RunCli("bench --json --samples 200");
   ASSERT_EQ(r.code, 0) << r.out;
