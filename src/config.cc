@@ -199,13 +199,7 @@ ControllerConfig LoadControllerConfig(const std::string& path,
       start = dot + 1;
     }
   }
-  return WithYamlErrors(path, [&] {
-    YamlLoader loader(root, path);
-    ControllerConfig config;
-    Serialize(&loader, &config);
-    loader.Finish();
-    return config;
-  });
+  return LoadStrict<ControllerConfig>(root, path);
 }
 
 namespace {
@@ -217,13 +211,7 @@ std::string Resolve(const std::string& path, const std::string& relative_to) {
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
-  Scenario s = WithYamlErrors(path, [&] {
-    YamlLoader loader(LoadYamlFile(path), path);
-    Scenario loaded;
-    Serialize(&loader, &loaded);
-    loader.Finish();
-    return loaded;
-  });
+  Scenario s = LoadStrict<Scenario>(LoadYamlFile(path), path);
   if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
@@ -251,10 +239,7 @@ std::string Emit(const T& value) {
 std::string ToYaml(const ControllerConfig& config) { return Emit(config); }
 
 void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
-  YamlLoader loader(YAML::Load(Emit(scenario)), name);
-  Scenario checked;
-  Serialize(&loader, &checked);
-  loader.Finish();
+  LoadStrict<Scenario>(YAML::Load(Emit(scenario)), name);  // the loader's checks, on its text
   if (!scenario.options.priority.empty())
     ParsePriority(scenario.options.priority, name + ": options.priority");
   for (const std::string* f : {&scenario.robot, &scenario.controller}) {

@@ -117,13 +117,7 @@ int BodyId(const mjModel* m, const std::string& name, const std::string& file,
 
 // Reads and checks a robot description file.
 RobotDescription ReadDescription(const std::string& file) {
-  RobotDescription desc = WithYamlErrors(file, [&] {
-    YamlLoader loader(LoadYamlFile(file), file);
-    RobotDescription loaded;
-    Serialize(&loader, &loaded);
-    loader.Finish();
-    return loaded;
-  });
+  RobotDescription desc = LoadStrict<RobotDescription>(LoadYamlFile(file), file);
   for (auto [key, value] : {std::pair{"mjcf", &desc.mjcf},
                             {"default_pose_key", &desc.default_pose_key},
                             {"pelvis", &desc.pelvis},

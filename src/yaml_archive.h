@@ -258,6 +258,19 @@ auto WithYamlErrors(const std::string& file, F f) -> decltype(f()) {
   }
 }
 
+// A T from a YAML node, strictly: every key known, every value checked; any
+// error an Error naming the file.
+template <class T>
+T LoadStrict(const YAML::Node& node, const std::string& file) {
+  return WithYamlErrors(file, [&] {
+    YamlLoader loader(node, file);
+    T value;
+    Serialize(&loader, &value);
+    loader.Finish();
+    return value;
+  });
+}
+
 // Loads a YAML file, turning parse errors into one-line Errors.
 inline YAML::Node LoadYamlFile(const std::string& path) {
   try {
