@@ -98,7 +98,11 @@ void Controller::SteppingInputs(const RobotState& s) {
   const FootState& sup = s.foot(support);
   MomentumInputs& in = inputs_;
   in.priority = config_.stepping_priority;
-  in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s, Eigen::Vector3d::Zero());
+  // k_d: the paper's 0 for the body as a whole, but the upper body turning
+  // back to its default pose (as in postural balance): with the momentum met
+  // exactly, k_d = 0 leaves a trunk that a swing has bent bent.
+  in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s,
+                                         UprightAngularMomentum(robot_, s, config_.momentum));
 
   // r*_Gd over the middle of the feet and l_d = l horizontally (eq. 3-6): the
   // momentum the push gave is accepted, not damped. The paper holds the
