@@ -71,6 +71,7 @@ stepping:                    # Sec. III-IV
   crossover_swing_kd: 63.25    # = 2√kp
   crossover_swing_max_acc: 0   # m/s² (0: unbounded)
   side_step: false             # a target beside the stance, beyond a foot, is stepped to by that foot (a side step); the paper (false) swings the farther foot, which crosses over
+  crossover_behind: true       # a crossover leaves the avoidance triangle by its rear edge and lands behind the support foot, so the swing foot passes behind the support heel, where there is room; in front (the paper's nearer edge, false) it passes between the support shank and toes, where the legs tangle
   hold_step_side: false        # decide before the lift whether the step crosses over the support foot, and hold it through the swing: otherwise s_des can flip from one side of the support foot to the other in mid-air
   settle_time: 0.05            # after touchdown, before deciding to step again (s); searched (was 0.15): against a strong push the next step must follow at once, or the CoM runs past the front foot before the rear foot lifts
   recovery_time: 0.6969        # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet; searched (was 0.45)

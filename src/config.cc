@@ -88,6 +88,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("crossover_swing_kd", &c->crossover_swing_kd, Bound::kNonNegative);
   a->Visit("crossover_swing_max_acc", &c->crossover_swing_max_acc, Bound::kNonNegative);
   a->Visit("hold_step_side", &c->hold_step_side);
+  a->Visit("crossover_behind", &c->crossover_behind);
   a->Visit("side_step", &c->side_step);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);

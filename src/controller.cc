@@ -82,10 +82,15 @@ void Controller::StepTarget(const RobotState& s) {
     if (!crossover_ && d < w) s_des += (w - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;
+  // A crossover lands behind the support foot, not in front: the swing foot
+  // then goes round the support heel, where there is room, rather than
+  // between the support shank and toes, where the legs tangle.
+  const Eigen::Vector2d behind = -s.foot(support).rotation.col(0).head<2>();
+  const bool rear = crossover_ && config_.stepping.crossover_behind;
   telemetry_.avoidance_active =
       options_.collision_avoidance &&
       AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, config_.stepping.l0,
-                         config_.stepping.ld, &s_des);
+                         config_.stepping.ld, &s_des, rear ? &behind : nullptr);
   telemetry_.s_des = s_des;
   telemetry_.has_step_target = true;
   telemetry_.crossover = crossover_;

@@ -44,7 +44,7 @@ Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d
 }  // namespace
 
 bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
-                        double ld, Eigen::Vector2d* s_des) {
+                        double ld, Eigen::Vector2d* s_des, const Eigen::Vector2d* side) {
   const Eigen::Vector2d axis = support - swing;
   if (axis.norm() < 1e-9 || l0 <= 0 || ld <= 0) return false;
   const Eigen::Vector2d u = axis.normalized();
@@ -60,7 +60,12 @@ bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
   // foot's own side, where the foot would strike the support foot's heel/toe).
   Eigen::Vector2d best = ClosestOnSegment(*s_des, tri[1], tri[2]);
   const Eigen::Vector2d other = ClosestOnSegment(*s_des, tri[2], tri[0]);
-  if ((other - *s_des).squaredNorm() < (best - *s_des).squaredNorm()) best = other;
+  if (side) {
+    // The edge whose middle lies further toward `side`.
+    if ((tri[0] - tri[1]).dot(*side) > 0) best = other;
+  } else if ((other - *s_des).squaredNorm() < (best - *s_des).squaredNorm()) {
+    best = other;
+  }
   *s_des = best;
   return true;
 }

@@ -50,6 +50,29 @@ TEST(CollisionAvoidance, MovesTargetsOutOfTheTriangleOnly) {
   EXPECT_GT(ahead.x(), 0.05);
 }
 
+TEST(CollisionAvoidance, CanLeaveByTheEdgeOnAGivenSide) {
+  // The same triangle; a target inside it, nearer its front edge, sent out
+  // by the rear edge (behind: -x), onto that edge and no further than needed.
+  const Eigen::Vector2d swing(0, -0.2), support(0, 0), behind(-1, 0), ahead_dir(1, 0);
+  Eigen::Vector2d s(0.02, 0.1);
+  ASSERT_TRUE(AvoidFootCollision(swing, support, 0.1, 0.3, &s, &behind));
+  EXPECT_LT(s.x(), 0.0);
+  EXPECT_NEAR(-s.x() - 0.1 * (1 - s.y() / 0.3), 0.0, 1e-9);  // on the rear edge
+  // Its nearest point: the rear edge's normal through the target.
+  const Eigen::Vector2d edge = Eigen::Vector2d(0, 0.3) - Eigen::Vector2d(-0.1, 0);
+  EXPECT_NEAR((s - Eigen::Vector2d(0.02, 0.1)).dot(edge), 0.0, 1e-9);
+  // Asked for the front, the same target leaves by the front edge, as the
+  // paper's nearest-edge rule does.
+  Eigen::Vector2d f(0.02, 0.1), nearest(0.02, 0.1);
+  ASSERT_TRUE(AvoidFootCollision(swing, support, 0.1, 0.3, &f, &ahead_dir));
+  ASSERT_TRUE(AvoidFootCollision(swing, support, 0.1, 0.3, &nearest));
+  EXPECT_GT(f.x(), 0.0);
+  EXPECT_LT((f - nearest).norm(), 1e-12);
+  // Outside the triangle nothing moves, whatever the side.
+  Eigen::Vector2d out(0.3, 0.15);
+  EXPECT_FALSE(AvoidFootCollision(swing, support, 0.1, 0.3, &out, &behind));
+}
+
 // Is a point strictly inside the box |x| < hx, |y| < hy about `c`, axis-aligned?
 bool InsideBox(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eigen::Vector2d& half) {
   return std::abs(p.x() - c.x()) < half.x() && std::abs(p.y() - c.y()) < half.y();

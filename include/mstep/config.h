@@ -126,6 +126,9 @@ struct SteppingConfig {
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.25, crossover_swing_max_acc = 0.0;
   bool hold_step_side = false;    // crossover or not decided before the lift, then held
+  // A crossover's s_des leaves the avoidance triangle by its rear edge, so the
+  // foot passes behind the support heel (the paper: by the nearer edge).
+  bool crossover_behind = true;
   // Which foot swings. The paper: the one farther from the target (a target
   // beside the stance makes a crossover). With side_step, a target beside the
   // stance, beyond the near foot, is stepped to by the near foot (a side step).

@@ -24,9 +24,12 @@ Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
 
 // Collision avoidance (Sec. III-D): moves s_des out of the isosceles
 // triangle with base 2 L_0 at the support foot's centre, height L_d along the
-// line from the swing foot's ground point through it. Returns true if moved.
+// line from the swing foot's ground point through it, to the nearest point
+// of its two long edges (the paper) or, given `side`, to the nearest point of
+// the edge that lies toward `side` (a direction in the ground plane).
+// Returns true if moved.
 bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
-                        double ld, Eigen::Vector2d* s_des);
+                        double ld, Eigen::Vector2d* s_des, const Eigen::Vector2d* side = nullptr);
 
 // The swing foot's path around the support foot (extends Sec. III-D): the
 // swing sole's centre keeps out of a box about the support sole's centre,
