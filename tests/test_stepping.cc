@@ -154,6 +154,32 @@ TEST(Stepping, SidewaysPushRecoveredWithACrossoverStep) {
   EXPECT_GT(r.summary.final_com.y() - r.summary.initial_com.y(), 0.2);
 }
 
+TEST(Stepping, AForwardDiagonalCrossoverPassesBehindTheSupportHeel) {
+  // 90 N for 0.5 s at 75° (forward and to the left). The right foot crosses
+  // over the left. It lands behind the left foot, so it passes round the left
+  // heel; by the paper's nearer edge of the avoidance triangle it would land
+  // in front and pass between the left shank and toes, where the legs tangle.
+  const SteppingRun r = Push(90, 75);
+  EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
+  ASSERT_GE(r.summary.steps.size(), 1u);
+  const StepRecord& first = r.summary.steps[0];
+  const Eigen::Vector2d left = r.summary.initial_feet[Index(Side::kLeft)];
+  EXPECT_EQ(first.foot, Side::kRight);
+  EXPECT_TRUE(first.crossover);
+  EXPECT_GT(first.land_pos.y(), left.y() + 0.05);  // across the left foot
+  EXPECT_LT(first.land_pos.x(), left.x() - 0.05);  // and behind it
+  EXPECT_LE(r.summary.steps.size(), 2u);
+
+  const Scenario push = test::PushScenario(90, 0.5, 75, true, 5.0);
+  ControllerConfig front = LoadControllerConfig(push.controller);
+  front.stepping.crossover_behind = false;
+  const RunSummary f = Simulation(push, front).Run();
+  EXPECT_FALSE(f.recovered);
+  ASSERT_GE(f.steps.size(), 1u);
+  EXPECT_GT(f.steps[0].land_pos.x(), left.x());  // landed in front of the left foot
+  RecordProperty("steps_with_front_crossover", std::to_string(f.steps.size()));
+}
+
 TEST(Stepping, DiagonalPushSeveralStepsThenStandingStill) {
   // The paper's Fig. 10a: 120 N for 0.5 s at 45°; one step is not enough.
   const SteppingRun r = Push(120, 45, true, 6.0);
