@@ -4,6 +4,13 @@
 # "searched" were then refined together by a local search that maximised the
 # 0.5 s pushes recovered in eight directions (README: "How the defaults were
 # chosen"); the earlier hand-chosen value is given.
+#
+# Lengths are given in the robot's own units, which mstep reads off the robot
+# (`mstep check ROBOT.yaml` prints them): the stance width (between the soles'
+# centres, standing), the leg length (hip joint to sole, straight) and the
+# sole length. The same file then fits a robot of another size. Each such
+# value says what it is for humanoid56 (stance 0.18 m, leg 0.804 m, sole 0.22 m),
+# rounded from the metres it was searched in.
 
 momentum:                    # Sec. II, eq. (1)-(2)
   gamma_lp: [40, 40, 40]     # Γ_lp (1/s²): CoM stiffness; ~1 Hz, as in Lee & Goswami's examples
@@ -52,8 +59,8 @@ stepping:                    # Sec. III-IV
   lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
   lift_unload: 1.0             # ... and once the planned load on the swing foot is below 10 % of the weight: a loaded foot cannot lift, and a strong push can send p_l out before the CoM shift of eq. (4) has begun
   max_preparatory_time: 0.2    # s: lift after this long in the preparatory phase regardless; searched (was 0.3)
-  lift_clearance: 0.03748      # m: the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor; searched (was 0.035)
-  alpha: 0.05015               # eq. (4) CoM shift toward the support foot (m): about half the half stance width; searched (was 0.047)
+  lift_clearance: 0.047         # × the leg length (humanoid56: 0.038 m): the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor; searched (as 0.03748 m; was 0.035 m)
+  alpha: 0.56                   # eq. (4) CoM shift toward the support foot, × half the stance width (humanoid56: 0.050 m); searched (as 0.05015 m; was 0.047 m)
   lift_length_scale: 0.8      # paper: L = 80 % of the CoM-support foot distance while lifting
   landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
   land_on_ground: true         # landing: L = ‖r_G - support foot‖ (paper), but at least ‖r_G - s_des‖: with a bent support knee the paper's L leaves the foot above the ground
@@ -61,12 +68,12 @@ stepping:                    # Sec. III-IV
   swing_follows_com: false      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
   max_lift_time: 0.07022      # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air; searched (was 0.08)
   max_landing_time: 0.4465     # s: a landing still in the air after this plants the foot where it is (a sole over the support foot first moves out past its edge); the next step takes the rest; searched (was 0.21)
-  l0: 0.24                     # collision triangle half base (m): sole half width + shank radius + margin; searched (was 0.2)
-  ld: 0.77                     # collision triangle height (m); searched (was 0.8)
-  swing_clearance: 0.018       # m (0: off): with avoidance on, the swing foot goes round the support foot instead of through it, keeping this clear of its sole (behind, beside) and of its shank (in front, passing over the toes); the paper moves s_des only, which leaves the path crossing the support leg; searched (was off)
-  max_step_length: 0.7207     # s_des kept within this of the support foot (m): leg reach; searched (was 0.74)
-  min_step_width: 0.22         # s_des at least this far from the support foot on the swing side (m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs; searched (was 0.15)
-  crossover_depth: 0.0945      # m: s_des this far across the support foot, toward the other side, makes the step a crossover, which lands there; nearer, the foot lands min_step_width on its own side; searched (was 0.11, half the stance width)
+  l0: 1.33                      # collision triangle half base, × the stance width (humanoid56: 0.24 m): sole half width + shank radius + margin; searched (as 0.24 m; was 0.2 m)
+  ld: 0.96                      # collision triangle height, × the leg length (humanoid56: 0.77 m); searched (as 0.77 m; was 0.8 m)
+  swing_clearance: 0.08         # × the sole length (humanoid56: 0.018 m; 0: off): with avoidance on, the swing foot goes round the support foot instead of through it, keeping this clear of its sole (behind, beside) and of its shank (in front, passing over the toes); the paper moves s_des only, which leaves the path crossing the support leg; searched (as 0.018 m; was off)
+  max_step_length: 0.9          # s_des kept within this of the support foot, × the leg length (humanoid56: 0.72 m): leg reach; searched (as 0.7207 m; was 0.74 m)
+  min_step_width: 1.2            # s_des at least this far from the support foot on the swing side, × the stance width (humanoid56: 0.22 m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs; searched (as 0.22 m; was 0.15 m)
+  crossover_depth: 0.53          # s_des this far across the support foot, × the stance width (humanoid56: 0.095 m), toward the other side, makes the step a crossover, which lands there; nearer, the foot lands min_step_width on its own side; searched (as 0.0945 m; was 0.11 m, half the stance width)
   crossover_swing_kp: 1000     # a crossover's swing foot goes the long way round the support foot, and must be fast about it (at 400, 70 N sideways is lost); searched
   crossover_swing_kd: 63.25    # = 2√kp
   crossover_swing_max_acc: 0   # m/s² (0: unbounded)

@@ -51,6 +51,7 @@ Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
       config_(config),
       options_(options),
       momentum_(robot, config),
+      lengths_(ScaleStepLengths(config.stepping, LengthsOf(robot))),
       gravity_(-robot.m()->opt.gravity[2]) {
   steps_.reserve(64);
   outputs_.qacc.setZero(robot.nv());
@@ -65,20 +66,20 @@ void Controller::StepTarget(const RobotState& s) {
   const Eigen::Vector2d sup = s.foot(support).position.head<2>();
   Eigen::Vector2d s_des = telemetry_.p_target;
   const Eigen::Vector2d reach = s_des - sup;
-  const double max_len = config_.stepping.max_step_length;
+  const double max_len = lengths_.max_step_length;
   if (reach.norm() > max_len) s_des = sup + max_len * reach.normalized();
   // Keep a stance width on the swing foot's own side (a forward push puts
   // s_des on the midline); clearly across the support foot is a crossover
   // step. With hold_step_side, which of the two is decided while preparing
   // and held through the swing, so the target cannot flip from one side of
   // the support foot to the other in mid-air.
-  const double w = config_.stepping.min_step_width;
+  const double w = lengths_.min_step_width;
   if (w > 0) {
     Eigen::Vector2d lateral = s.foot(support).rotation.col(1).head<2>().normalized();
     if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
     const double d = (s_des - sup).dot(lateral);
     if (phase_ == Phase::kPreparatory || !config_.stepping.hold_step_side)
-      crossover_ = d < -config_.stepping.crossover_depth;
+      crossover_ = d < -lengths_.crossover_depth;
     if (!crossover_ && d < w) s_des += (w - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;
@@ -89,8 +90,8 @@ void Controller::StepTarget(const RobotState& s) {
   const bool rear = crossover_ && config_.stepping.crossover_behind;
   telemetry_.avoidance_active =
       options_.collision_avoidance &&
-      AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, config_.stepping.l0,
-                         config_.stepping.ld, &s_des, rear ? &behind : nullptr);
+      AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, lengths_.l0,
+                         lengths_.ld, &s_des, rear ? &behind : nullptr);
   telemetry_.s_des = s_des;
   telemetry_.has_step_target = true;
   telemetry_.crossover = crossover_;
@@ -126,7 +127,7 @@ void Controller::SteppingInputs(const RobotState& s) {
     s_lat.z() = 0;
     s_lat.normalize();
     if (support == Side::kRight) s_lat = -s_lat;
-    r_Gd += c.alpha * s_lat;
+    r_Gd += lengths_.alpha * s_lat;
     in.support = {true, true};
     in.has_swing = false;
     telemetry_.detour_active = false;
@@ -151,10 +152,10 @@ void Controller::SteppingInputs(const RobotState& s) {
     const FootModel& fm = robot_.feet[Index(support)];
     const FootModel& fs = robot_.feet[Index(swing_)];
     const Eigen::Vector2d forward = sup.rotation.col(0).head<2>().normalized();
-    const bool detour_on = options_.collision_avoidance && c.swing_clearance > 0;
+    const bool detour_on = options_.collision_avoidance && lengths_.swing_clearance > 0;
     Eigen::Vector2d clear_spot;
     const bool above_support = !ClearOfSupportSole(sw.position.head<2>(), sup.position.head<2>(),
-                                                   forward, fm, fs, c.swing_clearance, &clear_spot);
+                                                   forward, fm, fs, lengths_.swing_clearance, &clear_spot);
     if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
       const Eigen::Vector2d plant = detour_on ? clear_spot : sw.position.head<2>();
       in.swing_position_d << plant, sup.position.z() - 0.05;
@@ -163,7 +164,7 @@ void Controller::SteppingInputs(const RobotState& s) {
     // alone leaves the straight path to it crossing the support leg.
     telemetry_.detour_active = false;
     if (detour_on) {
-      const KeepOut box = SupportKeepOut(fm, fs, c.swing_clearance);
+      const KeepOut box = SupportKeepOut(fm, fs, lengths_.swing_clearance);
       const Eigen::Vector2d half(0.5 * (box.front - box.back), box.half_width);
       const Eigen::Vector2d center =
           sup.position.head<2>() + 0.5 * (box.front + box.back) * forward;
@@ -178,7 +179,7 @@ void Controller::SteppingInputs(const RobotState& s) {
         in.swing_position_d.z() = std::max(in.swing_position_d.z(), sup.position.z() + box.height);
     }
     // Lift-off first: a sole still on the ground would be dragged by friction.
-    if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + c.lift_clearance)
+    if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + lengths_.lift_clearance)
       in.swing_position_d.head<2>() = sw.position.head<2>();
     // Level sole, heading as the support foot's.
     const Eigen::Vector3d fwd = sup.rotation.col(0);

@@ -6,6 +6,27 @@
 
 namespace mstep {
 
+RobotLengths LengthsOf(const RobotModel& robot) {
+  RobotLengths r;
+  r.stance_width = robot.default_stance.norm();
+  r.leg_length = robot.leg_length;
+  r.sole_length = std::min(robot.feet[0].length, robot.feet[1].length);
+  return r;
+}
+
+StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& r) {
+  StepLengths s;
+  s.alpha = c.alpha * 0.5 * r.stance_width;
+  s.lift_clearance = c.lift_clearance * r.leg_length;
+  s.l0 = c.l0 * r.stance_width;
+  s.ld = c.ld * r.leg_length;
+  s.swing_clearance = c.swing_clearance * r.sole_length;
+  s.max_step_length = c.max_step_length * r.leg_length;
+  s.min_step_width = c.min_step_width * r.stance_width;
+  s.crossover_depth = c.crossover_depth * r.stance_width;
+  return s;
+}
+
 Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
                      const Eigen::Vector2d& target, bool side_step, const Side* last_swing) {
   if (side_step) {

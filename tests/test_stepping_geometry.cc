@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "mstep/stepping_geometry.h"
+#include "test_util.h"
 
 namespace mstep {
 namespace {
@@ -259,6 +260,47 @@ TEST(StepTarget, SprojIsAtLFromTheComTowardSdes) {
   EXPECT_NEAR((p - com).normalized().dot((s_des - com).normalized()), 1.0, 1e-12);
   // L shorter than the leg: the foot is held above the ground.
   EXPECT_GT(p.z(), 0.0);
+}
+
+TEST(StepLengths, ScaleWithTheRobotsOwnLengths) {
+  const ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  const RobotModel robot = LoadRobot(test::RobotPath());
+  const RobotLengths own = LengthsOf(robot);
+  EXPECT_NEAR(own.stance_width, 0.18, 1e-3);  // humanoid56's feet, 0.09 m either side
+  EXPECT_NEAR(own.leg_length, robot.leg_length, 0.0);
+  EXPECT_NEAR(own.sole_length, 0.22, 1e-9);
+  const StepLengths m = ScaleStepLengths(config.stepping, own);
+  // The metres these gains were searched in on humanoid56, to the rounding
+  // of the shipped file (2 significant digits: within 3 %).
+  EXPECT_NEAR(m.alpha, 0.05015, 0.03 * 0.05015);
+  EXPECT_NEAR(m.min_step_width, 0.22, 0.03 * 0.22);
+  EXPECT_NEAR(m.crossover_depth, 0.0945, 0.03 * 0.0945);
+  EXPECT_NEAR(m.max_step_length, 0.7207, 0.03 * 0.7207);
+  EXPECT_NEAR(m.l0, 0.24, 0.03 * 0.24);
+  EXPECT_NEAR(m.ld, 0.77, 0.03 * 0.77);
+  EXPECT_NEAR(m.lift_clearance, 0.03748, 0.03 * 0.03748);
+  EXPECT_NEAR(m.swing_clearance, 0.018, 0.03 * 0.018);
+  // A robot twice the size in every length steps twice as far.
+  RobotLengths big = own;
+  big.stance_width *= 2;
+  big.leg_length *= 2;
+  big.sole_length *= 2;
+  const StepLengths b = ScaleStepLengths(config.stepping, big);
+  EXPECT_NEAR(b.alpha, 2 * m.alpha, 1e-12);
+  EXPECT_NEAR(b.min_step_width, 2 * m.min_step_width, 1e-12);
+  EXPECT_NEAR(b.crossover_depth, 2 * m.crossover_depth, 1e-12);
+  EXPECT_NEAR(b.max_step_length, 2 * m.max_step_length, 1e-12);
+  EXPECT_NEAR(b.l0, 2 * m.l0, 1e-12);
+  EXPECT_NEAR(b.ld, 2 * m.ld, 1e-12);
+  EXPECT_NEAR(b.lift_clearance, 2 * m.lift_clearance, 1e-12);
+  EXPECT_NEAR(b.swing_clearance, 2 * m.swing_clearance, 1e-12);
+  // A wider stance alone moves only the lateral lengths.
+  RobotLengths wide = own;
+  wide.stance_width *= 2;
+  const StepLengths w = ScaleStepLengths(config.stepping, wide);
+  EXPECT_NEAR(w.min_step_width, 2 * m.min_step_width, 1e-12);
+  EXPECT_EQ(w.max_step_length, m.max_step_length);
+  EXPECT_EQ(w.ld, m.ld);
 }
 
 }  // namespace

@@ -105,8 +105,11 @@ struct SteppingConfig {
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
   double lift_unload = 1.0;  // lift once the swing foot's planned load is below this × m g (1: off)
   double max_preparatory_time = 0.2;  // ... or after this long (s)
-  double lift_clearance = 0.03748;    // the sole rises this high before moving toward s_proj (m)
-  double alpha = 0.05015;             // CoM shift toward the support foot, eq. 4 (m)
+  // Lengths are in units of the robot's own (see StepLengths): the stance
+  // width w (between the soles' centres, standing), the leg length L_leg (hip
+  // joint to sole, straight) and the sole length.
+  double lift_clearance = 0.047;      // the sole rises this high before moving toward s_proj (× L_leg)
+  double alpha = 0.56;                // CoM shift toward the support foot, eq. 4 (× w/2)
   double lift_length_scale = 0.8;     // paper: L = 80 % while lifting
   double landing_distance = 0.02;     // paper: 2 cm to s_proj
   double max_lift_time = 0.07022;     // or this long in the lifting phase (s)
@@ -114,14 +117,14 @@ struct SteppingConfig {
   bool land_on_ground = true;         // landing: L at least reaches s_des on the ground
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
   bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
-  double l0 = 0.24;                   // collision avoidance: half base of the triangle (m)
-  double ld = 0.77;                   // collision avoidance: height of the triangle (m)
-  // The swing sole keeps this clear of the support sole and shank (m; 0: off).
-  double swing_clearance = 0.018;
-  double max_step_length = 0.7207;  // s_des is kept this close to the support foot (m)
-  double min_step_width = 0.22;     // s_des kept this far to the swing foot's side (m)
-  // s_des this far across the support foot makes a crossover step (m).
-  double crossover_depth = 0.0945;
+  double l0 = 1.33;                   // collision avoidance: half base of the triangle (× w)
+  double ld = 0.96;                   // collision avoidance: height of the triangle (× L_leg)
+  // The swing sole keeps this clear of the support sole and shank (× sole length; 0: off).
+  double swing_clearance = 0.08;
+  double max_step_length = 0.9;  // s_des is kept this close to the support foot (× L_leg)
+  double min_step_width = 1.2;   // s_des kept this far to the swing foot's side (× w)
+  // s_des this far across the support foot makes a crossover step (× w).
+  double crossover_depth = 0.53;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.25, crossover_swing_max_acc = 0.0;

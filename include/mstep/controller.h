@@ -108,6 +108,7 @@ class Controller {
   ControllerConfig config_;
   ControlOptions options_;
   MomentumController momentum_;
+  StepLengths lengths_;  // the stepping gains' lengths for this robot (m)
   MomentumInputs inputs_;
   MomentumOutputs outputs_;
   ControllerTelemetry telemetry_;

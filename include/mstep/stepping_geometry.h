@@ -6,9 +6,32 @@
 
 #include <Eigen/Core>
 
+#include "mstep/config.h"
 #include "mstep/robot.h"
 
 namespace mstep {
+
+// The robot's own lengths that the stepping gains are given in.
+struct RobotLengths {
+  double stance_width = 0.0;  // between the soles' centres, standing (m)
+  double leg_length = 0.0;    // hip joint to sole, straight (m)
+  double sole_length = 0.0;   // the shorter of the two soles (m)
+};
+RobotLengths LengthsOf(const RobotModel& robot);
+
+// The stepping controller's lengths in metres, for a robot of these lengths:
+// each gain of SteppingConfig that is a length times its unit.
+struct StepLengths {
+  double alpha = 0.0;            // × w/2 (eq. 4)
+  double lift_clearance = 0.0;   // × L_leg
+  double l0 = 0.0;               // × w (Sec. III-D)
+  double ld = 0.0;               // × L_leg
+  double swing_clearance = 0.0;  // × sole length
+  double max_step_length = 0.0;  // × L_leg
+  double min_step_width = 0.0;   // × w
+  double crossover_depth = 0.0;  // × w
+};
+StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& robot);
 
 // How far ahead of the swing foot a detour aims while going round a corner (m).
 inline constexpr double kDetourLookahead = 0.1;

@@ -125,7 +125,7 @@ class ControllerConfig:
         return dict(self._overrides)
 
     def with_values(self, values: Mapping[str, Any]) -> "ControllerConfig":
-        """A copy with dotted keys replaced, e.g. ``{"stepping.alpha": 0.06}``."""
+        """A copy with dotted keys replaced, e.g. ``{"stepping.alpha": 0.6}``."""
         return ControllerConfig(self._path, {**self._overrides, **values})
 
     def to_yaml(self) -> str:
@@ -155,7 +155,7 @@ def load_config(path: PathLike | None = None, overrides: Mapping[str, Any] | Non
                 ) -> ControllerConfig:
     """Loads a controller config (default: the paper's, ``config/paper.yaml``).
 
-    ``overrides`` replaces dotted keys: ``{"stepping.alpha": 0.06}``. Unknown
+    ``overrides`` replaces dotted keys: ``{"stepping.alpha": 0.6}``. Unknown
     keys and bad values raise ``ValueError``; a missing file ``FileNotFoundError``.
     """
     return ControllerConfig(_path(path), overrides)
