@@ -27,7 +27,7 @@ contact:                     # stage 1: admissible contact forces
 tasks:                       # stage 2: secondary objectives (weights relative to momentum)
   momentum_weight: 1.0
   upper_body_weight: 2.5     # default upper-body pose (the paper: upper body holds its pose); searched (was 2.0)
-  swing_foot_weight: 524.9     # swing foot to T_d; searched (was 420)
+  swing_foot_weight: 520       # swing foot to T_d; searched (524.9, rounded; was 420)
   posture_weight: 0.3        # pull of every joint to the default pose (null space); searched (was 0.05): a firmer posture keeps the legs from drifting between fast successive steps
   pelvis_weight: 12          # pelvis upright, heading free: keeps the trunk up under angular priority; searched (was 10)
   leg_twist_weight: 1        # the swing leg's twist about the vertical (hip and ankle) held at the default pose (0: off): the swivel is redundant with the swing-foot task, and left free it can drift to the joint limits in a fast swing and the foot spins; searched
@@ -40,11 +40,11 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   pelvis_kd: 20
   leg_twist_kp: 100
   leg_twist_kd: 20
-  swing_kp: 422.4            # swing foot: reaches s_proj in ~0.3 s without overshoot; a slower swing lets a stronger push carry the foot farther (Fig. 9); searched (was 400)
-  swing_kd: 41.11            # = 2√kp, critically damped
+  swing_kp: 420              # swing foot: reaches s_proj in ~0.3 s without overshoot; a slower swing lets a stronger push carry the foot farther (Fig. 9); searched (422.4, rounded; was 400)
+  swing_kd: 41               # = 2√kp, critically damped
   swing_rot_kp: 150
   swing_rot_kd: 25
-  swing_max_acc: 88.38       # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded); searched (was 67)
+  swing_max_acc: 88          # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded); searched (88.38, rounded; was 67)
   contact_kp: 0              # a_c = K_p (n × z) turns a support sole that rolls onto an edge back flat (0: off); searched (was 100; 100 recovers the same pushes)
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
 
@@ -66,8 +66,8 @@ stepping:                    # Sec. III-IV
   land_on_ground: true         # landing: L = ‖r_G - support foot‖ (paper), but at least ‖r_G - s_des‖: with a bent support knee the paper's L leaves the foot above the ground
   leg_use: 0.85                # the CoM height target while stepping lets both legs reach across the stride to s_des at this fraction of their length (paper: current height; ours must drop for a long step); searched (was 0.95): lower, the swing foot reaches the ground ahead of a CoM vaulting over the support leg
   swing_follows_com: false      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
-  max_lift_time: 0.07022      # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air; searched (was 0.08)
-  max_landing_time: 0.4465     # s: a landing still in the air after this plants the foot where it is (a sole over the support foot first moves out past its edge); the next step takes the rest; searched (was 0.21)
+  max_lift_time: 0.07         # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air; searched (0.07022, rounded; was 0.08)
+  max_landing_time: 0.45       # s: a landing still in the air after this plants the foot where it is (a sole over the support foot first moves out past its edge); the next step takes the rest; searched (0.4465, rounded; was 0.21)
   l0: 1.33                      # collision triangle half base, × the stance width (humanoid56: 0.24 m): sole half width + shank radius + margin; searched (as 0.24 m; was 0.2 m)
   ld: 0.96                      # collision triangle height, × the leg length (humanoid56: 0.77 m); searched (as 0.77 m; was 0.8 m)
   swing_clearance: 0.08         # × the sole length (humanoid56: 0.018 m; 0: off): with avoidance on, the swing foot goes round the support foot instead of through it, keeping this clear of its sole (behind, beside) and of its shank (in front, passing over the toes); the paper moves s_des only, which leaves the path crossing the support leg; searched (as 0.018 m; was off)
@@ -75,10 +75,10 @@ stepping:                    # Sec. III-IV
   min_step_width: 1.2            # s_des at least this far from the support foot on the swing side, × the stance width (humanoid56: 0.22 m), unless clearly across it (a crossover): without it a forward push lands the foot on the midline and the next step crosses the legs; searched (as 0.22 m; was 0.15 m)
   crossover_depth: 0.53          # s_des this far across the support foot, × the stance width (humanoid56: 0.095 m), toward the other side, makes the step a crossover, which lands there; nearer, the foot lands min_step_width on its own side; searched (as 0.0945 m; was 0.11 m, half the stance width)
   crossover_swing_kp: 1000     # a crossover's swing foot goes the long way round the support foot, and must be fast about it (at 400, 70 N sideways is lost); searched
-  crossover_swing_kd: 63.25    # = 2√kp
+  crossover_swing_kd: 63       # = 2√kp
   crossover_swing_max_acc: 0   # m/s² (0: unbounded)
   side_step: false             # a target beside the stance, beyond a foot, is stepped to by that foot (a side step); the paper (false) swings the farther foot, which crosses over
   crossover_behind: true       # a crossover leaves the avoidance triangle by its rear edge and lands behind the support foot, so the swing foot passes behind the support heel, where there is room; in front (the paper's nearer edge, false) it passes between the support shank and toes, where the legs tangle
   hold_step_side: false        # decide before the lift whether the step crosses over the support foot, and hold it through the swing: otherwise s_des can flip from one side of the support foot to the other in mid-air
   settle_time: 0.05            # after touchdown, before deciding to step again (s); searched (was 0.15): against a strong push the next step must follow at once, or the CoM runs past the front foot before the rear foot lifts
-  recovery_time: 0.6969        # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet; searched (was 0.45)
+  recovery_time: 0.7           # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet; searched (0.6969, rounded; was 0.45)

@@ -75,7 +75,7 @@ struct ContactConfig {
 struct TaskConfig {
   double momentum_weight = 1.0;
   double upper_body_weight = 2.5;
-  double swing_foot_weight = 524.9;
+  double swing_foot_weight = 520.0;
   double posture_weight = 0.3;
   double pelvis_weight = 12.0;    // pelvis upright, heading free
   double leg_twist_weight = 1.0;  // legs' twist dofs held at the default pose
@@ -84,9 +84,9 @@ struct TaskConfig {
   double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
   double pelvis_kp = 100.0, pelvis_kd = 20.0;
   double leg_twist_kp = 100.0, leg_twist_kd = 20.0;
-  double swing_kp = 422.4, swing_kd = 41.11;         // swing foot position
+  double swing_kp = 420.0, swing_kd = 41.0;         // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
-  double swing_max_acc = 88.38;  // bound on the swing foot's desired acceleration (m/s²)
+  double swing_max_acc = 88.0;  // bound on the swing foot's desired acceleration (m/s²)
   double contact_kp = 0.0;       // a_c: support soles turned back flat (0: off)
   double contact_kd = 20.0;      // a_c = -K v_c against soft-contact drift
 };
@@ -112,8 +112,8 @@ struct SteppingConfig {
   double alpha = 0.56;                // CoM shift toward the support foot, eq. 4 (× w/2)
   double lift_length_scale = 0.8;     // paper: L = 80 % while lifting
   double landing_distance = 0.02;     // paper: 2 cm to s_proj
-  double max_lift_time = 0.07022;     // or this long in the lifting phase (s)
-  double max_landing_time = 0.4465;   // then the foot is planted where it is (s)
+  double max_lift_time = 0.07;        // or this long in the lifting phase (s)
+  double max_landing_time = 0.45;     // then the foot is planted where it is (s)
   bool land_on_ground = true;         // landing: L at least reaches s_des on the ground
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
   bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
@@ -127,7 +127,7 @@ struct SteppingConfig {
   double crossover_depth = 0.53;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
-  double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.25, crossover_swing_max_acc = 0.0;
+  double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.0, crossover_swing_max_acc = 0.0;
   bool hold_step_side = false;    // crossover or not decided before the lift, then held
   // A crossover's s_des leaves the avoidance triangle by its rear edge, so the
   // foot passes behind the support heel (the paper: by the nearer edge).
@@ -137,7 +137,7 @@ struct SteppingConfig {
   // stance, beyond the near foot, is stepped to by the near foot (a side step).
   bool side_step = false;
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
-  double recovery_time = 0.6969;  // after a touchdown, balance keeps the stepping priority (s)
+  double recovery_time = 0.7;     // after a touchdown, balance keeps the stepping priority (s)
 };
 
 // The whole controller: what config/paper.yaml holds.
