@@ -272,6 +272,22 @@ def test_the_example_runs_headless(tmp_path):
     assert "recovered" in done.stdout and out.stat().st_size > 10_000
 
 
+def test_jittering_no_gain_keeps_every_recovery_and_some_jitter_moves_results():
+    # Scale 0: each draw is the defaults, so every recovery is kept (the runs
+    # are deterministic). Scale 0.3 on the same pushes: some recovery is lost
+    # or gained, so the draws did reach the controller.
+    script = ROOT / "examples" / "jitter_gains.py"
+    common = ["--headings", "0,90", "--forces", "90,130", "--workers", "2"]
+    none = subprocess.run([sys.executable, str(script), "--draws", "2", "--scale", "0", *common],
+                          capture_output=True, text=True, timeout=600)
+    assert none.returncode == 0, none.stderr
+    assert "kept_share=1.000" in none.stdout
+    strong = subprocess.run([sys.executable, str(script), "--draws", "3", "--scale", "0.3",
+                             *common], capture_output=True, text=True, timeout=600)
+    assert strong.returncode == 0, strong.stderr
+    assert float(strong.stdout.rsplit("kept_share=", 1)[1]) < 1.0
+
+
 def test_a_run_folder_holds_exactly_what_ran(tmp_path):
     # The scenario's priority override is in controller.yaml; every number
     # reads back as the same double: running the folder's files again gives
