@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "mstep/envelope.h"
 #include "test_util.h"
 
 namespace mstep {
@@ -202,6 +203,27 @@ TEST(Stepping, DiagonalPushWithoutAvoidanceStrikesTheSupportLeg) {
   RecordProperty("fell_without_avoidance", without.fell ? "true" : "false");
   RecordProperty("foot_collisions_without", std::to_string(without.foot_collisions));
   RecordProperty("foot_collisions_with", std::to_string(with.foot_collisions));
+}
+
+TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {
+  // 8 headings 45° apart, between the 15° grid the defaults were chosen on,
+  // pushes started at 1.1 s (the search used 1.0 s): 60, 70 and 80 N for
+  // 0.5 s are all recovered, and every 80 N push is recovered by stepping.
+  // The weakest of these headings gives way at 100 N.
+  EnvelopeSpec spec;
+  spec.headings_deg.clear();
+  for (int i = 0; i < 8; ++i) spec.headings_deg.push_back(22.5 + 45.0 * i);
+  spec.forces = {60, 70, 80};
+  spec.start_times = {1.1};
+  spec.stepping = {true};
+  spec.workers = 2;
+  const std::vector<EnvelopeRun> runs = RunEnvelope(spec);
+  ASSERT_EQ(runs.size(), 24u);
+  for (const EnvelopeRun& r : runs) {
+    EXPECT_TRUE(r.recovered) << r.heading_deg << "° " << r.force << " N";
+    EXPECT_FALSE(r.fell) << r.heading_deg << "° " << r.force << " N";
+    if (r.force == 80) EXPECT_GE(r.steps, 1) << r.heading_deg << "°";
+  }
 }
 
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
