@@ -94,9 +94,15 @@ void Simulation::Init() {
   box_released_.assign(scenario_.boxes.size(), false);
 
   leg_of_body_.assign(m->nbody, {false, false});
-  for (int side = 0; side < 2; ++side)
+  foot_of_body_.assign(m->nbody, -1);
+  for (int side = 0; side < 2; ++side) {
     for (int b = robot_.feet[side].body; b > 0 && b != robot_.pelvis; b = m->body_parentid[b])
       leg_of_body_[b][side] = true;
+    for (int b : robot_.feet[side].bodies) {
+      leg_of_body_[b][side] = true;
+      foot_of_body_[b] = side;
+    }
+  }
   applied_.assign(6 * m->nbody, 0.0);
 }
 
@@ -222,14 +228,15 @@ void Simulation::MeasureContacts() {
           (leg_of_body_[b2][sw] && leg_of_body_[b1][st]))
         legs_touch = true;
     }
+    // A contact of the ground with any body of a foot is the foot's.
+    const int other = b1 == 0 ? b2 : b2 == 0 ? b1 : 0;
     for (int side = 0; side < 2; ++side) {
-      const int foot = robot_.feet[side].body;
-      if (!((b1 == foot && b2 == 0) || (b2 == foot && b1 == 0))) continue;
+      if (other <= 0 || foot_of_body_[other] != side) continue;
       double f6[6];
       mj_contactForce(m, d, c, f6);
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);
       Eigen::Vector3d f = frame.transpose() * Eigen::Vector3d(f6[0], f6[1], f6[2]);
-      if (b1 == foot) f = -f;  // the force on the foot
+      if (b1 == other) f = -f;  // the force on the foot
       measured_[side].force += f;
       fz[side] += f.z();
       moment[side] += f.z() * Eigen::Vector2d(con.pos[0], con.pos[1]);
@@ -260,7 +267,7 @@ void Simulation::DetectFall() {
     const int b2 = m->geom_bodyid[d->contact[c].geom2];
     const int other = b1 == 0 ? b2 : b2 == 0 ? b1 : -1;
     if (other <= 0 || m->body_rootid[other] != robot_.pelvis) continue;
-    if (other != robot_.feet[0].body && other != robot_.feet[1].body) body = other;
+    if (foot_of_body_[other] < 0) body = other;
   }
   const bool low = d->xpos[3 * robot_.pelvis + 2] < 0.6 * robot_.standing_pelvis_height;
   if (body >= 0 || low) {

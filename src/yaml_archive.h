@@ -93,6 +93,13 @@ class YamlLoader {
       value->push_back(e.Scalar());
     }
   }
+  void Visit(const char* key, std::vector<double>* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (!n.IsSequence()) Fail(key, "expected a list of numbers, got " + Text(n));
+    value->clear();
+    for (const auto& e : n) value->push_back(ToNumber(e, key));
+  }
   // A nested struct with its own Serialize().
   template <class T>
   auto Visit(const char* key, T* value)

@@ -162,6 +162,7 @@ class Simulation {
   Eigen::Vector2d cop_ = Eigen::Vector2d::Zero();
   Eigen::Vector3d push_force_ = Eigen::Vector3d::Zero();
   std::vector<std::array<bool, 2>> leg_of_body_;  // body -> {left leg, right leg}
+  std::vector<int> foot_of_body_;  // per body: the foot (side) it belongs to, -1 if none
   bool in_collision_ = false;
   int fall_body_ = -1;
   RunSummary summary_;

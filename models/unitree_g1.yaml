@@ -1,0 +1,9 @@
+# Unitree G1 (29 dof) from MuJoCo Menagerie: pip install 'mstep[menagerie]' (scripts/setup.sh does).
+# Its position servos become torque motors at the joints' actuatorfrcrange; the soles are found
+# from the feet's collision spheres; the standing pose is computed (knees bent by knee_bend).
+mjcf: menagerie:unitree_g1/g1.xml
+pelvis: pelvis
+trunk: torso_link
+feet:
+  left: {body: left_ankle_roll_link}
+  right: {body: right_ankle_roll_link}

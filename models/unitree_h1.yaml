@@ -1,0 +1,9 @@
+# Unitree H1 from MuJoCo Menagerie: pip install 'mstep[menagerie]' (scripts/setup.sh does).
+# The soles are found from the feet's collision capsules; the standing pose is computed (knees
+# bent by knee_bend); a floor is added (h1.xml has none).
+mjcf: menagerie:unitree_h1/h1.xml
+pelvis: pelvis
+trunk: torso_link
+feet:
+  left: {body: left_ankle_link}
+  right: {body: right_ankle_link}
