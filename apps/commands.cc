@@ -60,23 +60,41 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     if (m->body_rootid[m->geom_bodyid[g]] == robot.pelvis)
       top = std::max(top, d->geom_xpos[3 * g + 2] + m->geom_rbound[g]);
   auto body = [&](int b) { return std::string(mj_id2name(m, mjOBJ_BODY, b)); };
+  auto dof_joint = [&](int dof) {
+    const char* n = mj_id2name(m, mjOBJ_JOINT, m->dof_jntid[dof]);
+    return n ? std::string(n) : "#" + std::to_string(m->dof_jntid[dof]);
+  };
   std::string out;
-  out += fmt::format("robot: {}\nmjcf: {}\n", robot.description_path, robot.mjcf_path);
+  out += fmt::format("robot: {}\nmjcf: {}{}\n", robot.description_path, robot.mjcf_path,
+                     robot.floor_added ? " (it has no floor: mstep adds one)" : "");
   out += fmt::format("mass: {:.2f} kg\nheight: {:.3f} m (top of its highest geom, standing)\n",
                      robot.mass, top);
   out += fmt::format("standing CoM height: {:.3f} m\nnq: {}  nv: {}  nu: {}\n",
                      robot.standing_com_height, m->nq, robot.nv(), m->nu);
+  out += fmt::format("timestep: {:g} s\n", m->opt.timestep);
   out += fmt::format("pelvis: {} (free joint)\ntrunk: {}\n", body(robot.pelvis), body(robot.trunk));
+  out += fmt::format("standing pose: {}\n", robot.default_pose_source);
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
+    std::string bodies;
+    for (int b : f.bodies)
+      if (b != f.body) bodies += ", " + body(b);
     out += fmt::format(
-        "{} foot: {}, sole {:.3f} x {:.3f} m centred at ({:.3f}, {:.3f}, {:.3f}) in its frame, "
+        "{} foot: {}{}, sole {:.3f} x {:.3f} m centred at ({:.3f}, {:.3f}, {:.3f}) in its frame, "
         "shank radius {:.3f} m\n",
-        SideName(Side(side)), f.body_name, f.length, f.width, f.sole_center.x(), f.sole_center.y(),
-        f.sole_center.z(), f.shank_radius);
+        SideName(Side(side)), f.body_name, bodies.empty() ? "" : " (with" + bodies.substr(1) + ")",
+        f.length, f.width, f.sole_center.x(), f.sole_center.y(), f.sole_center.z(),
+        f.shank_radius);
+    out += fmt::format("  sole {}{}\n", f.sole_source,
+                       f.sole_rotation.isIdentity() ? ""
+                                                    : "; the foot frame is rotated from the sole's");
+    out += fmt::format("  knee: {}\n", robot.knee_dofs[side] >= 0
+                                           ? dof_joint(robot.knee_dofs[side])
+                                           : std::string("not found"));
   }
   out += fmt::format("leg length: {:.3f} m (hip joint to sole, straight)\nhip height: {:.3f} m\n",
                      robot.leg_length, robot.standing_hip_height);
+  out += fmt::format("hip width: {:.3f} m between the hip joints\n", robot.hip_width);
   out += fmt::format("stance: {:.3f} m between the soles' centres\n", robot.default_stance.norm());
   std::string upper;
   for (int j = 0; j < m->njnt; ++j) {
@@ -89,12 +107,40 @@ std::string DescribeRobotModel(const RobotModel& robot) {
                      robot.upper_body_dofs.size());
   double lo = 1e300, hi = 0;
   for (int j = 6; j < robot.nv(); ++j) {
+    if (robot.torque_limit[j] == 0) continue;
     lo = std::min(lo, robot.torque_limit[j]);
     hi = std::max(hi, robot.torque_limit[j]);
   }
   out += fmt::format("actuators: {} motors, one per actuated dof; torque limits {:g} to {:g} N m\n",
                      m->nu, lo, hi);
+  if (!robot.converted_actuators.empty()) {
+    out += fmt::format("converted to torque motors: {}\n", robot.converted_actuators.size());
+    for (const std::string& a : robot.converted_actuators) out += "  " + a + "\n";
+  }
+  for (const std::string& j : robot.unactuated_joints)
+    out += fmt::format("warning: joint {} has no actuator: it stays passive\n", j);
   return out;
+}
+
+std::string StandPoseText(const RobotModel& robot, const Eigen::VectorXd& qpos, double knee_bend,
+                          bool yaml) {
+  std::string values;
+  for (int i = 0; i < qpos.size(); ++i) values += fmt::format("{}{}", i ? " " : "", qpos[i]);
+  if (yaml) {
+    std::string list = values;
+    for (char& c : list)
+      if (c == ' ') c = ',';
+    return fmt::format(
+        "# mstep stand-pose {}: soles flat on the floor, CoM over their middle, knees bent {:g} "
+        "rad.\n# Name this file in the description: stand_pose: FILE\nrobot: {}\nknee_bend: "
+        "{:g}\nqpos: [{}]\n",
+        robot.description_path, knee_bend, robot.description_path, knee_bend, list);
+  }
+  return fmt::format(
+      "<!-- mstep stand-pose {}: soles flat on the floor, CoM over their middle, knees bent {:g} "
+      "rad. Put it in the MJCF and name it in the description: default_pose_key: mstep_stand -->\n"
+      "<keyframe>\n  <key name=\"mstep_stand\" qpos=\"{}\"/>\n</keyframe>\n",
+      robot.description_path, knee_bend, values);
 }
 
 void Require(bool ok, const std::string& what) {

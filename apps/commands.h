@@ -18,6 +18,11 @@ int CliMain(int argc, const char* const* argv, bool parse_only = false);
 // mstep check: what mstep found in a robot description, as text.
 std::string DescribeRobotModel(const RobotModel& robot);
 
+// mstep stand-pose: a standing pose as an MJCF <keyframe> snippet, or (yaml)
+// as the YAML file a description's stand_pose names.
+std::string StandPoseText(const RobotModel& robot, const Eigen::VectorXd& qpos, double knee_bend,
+                          bool yaml);
+
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);
 

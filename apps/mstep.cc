@@ -130,6 +130,17 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   auto* check = app.add_subcommand("check", "Load a robot description and print what mstep found");
   check->add_option("robot", check_robot, "Robot description YAML (default: the humanoid)");
 
+  std::string stand_robot, stand_out;
+  double knee_bend = -1;
+  bool stand_yaml = false;
+  auto* stand_pose = app.add_subcommand(
+      "stand-pose", "A standing pose for a robot: soles flat, CoM over them, knees bent");
+  stand_pose->add_option("robot", stand_robot, "Robot description YAML")->required();
+  stand_pose->add_option("--knee-bend", knee_bend, "Knee bend (rad; default: the description's)");
+  stand_pose->add_flag("--yaml", stand_yaml, "Print the YAML a description's stand_pose names");
+  stand_pose->add_option("--out", stand_out,
+                         "Write it to FILE: .xml an MJCF <keyframe>, otherwise YAML");
+
   auto* bench = app.add_subcommand("bench", "Time the controller tick against mj_step");
   bench->add_flag("--json", bench_options.json, "Print JSON");
   bench->add_option("--samples", bench_options.samples, "States timed");
@@ -180,6 +191,26 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       const RobotModel robot = LoadRobot(path);
       if (parse_only) return 0;
       fmt::print("{}", DescribeRobotModel(robot));
+      return 0;
+    }
+    if (*stand_pose) {
+      Require(fs::is_regular_file(stand_robot), "stand-pose: file not found: " + stand_robot);
+      Require(knee_bend < 0 || std::isfinite(knee_bend),
+              "stand-pose: --knee-bend: expected a finite number >= 0");
+      const RobotModel robot = LoadRobot(stand_robot);
+      const double bend = knee_bend >= 0 ? knee_bend : robot.knee_bend;
+      const Eigen::VectorXd qpos = ComputeStandingPose(robot, bend, robot.default_qpos);
+      if (parse_only) return 0;
+      const bool xml = !stand_out.empty() && fs::path(stand_out).extension() == ".xml";
+      const std::string text = StandPoseText(robot, qpos, bend, !xml && (stand_yaml || !stand_out.empty()));
+      if (stand_out.empty()) {
+        fmt::print("{}", text);
+        return 0;
+      }
+      std::ofstream out(stand_out);
+      Require(static_cast<bool>(out << text), "stand-pose: --out: cannot write " + stand_out);
+      fmt::print("{}: standing pose of {} ({})\n", stand_out, stand_robot,
+                 xml ? "an MJCF <keyframe>" : "YAML for the description's stand_pose");
       return 0;
     }
     if (parse_only) return 0;  // what follows runs, plots, renders or opens windows

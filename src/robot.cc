@@ -802,6 +802,14 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     int n = m->jnt_type[j] == mjJNT_BALL ? 3 : m->jnt_type[j] == mjJNT_FREE ? 6 : 1;
     for (int k = 0; k < n; ++k) robot.upper_body_dofs.push_back(m->jnt_dofadr[j] + k);
   }
+  if (desc.upper_body_joints.empty()) {
+    // By default, every joint of the robot that is in neither leg.
+    std::vector<int> legs = LegDofs(m, robot.feet[0].body, robot.pelvis);
+    for (int dof : LegDofs(m, robot.feet[1].body, robot.pelvis)) legs.push_back(dof);
+    for (int dof = 6; dof < nv_robot; ++dof)
+      if (std::find(legs.begin(), legs.end(), dof) == legs.end())
+        robot.upper_body_dofs.push_back(dof);
+  }
 
   for (int s = 0; s < 2; ++s) robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.pelvis);
   robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);

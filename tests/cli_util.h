@@ -13,8 +13,10 @@ struct CliResult {
   std::string out;  // stdout and stderr
 };
 
-inline CliResult RunCli(const std::string& args) {
-  const std::string cmd = std::string(MSTEP_BINARY) + " " + args + " 2>&1";
+// env: VAR=value assignments for the command, if any.
+inline CliResult RunCli(const std::string& args, const std::string& env = "") {
+  const std::string cmd =
+      (env.empty() ? "" : "env " + env + " ") + std::string(MSTEP_BINARY) + " " + args + " 2>&1";
   CliResult r{0, ""};
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];

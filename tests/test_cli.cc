@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -88,6 +89,76 @@ TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
   EXPECT_EQ(no.code, 2) << no.out;
   EXPECT_NE(no.out.find("pelvis: no body named 'hips'"), std::string::npos) << no.out;
   EXPECT_EQ(no.out.find('\n'), no.out.size() - 1) << no.out;
+}
+
+// Menagerie's Unitree G1 and H1: what mstep check finds in their short descriptions.
+TEST(Cli, CheckFindsTheMenagerieRobots) {
+  const struct {
+    const char* robot;
+    std::vector<std::string> found;
+  } robots[] = {
+      {"unitree_g1",
+       {"nv: 35  nu: 29", "pelvis: pelvis (free joint)", "trunk: torso_link",
+        "left foot: left_ankle_roll_link, sole 0.170 x 0.060 m",
+        "sole from the lowest points of 4 geoms of left_ankle_roll_link",
+        "right foot: right_ankle_roll_link", "knee: left_knee_joint",
+        "standing pose: computed: soles flat, CoM over their middle, knees bent 0.3 rad",
+        "upper body: waist_yaw_joint, waist_roll_joint, waist_pitch_joint, left_shoulder_pitch_joint",
+        "converted to torque motors: 29", "left_knee_joint: position servo -> motor, ±139 N m",
+        "(it has no floor: mstep adds one)", "hip width: 0.129 m"}},
+      {"unitree_h1",
+       {"nv: 25  nu: 19", "pelvis: pelvis (free joint)", "trunk: torso_link",
+        "left foot: left_ankle_link, sole 0.175 x 0.060 m",
+        "sole from the lowest points of 3 geoms of left_ankle_link", "right foot: right_ankle_link",
+        "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors"}},
+  };
+  for (const auto& robot : robots) {
+    const mstep::test::CliResult r =
+        RunCli(std::string("check " MSTEP_SOURCE_DIR "/models/") + robot.robot + ".yaml");
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const std::string& found : robot.found)
+      EXPECT_NE(r.out.find(found), std::string::npos) << found << " in\n" << r.out;
+    EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  }
+  // Without the models: exit 2, one line saying what to install.
+  const std::string empty = Temp("no_menagerie");
+  std::filesystem::create_directories(empty);
+  const mstep::test::CliResult no =
+      RunCli("check " MSTEP_SOURCE_DIR "/models/unitree_g1.yaml", "MSTEP_MENAGERIE_DIR=" + empty);
+  EXPECT_EQ(no.code, 2) << no.out;
+  EXPECT_NE(no.out.find("unitree_g1.yaml: mjcf: menagerie:unitree_g1/g1.xml: file not found"),
+            std::string::npos)
+      << no.out;
+  EXPECT_EQ(std::count(no.out.begin(), no.out.end(), '\n'), 1) << no.out;
+}
+
+TEST(Cli, StandPoseWritesAKeyframeOrAFileTheDescriptionNames) {
+  const std::string h1 = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
+  const mstep::test::CliResult xml = RunCli("stand-pose " + h1);
+  ASSERT_EQ(xml.code, 0) << xml.out;
+  EXPECT_NE(xml.out.find("<keyframe>\n  <key name=\"mstep_stand\" qpos=\"0 0 1.03"), std::string::npos)
+      << xml.out;
+  const std::string dir = Temp("stand_pose");
+  std::filesystem::create_directories(dir);
+  const mstep::test::CliResult yaml = RunCli("stand-pose " + h1 + " --knee-bend 0.5 --out " + dir + "/h1_stand.yaml");
+  ASSERT_EQ(yaml.code, 0) << yaml.out;
+  // A description naming the file stands in that pose.
+  std::ofstream(dir + "/h1.yaml") << "mjcf: menagerie:unitree_h1/h1.xml\npelvis: pelvis\n"
+                                     "trunk: torso_link\nstand_pose: h1_stand.yaml\n"
+                                     "feet: {left: {body: left_ankle_link}, right: {body: right_ankle_link}}\n";
+  const mstep::test::CliResult check = RunCli("check " + dir + "/h1.yaml");
+  ASSERT_EQ(check.code, 0) << check.out;
+  EXPECT_NE(check.out.find("standing pose: stand_pose " +
+                           std::filesystem::path(dir + "/h1_stand.yaml").lexically_normal().string()),
+            std::string::npos)
+      << check.out;
+  const mstep::RobotModel given = mstep::LoadRobot(dir + "/h1.yaml");
+  mstep::RobotModel computed = mstep::LoadRobot(h1);
+  const Eigen::VectorXd q = mstep::ComputeStandingPose(computed, 0.5, computed.default_qpos);
+  EXPECT_EQ(given.default_qpos, q);
+  const int knee = mstep::test::JointQpos(given, "left_knee");
+  EXPECT_EQ(given.default_qpos[knee], 0.5);
+  EXPECT_EQ(computed.default_qpos[knee], 0.3);
 }
 
 TEST(Cli, BenchPrintsJson) {

@@ -57,6 +57,12 @@ inline void ExpectSameRun(const RunSummary& a, const RunSummary& b) {
   EXPECT_EQ(a.recovered, b.recovered);
 }
 
+// The qpos address of a joint, by name (-1 if none).
+inline int JointQpos(const RobotModel& robot, const char* joint) {
+  const int j = mj_name2id(robot.m(), mjOBJ_JOINT, joint);
+  return j < 0 ? -1 : robot.m()->jnt_qposadr[j];
+}
+
 // Fails the current test on any MuJoCo warning.
 inline void ExpectNoMujocoWarnings(const mjData* d) {
   for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(d->warning[i].number, 0) << "MuJoCo warning " << i;
