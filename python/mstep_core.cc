@@ -335,6 +335,11 @@ NB_MODULE(_core, m) {
       .def_prop_ro("default_qpos", [](const RobotModel& r) { return Eigen::VectorXd(r.default_qpos); })
       .def_prop_ro("standing_com_height", [](const RobotModel& r) { return r.standing_com_height; })
       .def_prop_ro("leg_length", [](const RobotModel& r) { return r.leg_length; })
+      .def_prop_ro("hip_width", [](const RobotModel& r) { return r.hip_width; })
+      .def_prop_ro("default_pose_source", [](const RobotModel& r) { return r.default_pose_source; })
+      .def_prop_ro("converted_actuators", [](const RobotModel& r) { return r.converted_actuators; })
+      .def_prop_ro("unactuated_joints", [](const RobotModel& r) { return r.unactuated_joints; })
+      .def_prop_ro("floor_added", [](const RobotModel& r) { return r.floor_added; })
       .def_prop_ro("pelvis", [](const RobotModel& r) {
         return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis));
       })
@@ -348,11 +353,17 @@ NB_MODULE(_core, m) {
           d["body"] = f.body_name;
           d["sole_center"] = Eigen::Vector3d(f.sole_center);
           d["sole_size"] = Eigen::Vector2d(f.length, f.width);
+          d["sole_rotation"] = Eigen::Matrix3d(f.sole_rotation);
+          d["sole_source"] = f.sole_source;
+          std::vector<std::string> bodies;
+          for (int b : f.bodies) bodies.push_back(mj_id2name(r.m(), mjOBJ_BODY, b));
+          d["bodies"] = bodies;
           feet.append(d);
         }
         return feet;
       });
   m.def("load_robot", [](const std::string& path) { return LoadRobot(path); }, "path"_a);
+  m.def("robot_mjcf_xml", &RobotMjcfXml, "path"_a);
 
   nb::class_<LoopController>(m, "LoopController")
       .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool>(),

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -358,6 +359,32 @@ RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) 
                                     : (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
   return Describe(desc, file, mjcf_path, MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
                   SpecChanges{});
+}
+
+std::string RobotMjcfXml(const std::string& description_path) {
+  const std::string& file = description_path;
+  const RobotDescription desc = ReadDescription(file);
+  const std::string path = ResolveMjcf(desc, file);
+  MjSpecPtr spec = ParseMjcf(path);
+  SpecChanges changes;
+  PrepareSpec(spec.get(), desc, path, &changes);
+  // Assets found from anywhere: the folders as absolute paths.
+  const fs::path dir = fs::absolute(path).parent_path();
+  for (mjString* folder : {spec->compiler.meshdir, spec->compiler.texturedir})
+    mjs_setString(folder, (dir / mjs_getString(folder)).lexically_normal().string().c_str());
+  MjModelPtr m(mj_compile(spec.get(), nullptr));
+  if (!m) throw Error(path + ": MuJoCo cannot load the model: " + OneLine(mjs_getError(spec.get())));
+  char error[1000] = "";
+  std::string xml(1 << 20, '\0');
+  for (;;) {
+    const int n = mj_saveXMLString(spec.get(), xml.data(), static_cast<int>(xml.size()), error,
+                                   sizeof(error));
+    if (n == 0) break;
+    if (n < 0) throw Error(path + ": MuJoCo cannot write the model as MJCF: " + OneLine(error));
+    xml.assign(n + 1, '\0');
+  }
+  xml.resize(std::strlen(xml.c_str()));
+  return xml;
 }
 
 std::string MenagerieDir() {
@@ -895,8 +922,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     if (m->actuator_gaintype[a] != mjGAIN_FIXED || m->actuator_biastype[a] != mjBIAS_NONE ||
         m->actuator_dyntype[a] != mjDYN_NONE)
       throw Error(robot.mjcf_path + ": actuator '" + (name ? name : "?") +
-                  "': expected a torque motor (mstep turns position and velocity servos into "
-                  "motors when it loads the MJCF itself)");
+                  "': expected a torque motor: mstep turns position and velocity servos into "
+                  "motors when it loads the MJCF itself (in Python: load_robot(path).make_model())");
     robot.actuator_dof.push_back(dof);
     robot.actuator_gear.push_back(gear);
     double limit = std::numeric_limits<double>::infinity();

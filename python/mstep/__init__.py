@@ -170,7 +170,11 @@ class Foot:
 
     body: str
     sole_center: np.ndarray  # in the foot body's frame (m)
-    sole_size: np.ndarray  # length along the foot's x, width along its y (m)
+    sole_size: np.ndarray  # length along the sole frame's x, width along its y (m)
+    # The sole frame (x forward, z up, standing) in the foot body's frame.
+    sole_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    sole_source: str = "given"  # "given", or the geoms it was found from
+    bodies: tuple[str, ...] = ()  # every body of the foot, the foot body first
 
 
 class Robot:
@@ -185,8 +189,38 @@ class Robot:
 
     @property
     def mjcf_path(self) -> Path:
-        """The MJCF file: load it with ``mujoco.MjModel.from_xml_path``."""
+        """The MJCF file. mstep may change the model as it loads it (servos turned into
+        motors, a floor added): ``make_model()`` gives the model it runs."""
         return Path(self._core.mjcf_path)
+
+    @property
+    def mjcf_xml(self) -> str:
+        """The MJCF of the model mstep runs, its asset folders absolute."""
+        return _core.robot_mjcf_xml(str(self.description_path))
+
+    def make_model(self) -> _mujoco.MjModel:
+        """The model mstep runs, as a ``mujoco.MjModel``: for ``Controller`` in your loop."""
+        return _mujoco.MjModel.from_xml_string(self.mjcf_xml)
+
+    @property
+    def hip_width(self) -> float:
+        """Between the two hip joints, standing (m)."""
+        return self._core.hip_width
+
+    @property
+    def default_pose_source(self) -> str:
+        """Where the standing pose comes from: a keyframe, a stand_pose file, or computed."""
+        return self._core.default_pose_source
+
+    @property
+    def converted_actuators(self) -> list[str]:
+        """The servos mstep turned into torque motors, with their limits."""
+        return list(self._core.converted_actuators)
+
+    @property
+    def unactuated_joints(self) -> list[str]:
+        """Robot joints no actuator drives: they stay passive."""
+        return list(self._core.unactuated_joints)
 
     @property
     def mass(self) -> float:
@@ -203,7 +237,7 @@ class Robot:
 
     @property
     def default_qpos(self) -> np.ndarray:
-        """The standing pose (the description's keyframe)."""
+        """The standing pose (see ``default_pose_source``)."""
         return np.asarray(self._core.default_qpos)
 
     @property
@@ -226,7 +260,8 @@ class Robot:
     @property
     def feet(self) -> tuple[Foot, Foot]:
         """(left, right)."""
-        left, right = (Foot(f["body"], np.asarray(f["sole_center"]), np.asarray(f["sole_size"]))
+        left, right = (Foot(f["body"], np.asarray(f["sole_center"]), np.asarray(f["sole_size"]),
+                            np.asarray(f["sole_rotation"]), f["sole_source"], tuple(f["bodies"]))
                        for f in self._core.feet)
         return left, right
 
@@ -545,7 +580,8 @@ class Controller:
     """mstep's controller on your own ``mujoco.MjModel`` and ``mujoco.MjData``.
 
     The model must be the robot description's MJCF (``load_robot().mjcf_path``),
-    loaded by you. Nothing is copied: the controller reads ``data`` and writes
+    loaded by you, or, for a robot whose servos mstep turns into motors (a
+    Menagerie robot, say), ``load_robot(path).make_model()``. Nothing is copied: the controller reads ``data`` and writes
     ``data.ctrl`` (and, for scheduled ``pushes``, adds their forces to
     ``data.xfrc_applied``); you keep your loop, viewer and recorder::
 
