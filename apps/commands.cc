@@ -83,14 +83,12 @@ std::string DescribeRobotModel(const RobotModel& robot) {
         "{} foot: {}{}, sole {:.3f} x {:.3f} m centred at ({:.3f}, {:.3f}, {:.3f}) in its frame, "
         "shank radius {:.3f} m\n",
         SideName(Side(side)), f.body_name, bodies.empty() ? "" : " (with" + bodies.substr(1) + ")",
-        f.length, f.width, f.sole_center.x(), f.sole_center.y(), f.sole_center.z(),
-        f.shank_radius);
-    out += fmt::format("  sole {}{}\n", f.sole_source,
-                       f.sole_rotation.isIdentity() ? ""
-                                                    : "; the foot frame is rotated from the sole's");
-    out += fmt::format("  knee: {}\n", robot.knee_dofs[side] >= 0
-                                           ? dof_joint(robot.knee_dofs[side])
-                                           : std::string("not found"));
+        f.length, f.width, f.sole_center.x(), f.sole_center.y(), f.sole_center.z(), f.shank_radius);
+    out += fmt::format(
+        "  sole {}{}\n", f.sole_source,
+        f.sole_rotation.isIdentity() ? "" : "; the foot frame is rotated from the sole's");
+    out += fmt::format("  knee: {}\n", robot.knee_dofs[side] >= 0 ? dof_joint(robot.knee_dofs[side])
+                                                                  : std::string("not found"));
   }
   out += fmt::format("leg length: {:.3f} m (hip joint to sole, straight)\nhip height: {:.3f} m\n",
                      robot.leg_length, robot.standing_hip_height);

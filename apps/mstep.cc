@@ -202,7 +202,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       const Eigen::VectorXd qpos = ComputeStandingPose(robot, bend, robot.default_qpos);
       if (parse_only) return 0;
       const bool xml = !stand_out.empty() && fs::path(stand_out).extension() == ".xml";
-      const std::string text = StandPoseText(robot, qpos, bend, !xml && (stand_yaml || !stand_out.empty()));
+      const std::string text =
+          StandPoseText(robot, qpos, bend, !xml && (stand_yaml || !stand_out.empty()));
       if (stand_out.empty()) {
         fmt::print("{}", text);
         return 0;

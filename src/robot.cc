@@ -5,9 +5,9 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -177,8 +177,9 @@ void PrepareSpec(mjSpec* spec, const RobotDescription& desc, const std::string& 
         limit = std::max(std::abs(j->actfrcrange[0]), std::abs(j->actfrcrange[1]));
     }
     if (!(limit > 0) || !std::isfinite(limit))
-      throw Error(what + ": expected a forcerange, or an actuatorfrcrange on its joint, to "
-                         "become a torque motor at that limit");
+      throw Error(what +
+                  ": expected a forcerange, or an actuatorfrcrange on its joint, to "
+                  "become a torque motor at that limit");
     const double gear = std::abs(a->gear[0]);
     if (!(gear > 0)) throw Error(what + ": expected a gear > 0");
     const std::string kind = ActuatorKind(a);
@@ -213,8 +214,8 @@ MjSpecPtr ParseMjcf(const std::string& path) {
 // extra bodies, attaches the bodies of `extra` (MJCF of a <worldbody>'s
 // children) to its world and drops the keyframes (they hold the robot's qpos
 // only); compiles.
-MjModelPtr LoadMjcf(const std::string& path, const RobotDescription& desc,
-                    const std::string& extra, SpecChanges* changes) {
+MjModelPtr LoadMjcf(const std::string& path, const RobotDescription& desc, const std::string& extra,
+                    SpecChanges* changes) {
   char error[1000] = "";
   MjSpecPtr spec = ParseMjcf(path);
   PrepareSpec(spec.get(), desc, path, changes);
@@ -235,8 +236,8 @@ MjModelPtr LoadMjcf(const std::string& path, const RobotDescription& desc,
       if (b != child_world->element && mjs_getParent(b) == child_world) bodies.push_back(b);
     for (mjsElement* b : bodies) {
       if (!mjs_attach(frame->element, b, kExtraPrefix, ""))
-        throw Error(path + ": cannot compose the extra bodies: " +
-                    OneLine(mjs_getError(spec.get())));
+        throw Error(path +
+                    ": cannot compose the extra bodies: " + OneLine(mjs_getError(spec.get())));
     }
   }
   MjModelPtr m(mj_compile(spec.get(), nullptr));
@@ -262,7 +263,8 @@ RobotDescription ReadDescription(const std::string& file) {
   }
   if (!desc.default_pose_key.empty() && !desc.stand_pose.empty())
     throw Error(file + ": stand_pose: expected either default_pose_key or stand_pose, not both");
-  for (auto [key, f] : {std::pair{"feet.left", &desc.feet.left}, {"feet.right", &desc.feet.right}}) {
+  for (auto [key, f] :
+       {std::pair{"feet.left", &desc.feet.left}, {"feet.right", &desc.feet.right}}) {
     if (f->body.empty() && f->bodies.empty())
       throw Error(file + ": " + key + ".body: required (or bodies: [a, b, ...])");
     if (!f->body.empty() && !f->bodies.empty())
@@ -282,8 +284,7 @@ RobotDescription ReadDescription(const std::string& file) {
 std::string ResolveMjcf(const RobotDescription& desc, const std::string& file) {
   const std::string prefix = kMenageriePrefix;
   if (desc.mjcf.rfind(prefix, 0) != 0) {
-    const std::string path =
-        (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
+    const std::string path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
     if (!fs::is_regular_file(path)) throw Error(file + ": mjcf: file not found: " + path);
     return path;
   }
@@ -318,8 +319,8 @@ Eigen::VectorXd GivenPose(const mjModel* m, const RobotDescription& desc, const 
     if (!fs::is_regular_file(path)) throw Error(file + ": stand_pose: file not found: " + path);
     const StandPoseFile pose = LoadStrict<StandPoseFile>(LoadYamlFile(path), path);
     if (static_cast<int>(pose.qpos.size()) != m->nq)
-      throw Error(path + ": qpos: expected " + std::to_string(m->nq) + " numbers (the model's nq), got " +
-                  std::to_string(pose.qpos.size()));
+      throw Error(path + ": qpos: expected " + std::to_string(m->nq) +
+                  " numbers (the model's nq), got " + std::to_string(pose.qpos.size()));
     *source = "stand_pose " + path;
     return Eigen::Map<const Eigen::VectorXd>(pose.qpos.data(), m->nq);
   }
@@ -354,9 +355,10 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
 RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) {
   const std::string& file = description_path;
   const RobotDescription desc = ReadDescription(file);
-  const std::string mjcf_path = desc.mjcf.rfind(kMenageriePrefix, 0) == 0
-                                    ? ResolveMjcf(desc, file)
-                                    : (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
+  const std::string mjcf_path =
+      desc.mjcf.rfind(kMenageriePrefix, 0) == 0
+          ? ResolveMjcf(desc, file)
+          : (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
   return Describe(desc, file, mjcf_path, MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
                   SpecChanges{});
 }
@@ -373,7 +375,8 @@ std::string RobotMjcfXml(const std::string& description_path) {
   for (mjString* folder : {spec->compiler.meshdir, spec->compiler.texturedir})
     mjs_setString(folder, (dir / mjs_getString(folder)).lexically_normal().string().c_str());
   MjModelPtr m(mj_compile(spec.get(), nullptr));
-  if (!m) throw Error(path + ": MuJoCo cannot load the model: " + OneLine(mjs_getError(spec.get())));
+  if (!m)
+    throw Error(path + ": MuJoCo cannot load the model: " + OneLine(mjs_getError(spec.get())));
   char error[1000] = "";
   std::string xml(1 << 20, '\0');
   for (;;) {
@@ -565,19 +568,19 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
                                 "cylinder", "box",    "mesh",   "sdf"};
     const int type = m->geom_type[gp.geom];
     const char* n = mj_id2name(m, mjOBJ_GEOM, gp.geom);
-    names += (names.empty() ? "" : ", ") +
-             (n && *n ? std::string(n)
-                      : std::string(type < 9 ? type_names[type] : "geom") + " #" +
-                            std::to_string(gp.geom));
+    names +=
+        (names.empty() ? "" : ", ") + (n && *n ? std::string(n)
+                                               : std::string(type < 9 ? type_names[type] : "geom") +
+                                                     " #" + std::to_string(gp.geom));
   }
   f->length = hi.x() - lo.x();
   f->width = hi.y() - lo.y();
   if (f->length < 0.01 || f->width < 0.01)
-    throw Error(file + ": " + key + fmt::format(
-                                        ": the lowest points of the foot's geoms ({}) span "
-                                        "{:.3f} x {:.3f} m, too small for a sole: give "
-                                        "sole_center and sole_size",
-                                        names, f->length, f->width));
+    throw Error(file + ": " + key +
+                fmt::format(": the lowest points of the foot's geoms ({}) span "
+                            "{:.3f} x {:.3f} m, too small for a sole: give "
+                            "sole_center and sole_size",
+                            names, f->length, f->width));
   const Eigen::Vector3d center_s(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), low);
   const Eigen::Matrix3d R_foot = BodyRotation(d, f->body);
   f->sole_rotation = R_foot.transpose() * S;
@@ -615,10 +618,10 @@ Eigen::Vector3d SoleCenter(const mjData* d, const FootModel& f) {
 // 25°) farthest from both the hip and the sole; -1 if none is 5 cm from both.
 int FindKnee(const mjModel* m, const mjData* d, const FootModel& f, int pelvis) {
   const int hip = HipBody(m, f.body, pelvis);
-  const Eigen::Vector3d hip_pos = m->body_jntnum[hip] > 0
-                                      ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(
-                                            d->xanchor + 3 * m->body_jntadr[hip]))
-                                      : BodyPosition(d, hip);
+  const Eigen::Vector3d hip_pos =
+      m->body_jntnum[hip] > 0
+          ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * m->body_jntadr[hip]))
+          : BodyPosition(d, hip);
   const Eigen::Vector3d sole = SoleCenter(d, f);
   const Eigen::Vector3d lateral = BodyRotation(d, f.body) * f.sole_rotation.col(1);
   int best = -1;
@@ -667,8 +670,7 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
     const double back = -(H.col(0).x() * jacp[knee] + H.col(0).y() * jacp[m->nv + knee]);
     const int j = m->dof_jntid[knee];
     double angle = back >= 0 ? knee_bend : -knee_bend;
-    if (m->jnt_limited[j])
-      angle = std::clamp(angle, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+    if (m->jnt_limited[j]) angle = std::clamp(angle, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
     q[m->jnt_qposadr[j]] = angle;
   }
   const int n = static_cast<int>(unknowns.size());
@@ -697,7 +699,8 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
         }
       J.middleRows<3>(3 * side) = Jr[side];
     }
-    const Eigen::Vector3d com = Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis);
+    const Eigen::Vector3d com =
+        Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis);
     const Eigen::Vector3d dp = in_h(p[0] - p[1]), mid = in_h(0.5 * (p[0] + p[1]));
     r[6] = dp.z();
     r[7] = dp.x();
@@ -717,8 +720,7 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   for (int it = 0; it < 100; ++it) {
     residual(true);
     if (r.lpNorm<Eigen::Infinity>() < 1e-10) break;
-    const Eigen::MatrixXd A =
-        J.transpose() * J + 1e-6 * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd A = J.transpose() * J + 1e-6 * Eigen::MatrixXd::Identity(n, n);
     const Eigen::VectorXd dq = -A.ldlt().solve(J.transpose() * r);
     std::fill(step.begin(), step.end(), 0.0);
     for (int k = 0; k < n; ++k) step[unknowns[k]] = std::clamp(dq[k], -0.2, 0.2);
@@ -741,8 +743,8 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
                             "from where they belong (joint ranges?)",
                             knee_bend, tilt, offset));
   // Root height: the soles on the floor.
-  const double z = 0.5 * (SoleCenter(d.get(), robot.feet[0]).z() +
-                          SoleCenter(d.get(), robot.feet[1]).z());
+  const double z =
+      0.5 * (SoleCenter(d.get(), robot.feet[0]).z() + SoleCenter(d.get(), robot.feet[1]).z());
   q[2] -= z + kStandPenetration;
   return q;
 }
@@ -763,8 +765,9 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   const Eigen::VectorXd given = GivenPose(m, desc, file, &robot.default_pose_source);
   for (int i = 0; i < given.size(); ++i)
     if (!std::isfinite(given[i]))
-      throw Error(file + ": " + (desc.default_pose_key.empty() ? "stand_pose" : "default_pose_key") +
-                  ": " + robot.default_pose_source + " has a qpos that is not finite");
+      throw Error(file + ": " +
+                  (desc.default_pose_key.empty() ? "stand_pose" : "default_pose_key") + ": " +
+                  robot.default_pose_source + " has a qpos that is not finite");
 
   robot.pelvis = BodyId(m, desc.pelvis, file, "pelvis");
   robot.trunk = BodyId(m, desc.trunk, file, "trunk");
@@ -838,7 +841,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
         robot.upper_body_dofs.push_back(dof);
   }
 
-  for (int s = 0; s < 2; ++s) robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.pelvis);
+  for (int s = 0; s < 2; ++s)
+    robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.pelvis);
   robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
   if (given.size() > 0) {
     robot.default_qpos.head(given.size()) = given;
@@ -861,9 +865,9 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     const int hip = HipBody(m, f.body, robot.pelvis);
     const double z = d->xpos[3 * hip + 2] - SoleCenter(d.get(), f).z();
     robot.standing_hip_height = std::max(robot.standing_hip_height, z);
-    hips[s] = m->body_jntnum[hip] > 0
-                  ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * m->body_jntadr[hip]))
-                  : BodyPosition(d.get(), hip);
+    hips[s] = m->body_jntnum[hip] > 0 ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(
+                                            d->xanchor + 3 * m->body_jntadr[hip]))
+                                      : BodyPosition(d.get(), hip);
   }
   robot.hip_width = (hips[0] - hips[1]).norm();
   robot.default_stance =
@@ -921,9 +925,10 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
                   "' must drive exactly one of the robot's dofs");
     if (m->actuator_gaintype[a] != mjGAIN_FIXED || m->actuator_biastype[a] != mjBIAS_NONE ||
         m->actuator_dyntype[a] != mjDYN_NONE)
-      throw Error(robot.mjcf_path + ": actuator '" + (name ? name : "?") +
-                  "': expected a torque motor: mstep turns position and velocity servos into "
-                  "motors when it loads the MJCF itself (in Python: load_robot(path).make_model())");
+      throw Error(
+          robot.mjcf_path + ": actuator '" + (name ? name : "?") +
+          "': expected a torque motor: mstep turns position and velocity servos into "
+          "motors when it loads the MJCF itself (in Python: load_robot(path).make_model())");
     robot.actuator_dof.push_back(dof);
     robot.actuator_gear.push_back(gear);
     double limit = std::numeric_limits<double>::infinity();

@@ -2,8 +2,6 @@
 // one line on stderr.
 #include <gtest/gtest.h>
 
-#include "test_util.h"
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +12,7 @@
 #include <string>
 
 #include "cli_util.h"
+#include "test_util.h"
 
 namespace {
 
@@ -103,7 +102,8 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "sole from the lowest points of 4 geoms of left_ankle_roll_link",
         "right foot: right_ankle_roll_link", "knee: left_knee_joint",
         "standing pose: computed: soles flat, CoM over their middle, knees bent 0.3 rad",
-        "upper body: waist_yaw_joint, waist_roll_joint, waist_pitch_joint, left_shoulder_pitch_joint",
+        "upper body: waist_yaw_joint, waist_roll_joint, waist_pitch_joint, "
+        "left_shoulder_pitch_joint",
         "converted to torque motors: 29", "left_knee_joint: position servo -> motor, ±139 N m",
         "(it has no floor: mstep adds one)", "hip width: 0.129 m"}},
       {"unitree_h1",
@@ -136,21 +136,25 @@ TEST(Cli, StandPoseWritesAKeyframeOrAFileTheDescriptionNames) {
   const std::string h1 = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
   const mstep::test::CliResult xml = RunCli("stand-pose " + h1);
   ASSERT_EQ(xml.code, 0) << xml.out;
-  EXPECT_NE(xml.out.find("<keyframe>\n  <key name=\"mstep_stand\" qpos=\"0 0 1.03"), std::string::npos)
+  EXPECT_NE(xml.out.find("<keyframe>\n  <key name=\"mstep_stand\" qpos=\"0 0 1.03"),
+            std::string::npos)
       << xml.out;
   const std::string dir = Temp("stand_pose");
   std::filesystem::create_directories(dir);
-  const mstep::test::CliResult yaml = RunCli("stand-pose " + h1 + " --knee-bend 0.5 --out " + dir + "/h1_stand.yaml");
+  const mstep::test::CliResult yaml =
+      RunCli("stand-pose " + h1 + " --knee-bend 0.5 --out " + dir + "/h1_stand.yaml");
   ASSERT_EQ(yaml.code, 0) << yaml.out;
   // A description naming the file stands in that pose.
-  std::ofstream(dir + "/h1.yaml") << "mjcf: menagerie:unitree_h1/h1.xml\npelvis: pelvis\n"
-                                     "trunk: torso_link\nstand_pose: h1_stand.yaml\n"
-                                     "feet: {left: {body: left_ankle_link}, right: {body: right_ankle_link}}\n";
+  std::ofstream(dir + "/h1.yaml")
+      << "mjcf: menagerie:unitree_h1/h1.xml\npelvis: pelvis\n"
+         "trunk: torso_link\nstand_pose: h1_stand.yaml\n"
+         "feet: {left: {body: left_ankle_link}, right: {body: right_ankle_link}}\n";
   const mstep::test::CliResult check = RunCli("check " + dir + "/h1.yaml");
   ASSERT_EQ(check.code, 0) << check.out;
-  EXPECT_NE(check.out.find("standing pose: stand_pose " +
-                           std::filesystem::path(dir + "/h1_stand.yaml").lexically_normal().string()),
-            std::string::npos)
+  EXPECT_NE(
+      check.out.find("standing pose: stand_pose " +
+                     std::filesystem::path(dir + "/h1_stand.yaml").lexically_normal().string()),
+      std::string::npos)
       << check.out;
   const mstep::RobotModel given = mstep::LoadRobot(dir + "/h1.yaml");
   mstep::RobotModel computed = mstep::LoadRobot(h1);

@@ -1,8 +1,7 @@
 // The robot model's per-tick quantities against MuJoCo's own: centroidal
 // momentum, its rate, and the feet's J̇q̇.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
@@ -237,22 +236,29 @@ std::string BipedXml(const Biped& b) {
     };
     std::string toe;
     if (!b.toe.empty())
-      toe = "<body name='toe_" + s + "' pos='0.15 0 0'>" + joint("toe", "0 1 0") + b.toe + "</body>";
+      toe =
+          "<body name='toe_" + s + "' pos='0.15 0 0'>" + joint("toe", "0 1 0") + b.toe + "</body>";
     legs += "<body name='thigh_" + s + "' pos='0 " + y + " -0.1'>" + joint("hip_pitch", "0 1 0") +
             joint("hip_roll", "1 0 0") +
             "<geom type='capsule' fromto='0 0 0 0 0 -0.4' size='0.04' mass='4'/>"
-            "<body name='shin_" + s + "' pos='0 0 -0.4'>" + joint("knee", "0 1 0") +
+            "<body name='shin_" +
+            s + "' pos='0 0 -0.4'>" + joint("knee", "0 1 0") +
             "<geom type='capsule' fromto='0 0 0 0 0 -0.4' size='0.035' mass='3'/>"
-            "<body name='ankle_" + s + "' pos='0 0 -0.4'>" + joint("ankle", "0 1 0") +
+            "<body name='ankle_" +
+            s + "' pos='0 0 -0.4'>" + joint("ankle", "0 1 0") +
             "<geom type='sphere' size='0.03' mass='0.3'/>"
-            "<body name='foot_" + s + "' quat='" + b.foot_quat + "'>"
-            "<frame quat='" + b.foot_quat.substr(0, b.foot_quat.find(' ')) + " " +
+            "<body name='foot_" +
+            s + "' quat='" + b.foot_quat +
+            "'>"
+            "<frame quat='" +
+            b.foot_quat.substr(0, b.foot_quat.find(' ')) + " " +
             [&] {  // the inverse rotation: the conjugate quaternion
               std::istringstream in(b.foot_quat);
               double w, x, yy, z;
               in >> w >> x >> yy >> z;
               return fmt::format("{} {} {}", -x, -yy, -z);
-            }() + "'>" + b.foot + toe + "</frame></body></body></body></body>";
+            }() +
+            "'>" + b.foot + toe + "</frame></body></body></body></body>";
   }
   motors += "<motor name='waist' joint='waist' ctrlrange='-100 100'/>";
   return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><worldbody>"
@@ -268,8 +274,7 @@ std::string BipedXml(const Biped& b) {
 // Writes the biped's MJCF and a description of it (feet: `feet` YAML of
 // each side, "%s" the side) into a folder of its own; returns the description.
 std::string WriteBiped(const std::string& name, const Biped& b,
-                       const std::string& feet = "{body: foot_%s}",
-                       const std::string& more = "") {
+                       const std::string& feet = "{body: foot_%s}", const std::string& more = "") {
   const std::string dir = test::TempDir() + "/" + name;
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/biped.xml") << BipedXml(b);
@@ -278,10 +283,10 @@ std::string WriteBiped(const std::string& name, const Biped& b,
     for (std::size_t at; (at = f.find("%s")) != std::string::npos;) f.replace(at, 2, s);
     return f;
   };
-  std::ofstream(dir + "/biped.yaml") << "mjcf: biped.xml\npelvis: pelvis\ntrunk: torso\nfeet:\n"
-                                     << "  left: " << side("left") << "\n  right: "
-                                     << side("right") << "\n"
-                                     << more;
+  std::ofstream(dir + "/biped.yaml")
+      << "mjcf: biped.xml\npelvis: pelvis\ntrunk: torso\nfeet:\n"
+      << "  left: " << side("left") << "\n  right: " << side("right") << "\n"
+      << more;
   return dir + "/biped.yaml";
 }
 
@@ -377,9 +382,9 @@ TEST(SoleFromGeoms, RotatedFootFrame) {
     const Eigen::Quaterniond q(0.5, 0.5, 0.5, 0.5);
     EXPECT_LT((f.sole_rotation - q.toRotationMatrix().transpose()).norm(), 1e-9);
     // Sole centre and corners in the turned foot frame: (0.05, 0, -0.07) of the sole frame.
-    EXPECT_LT((f.sole_center - q.toRotationMatrix().transpose() * Eigen::Vector3d(0.05, 0, -0.07))
-                  .norm(),
-              1e-9);
+    EXPECT_LT(
+        (f.sole_center - q.toRotationMatrix().transpose() * Eigen::Vector3d(0.05, 0, -0.07)).norm(),
+        1e-9);
   }
   const auto a = SolesStanding(straight), c = SolesStanding(turned);
   for (int side = 0; side < 2; ++side) {
@@ -422,8 +427,9 @@ TEST(SoleFromGeoms, FootOfTwoBodies) {
 }
 
 TEST(SoleFromGeoms, ASoleGivenIsKeptAndAFootWithoutGeomsIsAnError) {
-  const RobotModel given = LoadRobot(WriteBiped(
-      "given_sole", {kBoxFoot}, "{body: foot_%s, sole_center: [0.1, 0, -0.06], sole_size: [0.3, 0.1]}"));
+  const RobotModel given =
+      LoadRobot(WriteBiped("given_sole", {kBoxFoot},
+                           "{body: foot_%s, sole_center: [0.1, 0, -0.06], sole_size: [0.3, 0.1]}"));
   EXPECT_EQ(given.feet[0].sole_source, "given");
   EXPECT_DOUBLE_EQ(given.feet[0].length, 0.3);
   EXPECT_EQ(given.feet[0].sole_center, Eigen::Vector3d(0.1, 0, -0.06));
@@ -439,8 +445,8 @@ TEST(SoleFromGeoms, ASoleGivenIsKeptAndAFootWithoutGeomsIsAnError) {
 }
 
 TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
-  const RobotModel robot = LoadRobot(WriteBiped("stand_pose", {kBoxFoot}, "{body: foot_%s}",
-                                                "knee_bend: 0.4\n"));
+  const RobotModel robot =
+      LoadRobot(WriteBiped("stand_pose", {kBoxFoot}, "{body: foot_%s}", "knee_bend: 0.4\n"));
   const mjModel* m = robot.m();
   EXPECT_EQ(robot.default_pose_source.rfind("computed", 0), 0u) << robot.default_pose_source;
   MjDataPtr d(mj_makeData(m));
@@ -448,10 +454,9 @@ TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
   mj_forward(m, d.get());
   const auto soles = SolesStanding(robot);
   const Eigen::Vector3d mid = 0.5 * (soles[0].center + soles[1].center);
-  EXPECT_LT((Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis) - mid)
-                .head<2>()
-                .norm(),
-            1e-6);
+  EXPECT_LT(
+      (Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * robot.pelvis) - mid).head<2>().norm(),
+      1e-6);
   for (int side = 0; side < 2; ++side) {
     const char* knee = side == 0 ? "knee_left" : "knee_right";
     const int j = mj_name2id(m, mjOBJ_JOINT, knee);
@@ -482,9 +487,14 @@ TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
     const std::string s = side;
     b.actuators += "<position name='hip_pitch_" + s + "' joint='hip_pitch_" + s +
                    "' kp='300' forcerange='-90 90'/>"
-                   "<position name='hip_roll_" + s + "' joint='hip_roll_" + s + "' kp='300' kv='5'/>"
-                   "<velocity name='knee_" + s + "' joint='knee_" + s + "' kv='20'/>"
-                   "<motor name='ankle_" + s + "' joint='ankle_" + s + "' ctrlrange='-1 1' gear='40'/>";
+                   "<position name='hip_roll_" +
+                   s + "' joint='hip_roll_" + s +
+                   "' kp='300' kv='5'/>"
+                   "<velocity name='knee_" +
+                   s + "' joint='knee_" + s +
+                   "' kv='20'/>"
+                   "<motor name='ankle_" +
+                   s + "' joint='ankle_" + s + "' ctrlrange='-1 1' gear='40'/>";
   }
   const std::string path = WriteBiped("servos", b);
   const std::string mjcf = std::filesystem::path(path).parent_path() / "biped.xml";

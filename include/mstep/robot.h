@@ -95,8 +95,8 @@ struct RobotModel {
   double foot_width() const { return 0.5 * (feet[0].width + feet[1].width); }
 
   // What the loader made of the description, for `mstep check`.
-  std::string default_pose_source;  // "keyframe 'stand'", "stand_pose FILE", "computed, ..."
-  double knee_bend = 0.0;           // the description's knee_bend (rad)
+  std::string default_pose_source;       // "keyframe 'stand'", "stand_pose FILE", "computed, ..."
+  double knee_bend = 0.0;                // the description's knee_bend (rad)
   std::array<int, 2> knee_dofs{-1, -1};  // each leg's knee, found in its chain (-1: none)
   // Actuators replaced by torque motors, as "name: position servo -> motor, ±88 N m".
   std::vector<std::string> converted_actuators;
