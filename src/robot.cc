@@ -595,19 +595,32 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
                                used == 1 ? "" : "s", bodies, names);
 }
 
-// The dofs of the chain from a foot body up to the pelvis (not the pelvis's).
-std::vector<int> LegDofs(const mjModel* m, int foot, int pelvis) {
-  std::vector<int> dofs;
-  for (int b = foot; b > 0 && b != pelvis; b = m->body_parentid[b])
-    for (int j = 0; j < m->body_dofnum[b]; ++j) dofs.push_back(m->body_dofadr[b] + j);
-  std::sort(dofs.begin(), dofs.end());
-  return dofs;
+bool IsAncestor(const mjModel* m, int ancestor, int b) {
+  for (; b > 0; b = m->body_parentid[b])
+    if (b == ancestor) return true;
+  return false;
 }
 
-// The body of a foot's chain that hangs from the pelvis: the hip.
-int HipBody(const mjModel* m, int b, int pelvis) {
-  while (m->body_parentid[b] != pelvis && m->body_parentid[b] > 0) b = m->body_parentid[b];
+// The hip: the top of a leg, the highest body of the chain from the foot
+// body up to the pelvis that does not carry the other leg too.
+int HipBody(const mjModel* m, int foot, int other_foot, int pelvis) {
+  int b = foot;
+  while (m->body_parentid[b] != pelvis && m->body_parentid[b] > 0 &&
+         !IsAncestor(m, m->body_parentid[b], other_foot))
+    b = m->body_parentid[b];
   return b;
+}
+
+// The dofs of a leg: of the bodies from the foot body up to its hip.
+std::vector<int> LegDofs(const mjModel* m, int foot, int other_foot, int pelvis) {
+  std::vector<int> dofs;
+  const int hip = HipBody(m, foot, other_foot, pelvis);
+  for (int b = foot;; b = m->body_parentid[b]) {
+    for (int j = 0; j < m->body_dofnum[b]; ++j) dofs.push_back(m->body_dofadr[b] + j);
+    if (b == hip || b <= 0) break;
+  }
+  std::sort(dofs.begin(), dofs.end());
+  return dofs;
 }
 
 Eigen::Vector3d SoleCenter(const mjData* d, const FootModel& f) {
@@ -616,8 +629,8 @@ Eigen::Vector3d SoleCenter(const mjData* d, const FootModel& f) {
 
 // The knee of a leg: the hinge of its chain about the sole frame's y (within
 // 25°) farthest from both the hip and the sole; -1 if none is 5 cm from both.
-int FindKnee(const mjModel* m, const mjData* d, const FootModel& f, int pelvis) {
-  const int hip = HipBody(m, f.body, pelvis);
+int FindKnee(const mjModel* m, const mjData* d, const FootModel& f, int other_foot, int pelvis) {
+  const int hip = HipBody(m, f.body, other_foot, pelvis);
   const Eigen::Vector3d hip_pos =
       m->body_jntnum[hip] > 0
           ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * m->body_jntadr[hip]))
@@ -626,7 +639,7 @@ int FindKnee(const mjModel* m, const mjData* d, const FootModel& f, int pelvis) 
   const Eigen::Vector3d lateral = BodyRotation(d, f.body) * f.sole_rotation.col(1);
   int best = -1;
   double best_distance = 0.05;
-  for (int dof : LegDofs(m, f.body, pelvis)) {
+  for (int dof : LegDofs(m, f.body, other_foot, pelvis)) {
     const int j = m->dof_jntid[dof];
     if (m->jnt_type[j] != mjJNT_HINGE) continue;
     const Eigen::Vector3d axis = Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j);
@@ -662,7 +675,7 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
     const int knee = robot.knee_dofs[side];
-    for (int dof : LegDofs(m, f.body, robot.pelvis))
+    for (int dof : LegDofs(m, f.body, robot.feet[1 - side].body, robot.pelvis))
       if (dof != knee) unknowns.push_back(dof);
     if (knee < 0) continue;
     const Eigen::Vector3d sole = SoleCenter(d.get(), f);
@@ -834,15 +847,16 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   }
   if (desc.upper_body_joints.empty()) {
     // By default, every joint of the robot that is in neither leg.
-    std::vector<int> legs = LegDofs(m, robot.feet[0].body, robot.pelvis);
-    for (int dof : LegDofs(m, robot.feet[1].body, robot.pelvis)) legs.push_back(dof);
+    std::vector<int> legs = LegDofs(m, robot.feet[0].body, robot.feet[1].body, robot.pelvis);
+    for (int dof : LegDofs(m, robot.feet[1].body, robot.feet[0].body, robot.pelvis))
+      legs.push_back(dof);
     for (int dof = 6; dof < nv_robot; ++dof)
       if (std::find(legs.begin(), legs.end(), dof) == legs.end())
         robot.upper_body_dofs.push_back(dof);
   }
 
   for (int s = 0; s < 2; ++s)
-    robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.pelvis);
+    robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.feet[1 - s].body, robot.pelvis);
   robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
   if (given.size() > 0) {
     robot.default_qpos.head(given.size()) = given;
@@ -862,7 +876,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   Eigen::Vector3d hips[2];
   for (int s = 0; s < 2; ++s) {
     const FootModel& f = robot.feet[s];
-    const int hip = HipBody(m, f.body, robot.pelvis);
+    const int hip = HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
     const double z = d->xpos[3 * hip + 2] - SoleCenter(d.get(), f).z();
     robot.standing_hip_height = std::max(robot.standing_hip_height, z);
     hips[s] = m->body_jntnum[hip] > 0 ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(
@@ -875,8 +889,10 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   // Leg twist dofs: in each leg's chain, those turning about an axis within
   // 25° of vertical in the standing pose (a ball joint's local z when its
   // body stands upright, a hinge whose axis is vertical).
-  for (FootModel& f : robot.feet) {
-    for (int b = f.body; b > 0 && b != robot.pelvis; b = m->body_parentid[b]) {
+  for (int s = 0; s < 2; ++s) {
+    FootModel& f = robot.feet[s];
+    const int above = m->body_parentid[HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis)];
+    for (int b = f.body; b > 0 && b != above; b = m->body_parentid[b]) {
       for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
         const int dof = m->jnt_dofadr[j];
         if (m->jnt_type[j] == mjJNT_HINGE) {
@@ -894,8 +910,9 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   MjDataPtr zero(mj_makeData(m));
   mj_forward(m, zero.get());
   robot.leg_length = 1e9;
-  for (const FootModel& f : robot.feet) {
-    const int hip = HipBody(m, f.body, robot.pelvis);
+  for (int s = 0; s < 2; ++s) {
+    const FootModel& f = robot.feet[s];
+    const int hip = HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
     const Eigen::Vector3d h = BodyPosition(zero.get(), hip);
     robot.leg_length = std::min(robot.leg_length, (h - SoleCenter(zero.get(), f)).norm());
   }

@@ -222,6 +222,7 @@ struct Biped {
   std::string foot_quat = "1 0 0 0";  // the foot frame's rotation from the ankle's
   std::string actuators;              // MJCF for <actuator>; empty: a motor on each joint
   std::string joint_attrs;            // attributes of every leg joint
+  bool shared_hips = false;           // both legs hang from a body `hips` on a yaw joint
 };
 
 std::string BipedXml(const Biped& b) {
@@ -261,6 +262,11 @@ std::string BipedXml(const Biped& b) {
             "'>" + b.foot + toe + "</frame></body></body></body></body>";
   }
   motors += "<motor name='waist' joint='waist' ctrlrange='-100 100'/>";
+  if (b.shared_hips) {
+    legs = "<body name='hips'><joint name='hips_yaw' axis='0 0 1' range='-1 1'/>"
+           "<geom type='sphere' size='0.05' mass='1'/>" + legs + "</body>";
+    motors += "<motor name='hips_yaw' joint='hips_yaw' ctrlrange='-100 100'/>";
+  }
   return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><worldbody>"
          "<geom name='floor' type='plane' size='0 0 0.05'/>"
          "<body name='pelvis' pos='0 0 1'><freejoint/>"
@@ -476,6 +482,27 @@ TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
     EXPECT_TRUE(other == robot.feet[0].body || other == robot.feet[1].body)
         << mj_id2name(m, mjOBJ_BODY, other);
   }
+}
+
+TEST(StandingPose, LegsHangingFromABodyOfTheirOwn) {
+  // Both legs hang from `hips`, turning on a joint below the pelvis: that
+  // joint is in neither leg (the upper body's, by default); the hips are the
+  // thighs, 0.2 m apart.
+  Biped b{kBoxFoot};
+  b.shared_hips = true;
+  const RobotModel robot = LoadRobot(WriteBiped("shared_hips", b));
+  const mjModel* m = robot.m();
+  const int yaw = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "hips_yaw")];
+  EXPECT_NEAR(robot.hip_width, 0.2, 1e-9);
+  EXPECT_NEAR(robot.leg_length, std::hypot(0.87, 0.05), 1e-9);  // hip to the sole centre
+  EXPECT_NE(std::find(robot.upper_body_dofs.begin(), robot.upper_body_dofs.end(), yaw),
+            robot.upper_body_dofs.end());
+  for (const FootModel& f : robot.feet) EXPECT_TRUE(f.twist_dofs.empty());
+  for (const WorldSole& s : SolesStanding(robot)) {
+    EXPECT_LT((s.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-6);
+    EXPECT_NEAR(s.center.z(), -0.0005, 1e-6);
+  }
+  EXPECT_EQ(robot.default_qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "hips_yaw")]], 0.0);
 }
 
 TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
