@@ -749,7 +749,7 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   residual(false);
   const double tilt = std::max(r.segment<3>(0).norm(), r.segment<3>(3).norm());
   const double offset = std::max(r.segment<3>(6).lpNorm<Eigen::Infinity>(), r.segment<2>(9).norm());
-  if (tilt > 1e-3 || offset > 1e-3)
+  if (!(tilt <= 1e-3 && offset <= 1e-3))  // NaN too
     throw Error(robot.description_path +
                 fmt::format(": knee_bend: no standing pose with the knees bent {:g} rad: the "
                             "soles stay {:.3f} rad from flat and the CoM or the soles {:.3f} m "

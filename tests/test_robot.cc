@@ -450,6 +450,30 @@ TEST(SoleFromGeoms, ASoleGivenIsKeptAndAFootWithoutGeomsIsAnError) {
   }
 }
 
+TEST(SoleFromGeoms, TheHumanoidsSoleIsTheOneItsDescriptionGives) {
+  // models/humanoid56.yaml gives its soles; found from the MJCF's sole boxes
+  // instead, in its standing keyframe, they are the same. And a timestep.
+  const std::string path = test::TempDir() + "/humanoid56_found.yaml";
+  std::ofstream(path) << "mjcf: " MSTEP_SOURCE_DIR "/models/humanoid56.xml\n"
+                         "default_pose_key: stand\npelvis: pelvis\ntrunk: chest\ntimestep: 0.0005\n"
+                         "feet: {left: {body: foot_left}, right: {bodies: [foot_right]}}\n";
+  const RobotModel found = LoadRobot(path);
+  const RobotModel given = LoadRobot(test::RobotPath());
+  for (int side = 0; side < 2; ++side) {
+    const FootModel &a = found.feet[side], &b = given.feet[side];
+    EXPECT_EQ(a.sole_source, std::string("from the lowest points of 1 geom of ") + b.body_name +
+                                 ": sole_" + SideName(Side(side)));
+    EXPECT_EQ(b.sole_source, "given");
+    EXPECT_TRUE(a.sole_rotation.isIdentity());
+    EXPECT_NEAR(a.length, b.length, 1e-9);
+    EXPECT_NEAR(a.width, b.width, 1e-9);
+    EXPECT_LT((a.sole_center - b.sole_center).norm(), 1e-9) << a.sole_center.transpose();
+  }
+  EXPECT_EQ(found.default_qpos, given.default_qpos);
+  EXPECT_EQ(found.m()->opt.timestep, 0.0005);
+  EXPECT_EQ(given.m()->opt.timestep, 0.001);
+}
+
 TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
   const RobotModel robot =
       LoadRobot(WriteBiped("stand_pose", {kBoxFoot}, "{body: foot_%s}", "knee_bend: 0.4\n"));
