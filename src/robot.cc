@@ -296,8 +296,11 @@ std::string ResolveMjcf(const RobotDescription& desc, const std::string& file) {
                 "which scripts/setup.sh installs) beside mujoco, or set MSTEP_MENAGERIE_DIR to a "
                 "mujoco_menagerie folder");
   const std::string path = (fs::path(dir) / desc.mjcf.substr(prefix.size())).lexically_normal();
-  if (!fs::is_regular_file(path))
-    throw Error(file + ": mjcf: " + desc.mjcf + ": file not found: " + path);
+  if (!fs::is_regular_file(path)) {
+    const char* env = std::getenv("MSTEP_MENAGERIE_DIR");
+    throw Error(file + ": mjcf: " + desc.mjcf + ": file not found: " + path +
+                (env && *env ? " (in MSTEP_MENAGERIE_DIR)" : ""));
+  }
   return path;
 }
 

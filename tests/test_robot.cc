@@ -620,7 +620,8 @@ TEST(Menagerie, ModelsResolveBesideMujocoOrFromTheEnvironment) {
     const std::string path =
         std::filesystem::path(empty + "/unitree_h1/h1.xml").lexically_normal().string();
     EXPECT_NE(std::string(e.what()).find(
-                  desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " + path),
+                  desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " + path +
+                  " (in MSTEP_MENAGERIE_DIR)"),
               std::string::npos)
         << e.what();
   }
