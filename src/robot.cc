@@ -668,6 +668,9 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   };
   forward();
   const Eigen::Matrix3d H = Heading(d.get(), robot.pelvis);
+  const double straight = d->xpos[3 * robot.pelvis + 2] -
+                          std::min(SoleCenter(d.get(), robot.feet[0]).z(),
+                                   SoleCenter(d.get(), robot.feet[1]).z());
   auto in_h = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(H.transpose() * p); };
   const double width =
       in_h(SoleCenter(d.get(), robot.feet[0]) - SoleCenter(d.get(), robot.feet[1])).y();
@@ -675,6 +678,8 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   // The knees bent forward by knee_bend: the sign that moves the sole back.
   std::vector<double> jacp(3 * m->nv), jacr(3 * m->nv), jacc(3 * m->nv);
   std::vector<int> unknowns;
+  int knee_adr[2] = {-1, -1};
+  double knee_from[2] = {0, 0}, knee_to[2] = {0, 0};
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
     const int knee = robot.knee_dofs[side];
@@ -685,9 +690,16 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
     mj_jac(m, d.get(), jacp.data(), nullptr, sole.data(), f.body);
     const double back = -(H.col(0).x() * jacp[knee] + H.col(0).y() * jacp[m->nv + knee]);
     const int j = m->dof_jntid[knee];
-    double angle = back >= 0 ? knee_bend : -knee_bend;
-    if (m->jnt_limited[j]) angle = std::clamp(angle, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
-    q[m->jnt_qposadr[j]] = angle;
+    const double angle = back >= 0 ? knee_bend : -knee_bend;
+    if (m->jnt_limited[j] && (angle < m->jnt_range[2 * j] || angle > m->jnt_range[2 * j + 1]))
+      throw Error(robot.description_path +
+                  fmt::format(": knee_bend: {:g} rad is beyond the range of the knee {} [{:g}, "
+                              "{:g}]",
+                              knee_bend, Name(m, mjOBJ_JOINT, j), m->jnt_range[2 * j],
+                              m->jnt_range[2 * j + 1]));
+    knee_adr[side] = m->jnt_qposadr[j];
+    knee_from[side] = q[knee_adr[side]];
+    knee_to[side] = angle;
   }
   const int n = static_cast<int>(unknowns.size());
   constexpr int kRows = 11;
@@ -733,9 +745,22 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
     J.row(8) = Jd.row(1);
     J.middleRows<2>(9) = (H.transpose() * (Jc - 0.5 * (Jp[0] + Jp[1]))).topRows<2>();
   };
-  for (int it = 0; it < 100; ++it) {
+  // The knees bent a tenth of a radian at a time, the legs' other joints
+  // following by Gauss-Newton: each stage starts near its solution.
+  const int stages = std::max(
+      1, static_cast<int>(std::ceil(std::max(std::abs(knee_to[0] - knee_from[0]),
+                                             std::abs(knee_to[1] - knee_from[1])) /
+                                    0.1)));
+  for (int it = 0, stage = 0; stage < stages; ++it) {
+    const double t = std::min(1.0, (stage + 1.0) / stages);
+    for (int side = 0; side < 2; ++side)
+      if (knee_adr[side] >= 0)
+        q[knee_adr[side]] = knee_from[side] + t * (knee_to[side] - knee_from[side]);
     residual(true);
-    if (r.lpNorm<Eigen::Infinity>() < 1e-10) break;
+    if (r.lpNorm<Eigen::Infinity>() < 1e-10 || it == 100) {
+      ++stage, it = 0;
+      continue;
+    }
     const Eigen::MatrixXd A = J.transpose() * J + 1e-6 * Eigen::MatrixXd::Identity(n, n);
     const Eigen::VectorXd dq = -A.ldlt().solve(J.transpose() * r);
     std::fill(step.begin(), step.end(), 0.0);
@@ -761,6 +786,12 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   // Root height: the soles on the floor.
   const double z =
       0.5 * (SoleCenter(d.get(), robot.feet[0]).z() + SoleCenter(d.get(), robot.feet[1]).z());
+  const double height = d->xpos[3 * robot.pelvis + 2] - z;
+  if (!(height > 0.5 * straight))
+    throw Error(robot.description_path +
+                fmt::format(": knee_bend: with the knees bent {:g} rad the pelvis stands {:.3f} m "
+                            "above the soles, under half its {:.3f} m in the starting pose",
+                            knee_bend, height, straight));
   q[2] -= z + kStandPenetration;
   return q;
 }

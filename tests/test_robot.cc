@@ -223,6 +223,7 @@ struct Biped {
   std::string actuators;              // MJCF for <actuator>; empty: a motor on each joint
   std::string joint_attrs;            // attributes of every leg joint
   bool shared_hips = false;           // both legs hang from a body `hips` on a yaw joint
+  std::string range = "-1.5 1.5";     // of every leg joint
 };
 
 std::string BipedXml(const Biped& b) {
@@ -232,7 +233,7 @@ std::string BipedXml(const Biped& b) {
     auto joint = [&](const std::string& name, const std::string& axis) {
       motors += "<motor name='" + name + "_" + s + "' joint='" + name + "_" + s +
                 "' ctrlrange='-200 200'/>";
-      return "<joint name='" + name + "_" + s + "' axis='" + axis + "' range='-1.5 1.5' " +
+      return "<joint name='" + name + "_" + s + "' axis='" + axis + "' range='" + b.range + "' " +
              b.joint_attrs + "/>";
     };
     std::string toe;
@@ -505,6 +506,25 @@ TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
     const int other = b1 == 0 ? b2 : b1;
     EXPECT_TRUE(other == robot.feet[0].body || other == robot.feet[1].body)
         << mj_id2name(m, mjOBJ_BODY, other);
+  }
+}
+
+TEST(StandingPose, KneesBentBeyondTheirRangeOrTooFarAreErrors) {
+  for (const auto& [bend, needle] :
+       {std::pair<const char*, const char*>{"1.6", "knee_bend: 1.6 rad is beyond the range of the "
+                                                   "knee knee_left [-1.5, 1.5]"},
+        {"2.8", "knee_bend: with the knees bent 2.8 rad the pelvis stands"}}) {
+    Biped b{kBoxFoot};
+    b.range = "-3 3";
+    if (std::string(bend) == "1.6") b.range = "-1.5 1.5";
+    const std::string path = WriteBiped(std::string("bend_") + bend, b, "{body: foot_%s}",
+                                        std::string("knee_bend: ") + bend + "\n");
+    try {
+      LoadRobot(path);
+      ADD_FAILURE() << "loaded with knee_bend " << bend;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": " + needle), std::string::npos) << e.what();
+    }
   }
 }
 
