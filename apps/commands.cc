@@ -116,7 +116,7 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     for (const std::string& a : robot.converted_actuators) out += "  " + a + "\n";
   }
   for (const std::string& j : robot.unactuated_joints)
-    out += fmt::format("warning: joint {} has no actuator: it stays passive\n", j);
+    out += fmt::format("warning: joint {} has no actuator (on some dof): it stays passive\n", j);
   return out;
 }
 

@@ -993,8 +993,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     const int dof = m->jnt_dofadr[j];
     if (dof < 6 || dof >= nv_robot) continue;
     const int n = m->jnt_type[j] == mjJNT_BALL ? 3 : 1;
-    bool driven = false;
-    for (int k = 0; k < n; ++k) driven |= robot.torque_limit[dof + k] != 0;
+    bool driven = true;  // every dof of the joint
+    for (int k = 0; k < n; ++k) driven &= robot.torque_limit[dof + k] != 0;
     if (!driven) robot.unactuated_joints.push_back(Name(m, mjOBJ_JOINT, j));
   }
   return robot;

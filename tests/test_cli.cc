@@ -132,6 +132,30 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
   EXPECT_EQ(std::count(no.out.begin(), no.out.end(), '\n'), 1) << no.out;
 }
 
+TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {
+  // humanoid56 with the waist's three motors taken out: it loads, and the
+  // waist is reported as passive.
+  const std::string dir = Temp("no_waist_motors");
+  std::filesystem::create_directories(dir);
+  std::string xml = Read(MSTEP_SOURCE_DIR "/models/humanoid56.xml");
+  for (const char* axis : {"x", "y", "z"}) {
+    const std::size_t at = xml.find(std::string("<motor name=\"waist_") + axis + "\"");
+    ASSERT_NE(at, std::string::npos);
+    xml.erase(at, xml.find("/>", at) + 2 - at);
+  }
+  std::ofstream(dir + "/robot.xml") << xml;
+  std::string desc = Read(MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
+  desc.replace(desc.find("humanoid56.xml"), 14, "robot.xml");
+  std::ofstream(dir + "/robot.yaml") << desc;
+  const mstep::test::CliResult r = RunCli("check " + dir + "/robot.yaml");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("nu: 30"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("warning: joint waist has no actuator (on some dof): it stays passive\n"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("warning: joint chest"), std::string::npos) << r.out;
+}
+
 TEST(Cli, StandPoseWritesAKeyframeOrAFileTheDescriptionNames) {
   const std::string h1 = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
   const mstep::test::CliResult xml = RunCli("stand-pose " + h1);
