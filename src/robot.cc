@@ -362,8 +362,17 @@ RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) 
       desc.mjcf.rfind(kMenageriePrefix, 0) == 0
           ? ResolveMjcf(desc, file)
           : (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
-  return Describe(desc, file, mjcf_path, MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
-                  SpecChanges{});
+  RobotModel robot = Describe(desc, file, mjcf_path,
+                              MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
+                              SpecChanges{});
+  bool floor = false;
+  for (int g = 0; g < m->ngeom; ++g)
+    floor |= m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE;
+  if (!floor)
+    throw Error(mjcf_path +
+                ": the model has no floor (a plane in the world body): mstep adds one when it "
+                "loads the MJCF itself (in Python: load_robot(path).make_model())");
+  return robot;
 }
 
 std::string RobotMjcfXml(const std::string& description_path) {

@@ -336,3 +336,16 @@ def test_a_menagerie_robot_in_a_users_loop_is_bit_for_bit_mstep_run():
     assert not mine.fell
     np.testing.assert_array_equal(mine.final_com, theirs.final_com)
     assert np.linalg.norm(mine.final_com - mine.initial_com) < 0.005
+
+
+def test_a_menagerie_file_loaded_as_it_is_is_refused_with_the_way_to_load_it():
+    h1 = menagerie_robot("unitree_h1")  # motors, but no floor in h1.xml
+    model = mujoco.MjModel.from_xml_path(str(h1.mjcf_path))
+    with pytest.raises(ValueError, match=r"no floor .*make_model\(\)"):
+        mstep.Controller(model, mujoco.MjData(model), robot=h1.description_path)
+    g1 = menagerie_robot("unitree_g1")  # position servos
+    spec = mujoco.MjSpec.from_file(str(g1.mjcf_path))
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05])
+    model = spec.compile()
+    with pytest.raises(ValueError, match=r"expected a torque motor.*make_model\(\)"):
+        mstep.Controller(model, mujoco.MjData(model), robot=g1.description_path)
