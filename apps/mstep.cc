@@ -131,7 +131,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   check->add_option("robot", check_robot, "Robot description YAML (default: the humanoid)");
 
   std::string stand_robot, stand_out;
-  double knee_bend = -1;
+  double knee_bend = 0;
   bool stand_yaml = false;
   auto* stand_pose = app.add_subcommand(
       "stand-pose", "A standing pose for a robot: soles flat, CoM over them, knees bent");
@@ -195,10 +195,11 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
     }
     if (*stand_pose) {
       Require(fs::is_regular_file(stand_robot), "stand-pose: file not found: " + stand_robot);
-      Require(knee_bend < 0 || std::isfinite(knee_bend),
+      const bool given = stand_pose->count("--knee-bend") > 0;
+      Require(!given || (std::isfinite(knee_bend) && knee_bend >= 0),
               "stand-pose: --knee-bend: expected a finite number >= 0");
       const RobotModel robot = LoadRobot(stand_robot);
-      const double bend = knee_bend >= 0 ? knee_bend : robot.knee_bend;
+      const double bend = given ? knee_bend : robot.knee_bend;
       const Eigen::VectorXd qpos = ComputeStandingPose(robot, bend, robot.default_qpos);
       if (parse_only) return 0;
       const bool xml = !stand_out.empty() && fs::path(stand_out).extension() == ".xml";

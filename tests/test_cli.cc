@@ -68,6 +68,11 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   const std::string bad = Temp("cli_bad.yaml");
   std::ofstream(bad) << "pushes:\n  - {time: 1, duration: 0.5, force: 10, heading: 3}\n";
   expect_bad("run " + bad + out, "pushes[0].heading: unknown key");
+  expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --knee-bend -0.2",
+             "stand-pose: --knee-bend: expected a finite number >= 0");
+  expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --knee-bend 3",
+             "knee_bend: 3 rad is beyond the range of the knee knee_left");
+  expect_bad("stand-pose /no/robot.yaml", "stand-pose: file not found: /no/robot.yaml");
   expect_bad("fly", "mstep: error:");
 }
 
