@@ -112,14 +112,30 @@ Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState
   return k_d;
 }
 
+Eigen::Vector3d PelvisUprightAngularMomentum(const RobotModel& robot, const RobotState& s,
+                                            const MomentumGains& g) {
+  if (g.upright_rate <= 0) return Eigen::Vector3d::Zero();
+  // ω turns the pelvis's up axis back to vertical, about a horizontal axis,
+  // at upright_rate times the tilt.
+  const Eigen::Vector3d up = s.pelvis_rotation * robot.pelvis_up;
+  Eigen::Vector3d omega = up.cross(Eigen::Vector3d::UnitZ());
+  const double sin_tilt = omega.norm();
+  if (sin_tilt < 1e-12) return Eigen::Vector3d::Zero();
+  const double tilt = std::atan2(sin_tilt, up.z());
+  omega *= g.upright_rate * tilt / sin_tilt;
+  return s.upper_body_turn * omega;
+}
+
 MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,
                                const ControllerConfig& config, Priority priority) {
   MomentumInputs in;
   const Eigen::Vector3d r_Gd = MidFeetCom(s, StanceComHeight(robot, s));
   in.ldot_d =
       DesiredLinearMomentumRate(config.momentum, robot.mass, r_Gd, s, Eigen::Vector3d::Zero());
-  in.kdot_d =
-      DesiredAngularMomentumRate(config.momentum, s, UprightAngularMomentum(robot, s, config.momentum));
+  in.kdot_d = DesiredAngularMomentumRate(
+      config.momentum, s,
+      UprightAngularMomentum(robot, s, config.momentum) +
+          PelvisUprightAngularMomentum(robot, s, config.momentum));
   in.priority = priority;
   in.support = {true, true};
   in.has_swing = false;

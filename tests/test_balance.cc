@@ -132,5 +132,49 @@ TEST(PosturalBalance, ABentTrunkStraightensUpOnlyWithTheUprightAngularMomentum) 
   EXPECT_LT(TrunkPitchAfter(2.0, 3.0), 0.02);
 }
 
+// Unitree H1 has no waist pitch joint: its trunk tilts only with the pelvis,
+// on the hips. After a 40 N forward push it stands leaning, unless postural
+// balance turns the upper body, pelvis included, back upright.
+double H1TrunkPitchAfterAPush(double upright_rate) {
+  if (MenagerieDir().empty()) {
+    ADD_FAILURE() << "MuJoCo Menagerie's models are not installed: pip install "
+                     "'mstep[menagerie]' (scripts/setup.sh does)";
+    return 1.0;
+  }
+  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  config.momentum.upright_rate = upright_rate;
+  Scenario s = test::PushScenario(40, 0.5, 0, true, 5.0);
+  s.robot = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
+  Simulation sim(s, config);
+  const RunSummary r = sim.Run();
+  EXPECT_FALSE(r.fell) << r.fall_reason;
+  EXPECT_TRUE(r.steps.empty());  // the ankles and hips take it: no step
+  return std::abs(sim.TrunkTilt().x());
+}
+
+TEST(PosturalBalance, APelvisTiltedOnItsHipsStraightensUp) {
+  // Turning the upper body's joints back alone left it at 0.11 rad.
+  EXPECT_LT(H1TrunkPitchAfterAPush(2.0), 0.02);
+}
+
+TEST(PosturalBalance, ThePelvisUprightMomentumTurnsThePelvisBack) {
+  const RobotModel robot = LoadRobot(test::RobotPath());
+  RobotState s(robot.nv());
+  MomentumGains g;
+  g.upright_rate = 2.0;
+  s.upper_body_turn = 3.0 * Eigen::Matrix3d::Identity();  // a plain inertia, for the direction
+  s.pelvis_rotation = Eigen::Matrix3d::Identity();
+  EXPECT_EQ(PelvisUprightAngularMomentum(robot, s, g), Eigen::Vector3d::Zero());
+  // Pitched forward by 0.2 rad (about +y): turned back about -y at 2 × 0.2 rad/s.
+  s.pelvis_rotation = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_TRUE(PelvisUprightAngularMomentum(robot, s, g).isApprox(Eigen::Vector3d(0, -3 * 0.4, 0)));
+  // Yaw is not a tilt.
+  s.pelvis_rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_LT(PelvisUprightAngularMomentum(robot, s, g).norm(), 1e-12);
+  g.upright_rate = 0.0;
+  s.pelvis_rotation = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_EQ(PelvisUprightAngularMomentum(robot, s, g), Eigen::Vector3d::Zero());
+}
+
 }  // namespace
 }  // namespace mstep

@@ -73,6 +73,34 @@ TEST_F(RobotTest, CentroidalMomentumMatchesSubtreeMomentum) {
   }
 }
 
+TEST_F(RobotTest, UpperBodyTurnIsTheAngularMomentumOfTurningAboutThePelvis) {
+  // The upper body leaves out the legs, and only the legs.
+  const mjModel* m = robot_.m();
+  std::vector<bool> upper(m->nbody, false);
+  for (int b : robot_.upper_bodies) upper[b] = true;
+  EXPECT_TRUE(upper[robot_.pelvis]);
+  EXPECT_TRUE(upper[robot_.trunk]);
+  for (const FootModel& f : robot_.feet) EXPECT_FALSE(upper[f.body]);
+  EXPECT_EQ(robot_.pelvis_up, Eigen::Vector3d::UnitZ());  // humanoid56's pelvis frame stands upright
+  // With every body counted as upper, K ω is the angular momentum of the
+  // whole robot turning rigidly at ω about the pelvis origin: MuJoCo's.
+  robot_.upper_bodies.clear();
+  for (int b = 1; b < m->nbody; ++b) robot_.upper_bodies.push_back(b);
+  for (unsigned seed = 0; seed < 5; ++seed) {
+    RandomState(seed);
+    const Eigen::Vector3d omega(0.3 + 0.1 * seed, -0.7, 0.2);
+    for (int i = 0; i < m->nv; ++i) d_->qvel[i] = 0;
+    ComputeRobotState(robot_, d_.get(), ws_.get(), &state_);  // the pose, for R
+    const Eigen::Vector3d local = state_.pelvis_rotation.transpose() * omega;
+    for (int i = 0; i < 3; ++i) d_->qvel[3 + i] = local[i];  // the free joint's ω is local
+    mj_forward(m, d_.get());
+    ComputeRobotState(robot_, d_.get(), ws_.get(), &state_);
+    const Eigen::Vector3d ref = MujocoMomentum(d_.get()).tail<3>();
+    EXPECT_LT((state_.upper_body_turn * omega - ref).norm(), 1e-9 * (1 + ref.norm()))
+        << "seed " << seed;
+  }
+}
+
 TEST_F(RobotTest, MomentumRateMatchesSimulatedMotion) {
   MjDataPtr plus(mj_makeData(robot_.m())), minus(mj_makeData(robot_.m()));
   for (unsigned seed = 0; seed < 10; ++seed) {

@@ -81,6 +81,11 @@ struct RobotModel {
   double mass = 0.0;
   Eigen::VectorXd default_qpos;       // nq, the standing pose
   std::vector<int> upper_body_dofs;   // dof indices of the upper body joints
+  // The pelvis and every body above it: the robot's bodies outside the legs.
+  std::vector<int> upper_bodies;
+  // The pelvis frame's axis that points up in the standing pose (its z when
+  // the pelvis frame stands upright).
+  Eigen::Vector3d pelvis_up = Eigen::Vector3d::UnitZ();
   std::vector<int> actuator_dof;      // nu: the dof each motor drives
   std::vector<double> actuator_gear;  // nu
   Eigen::VectorXd torque_limit;       // nv; 0 for the free root
@@ -166,6 +171,9 @@ struct RobotState {
   std::array<FootState, 2> feet;
   Eigen::Matrix3d pelvis_rotation;
   Eigen::Vector3d pelvis_position;
+  // K: the upper bodies (RobotModel::upper_bodies) turning as one at ω about
+  // the pelvis origin have angular momentum K ω about r_G.
+  Eigen::Matrix3d upper_body_turn;
   Eigen::VectorXd qvel;  // nv
   // The default pose minus q, per dof (a ball joint's as a rotation vector;
   // 0 for the free joint): how far each joint is from standing.
