@@ -589,9 +589,10 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
   f->width = hi.y() - lo.y();
   if (f->length < 0.01 || f->width < 0.01)
     throw Error(file + ": " + key +
-                fmt::format(": the lowest points of the foot's geoms ({}) span "
-                            "{:.3f} x {:.3f} m, too small for a sole: give "
-                            "sole_center and sole_size",
+                fmt::format(": the lowest points of the foot's geoms ({}) span {:.3f} x {:.3f} m, "
+                            "too small for a sole (is the foot flat in the model's qpos0? name "
+                            "a standing keyframe, default_pose_key), or give sole_center and "
+                            "sole_size",
                             names, f->length, f->width));
   const Eigen::Vector3d center_s(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), low);
   const Eigen::Matrix3d R_foot = BodyRotation(d, f->body);

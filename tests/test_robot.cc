@@ -224,6 +224,7 @@ struct Biped {
   std::string joint_attrs;            // attributes of every leg joint
   bool shared_hips = false;           // both legs hang from a body `hips` on a yaw joint
   std::string range = "-1.5 1.5";     // of every leg joint
+  std::string assets;                 // MJCF for <asset>
 };
 
 std::string BipedXml(const Biped& b) {
@@ -268,7 +269,8 @@ std::string BipedXml(const Biped& b) {
            "<geom type='sphere' size='0.05' mass='1'/>" + legs + "</body>";
     motors += "<motor name='hips_yaw' joint='hips_yaw' ctrlrange='-100 100'/>";
   }
-  return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><worldbody>"
+  return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><asset>" + b.assets +
+         "</asset><worldbody>"
          "<geom name='floor' type='plane' size='0 0 0.05'/>"
          "<body name='pelvis' pos='0 0 1'><freejoint/>"
          "<geom type='box' size='0.1 0.15 0.08' mass='8'/>"
@@ -332,13 +334,14 @@ std::array<WorldSole, 2> SolesStanding(const RobotModel& robot) {
   return out;
 }
 
+// tolerance: of the sole's size and place (a mesh's vertices are floats).
 void ExpectSole(const RobotModel& robot, double length, double width, const Eigen::Vector3d& center,
-                const std::string& what) {
+                const std::string& what, double tolerance = 1e-9) {
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
-    EXPECT_NEAR(f.length, length, 1e-9) << what;
-    EXPECT_NEAR(f.width, width, 1e-9) << what;
-    EXPECT_LT((f.sole_rotation.transpose() * f.sole_center - center).norm(), 1e-9)
+    EXPECT_NEAR(f.length, length, tolerance) << what;
+    EXPECT_NEAR(f.width, width, tolerance) << what;
+    EXPECT_LT((f.sole_rotation.transpose() * f.sole_center - center).norm(), tolerance)
         << what << ": " << f.sole_center.transpose();
     EXPECT_NE(f.sole_source.find("from the lowest points"), std::string::npos) << f.sole_source;
   }
@@ -370,6 +373,18 @@ TEST(SoleFromGeoms, SphereFoot) {
   ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "spheres");
   EXPECT_NE(robot.feet[1].sole_source.find("4 geoms of foot_right"), std::string::npos)
       << robot.feet[1].sole_source;
+}
+
+TEST(SoleFromGeoms, MeshFootByItsBoundingBox) {
+  // A mesh of a block 0.2 x 0.08 x 0.04 m off the ankle, which MuJoCo moves to
+  // its centre of mass (the geom's frame); its bottom at z = -0.07.
+  Biped b{"<geom type='mesh' mesh='block' mass='0.5'/>"};
+  b.assets =
+      "<mesh name='block' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
+      "-0.05 0.04 -0.07  -0.05 -0.04 -0.03  -0.05 0.04 -0.03  0.15 -0.04 -0.03  "
+      "0.15 0.04 -0.03'/>";
+  const RobotModel robot = LoadRobot(WriteBiped("mesh_foot", b));
+  ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "mesh", 1e-7);
 }
 
 TEST(SoleFromGeoms, RotatedFootFrame) {
