@@ -847,6 +847,9 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     f.body = BodyId(m, f.body_name, file, key + (fd[s]->bodies.size() > 1 ? ".bodies" : ".body"));
     for (const std::string& name : fd[s]->bodies) {
       const int b = BodyId(m, name, file, key + ".bodies");
+      if (!IsAncestor(m, f.body, b))
+        throw Error(file + ": " + key + ".bodies: '" + name + "' is not the foot body '" +
+                    f.body_name + "' (the first) or a body it carries");
       if (std::find(f.bodies.begin(), f.bodies.end(), b) == f.bodies.end()) f.bodies.push_back(b);
     }
     if (!fd[s]->sole_size.isZero()) {

@@ -422,6 +422,16 @@ TEST(SoleFromGeoms, FootOfTwoBodies) {
   const RobotModel two = LoadRobot(WriteBiped("toe_foot", b, "{bodies: [foot_%s, toe_%s]}"));
   ExpectSole(two, 0.31, 0.08, Eigen::Vector3d(0.075, 0, -0.07), "heel and toe");
   const RobotModel one = LoadRobot(WriteBiped("heel_foot", b, "{body: foot_%s}"));
+  const std::string shin = WriteBiped("shin_foot", b, "{bodies: [foot_%s, shin_%s]}");
+  try {
+    LoadRobot(shin);
+    ADD_FAILURE() << "loaded a foot with its shin";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(shin + ": feet.left.bodies: 'shin_left' is not the foot "
+                                                "body 'foot_left' (the first) or a body it carries"),
+              std::string::npos)
+        << e.what();
+  }
   EXPECT_NEAR(one.feet[0].length, 0.16, 1e-9);
   ASSERT_EQ(two.feet[0].bodies.size(), 2u);
   EXPECT_EQ(two.feet[0].body, mj_name2id(two.m(), mjOBJ_BODY, "foot_left"));
