@@ -362,9 +362,9 @@ RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) 
       desc.mjcf.rfind(kMenageriePrefix, 0) == 0
           ? ResolveMjcf(desc, file)
           : (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
-  RobotModel robot = Describe(desc, file, mjcf_path,
-                              MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
-                              SpecChanges{});
+  RobotModel robot =
+      Describe(desc, file, mjcf_path, MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
+               SpecChanges{});
   bool floor = false;
   for (int g = 0; g < m->ngeom; ++g)
     floor |= m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE;
@@ -678,9 +678,9 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   };
   forward();
   const Eigen::Matrix3d H = Heading(d.get(), robot.pelvis);
-  const double straight = d->xpos[3 * robot.pelvis + 2] -
-                          std::min(SoleCenter(d.get(), robot.feet[0]).z(),
-                                   SoleCenter(d.get(), robot.feet[1]).z());
+  const double straight =
+      d->xpos[3 * robot.pelvis + 2] -
+      std::min(SoleCenter(d.get(), robot.feet[0]).z(), SoleCenter(d.get(), robot.feet[1]).z());
   auto in_h = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(H.transpose() * p); };
   const double width =
       in_h(SoleCenter(d.get(), robot.feet[0]) - SoleCenter(d.get(), robot.feet[1])).y();
@@ -757,10 +757,10 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   };
   // The knees bent a tenth of a radian at a time, the legs' other joints
   // following by Gauss-Newton: each stage starts near its solution.
-  const int stages = std::max(
-      1, static_cast<int>(std::ceil(std::max(std::abs(knee_to[0] - knee_from[0]),
-                                             std::abs(knee_to[1] - knee_from[1])) /
-                                    0.1)));
+  const int stages =
+      std::max(1, static_cast<int>(std::ceil(std::max(std::abs(knee_to[0] - knee_from[0]),
+                                                      std::abs(knee_to[1] - knee_from[1])) /
+                                             0.1)));
   for (int it = 0, stage = 0; stage < stages; ++it) {
     const double t = std::min(1.0, (stage + 1.0) / stages);
     for (int side = 0; side < 2; ++side)
@@ -903,7 +903,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   }
 
   for (int s = 0; s < 2; ++s)
-    robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.feet[1 - s].body, robot.pelvis);
+    robot.knee_dofs[s] =
+        FindKnee(m, ref.get(), robot.feet[s], robot.feet[1 - s].body, robot.pelvis);
   robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
   if (given.size() > 0) {
     robot.default_qpos.head(given.size()) = given;

@@ -265,8 +265,10 @@ std::string BipedXml(const Biped& b) {
   }
   motors += "<motor name='waist' joint='waist' ctrlrange='-100 100'/>";
   if (b.shared_hips) {
-    legs = "<body name='hips'><joint name='hips_yaw' axis='0 0 1' range='-1 1'/>"
-           "<geom type='sphere' size='0.05' mass='1'/>" + legs + "</body>";
+    legs =
+        "<body name='hips'><joint name='hips_yaw' axis='0 0 1' range='-1 1'/>"
+        "<geom type='sphere' size='0.05' mass='1'/>" +
+        legs + "</body>";
     motors += "<motor name='hips_yaw' joint='hips_yaw' ctrlrange='-100 100'/>";
   }
   return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><asset>" + b.assets +
@@ -427,9 +429,10 @@ TEST(SoleFromGeoms, FootOfTwoBodies) {
     LoadRobot(shin);
     ADD_FAILURE() << "loaded a foot with its shin";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(shin + ": feet.left.bodies: 'shin_left' is not the foot "
-                                                "body 'foot_left' (the first) or a body it carries"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find(shin + ": feet.left.bodies: 'shin_left' is not the foot "
+                                          "body 'foot_left' (the first) or a body it carries"),
+        std::string::npos)
         << e.what();
   }
   EXPECT_NEAR(one.feet[0].length, 0.16, 1e-9);
@@ -480,7 +483,8 @@ TEST(SoleFromGeoms, TheHumanoidsSoleIsTheOneItsDescriptionGives) {
   // models/humanoid56.yaml gives its soles; found from the MJCF's sole boxes
   // instead, in its standing keyframe, they are the same. And a timestep.
   const std::string path = test::TempDir() + "/humanoid56_found.yaml";
-  std::ofstream(path) << "mjcf: " MSTEP_SOURCE_DIR "/models/humanoid56.xml\n"
+  std::ofstream(path) << "mjcf: " MSTEP_SOURCE_DIR
+                         "/models/humanoid56.xml\n"
                          "default_pose_key: stand\npelvis: pelvis\ntrunk: chest\ntimestep: 0.0005\n"
                          "feet: {left: {body: foot_left}, right: {bodies: [foot_right]}}\n";
   const RobotModel found = LoadRobot(path);
@@ -536,8 +540,9 @@ TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
 
 TEST(StandingPose, KneesBentBeyondTheirRangeOrTooFarAreErrors) {
   for (const auto& [bend, needle] :
-       {std::pair<const char*, const char*>{"1.6", "knee_bend: 1.6 rad is beyond the range of the "
-                                                   "knee knee_left [-1.5, 1.5]"},
+       {std::pair<const char*, const char*>{"1.6",
+                                            "knee_bend: 1.6 rad is beyond the range of the "
+                                            "knee knee_left [-1.5, 1.5]"},
         {"2.8", "knee_bend: with the knees bent 2.8 rad the pelvis stands"}}) {
     Biped b{kBoxFoot};
     b.range = "-3 3";
@@ -664,10 +669,10 @@ TEST(Menagerie, ModelsResolveBesideMujocoOrFromTheEnvironment) {
   } catch (const Error& e) {
     const std::string path =
         std::filesystem::path(empty + "/unitree_h1/h1.xml").lexically_normal().string();
-    EXPECT_NE(std::string(e.what()).find(
-                  desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " + path +
-                  " (in MSTEP_MENAGERIE_DIR)"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find(desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " +
+                                   path + " (in MSTEP_MENAGERIE_DIR)"),
+        std::string::npos)
         << e.what();
   }
   unsetenv("MSTEP_MENAGERIE_DIR");
