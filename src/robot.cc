@@ -368,9 +368,9 @@ RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) 
       desc.mjcf.rfind(kMenageriePrefix, 0) == 0
           ? ResolveMjcf(desc, file)
           : (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
-  RobotModel robot = Describe(desc, file, mjcf_path,
-                              MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
-                              SpecChanges{});
+  RobotModel robot =
+      Describe(desc, file, mjcf_path, MjModelPtr(const_cast<mjModel*>(m), MjModelDeleter{false}),
+               SpecChanges{});
   bool floor = false;
   for (int g = 0; g < m->ngeom; ++g)
     floor |= m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE;
@@ -595,9 +595,10 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
   f->width = hi.y() - lo.y();
   if (f->length < 0.01 || f->width < 0.01)
     throw Error(file + ": " + key +
-                fmt::format(": the lowest points of the foot's geoms ({}) span "
-                            "{:.3f} x {:.3f} m, too small for a sole: give "
-                            "sole_center and sole_size",
+                fmt::format(": the lowest points of the foot's geoms ({}) span {:.3f} x {:.3f} m, "
+                            "too small for a sole (is the foot flat in the model's qpos0? name "
+                            "a standing keyframe, default_pose_key), or give sole_center and "
+                            "sole_size",
                             names, f->length, f->width));
   const Eigen::Vector3d center_s(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), low);
   const Eigen::Matrix3d R_foot = BodyRotation(d, f->body);
@@ -683,9 +684,9 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   };
   forward();
   const Eigen::Matrix3d H = Heading(d.get(), robot.pelvis);
-  const double straight = d->xpos[3 * robot.pelvis + 2] -
-                          std::min(SoleCenter(d.get(), robot.feet[0]).z(),
-                                   SoleCenter(d.get(), robot.feet[1]).z());
+  const double straight =
+      d->xpos[3 * robot.pelvis + 2] -
+      std::min(SoleCenter(d.get(), robot.feet[0]).z(), SoleCenter(d.get(), robot.feet[1]).z());
   auto in_h = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(H.transpose() * p); };
   const double width =
       in_h(SoleCenter(d.get(), robot.feet[0]) - SoleCenter(d.get(), robot.feet[1])).y();
@@ -762,10 +763,10 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
   };
   // The knees bent a tenth of a radian at a time, the legs' other joints
   // following by Gauss-Newton: each stage starts near its solution.
-  const int stages = std::max(
-      1, static_cast<int>(std::ceil(std::max(std::abs(knee_to[0] - knee_from[0]),
-                                             std::abs(knee_to[1] - knee_from[1])) /
-                                    0.1)));
+  const int stages =
+      std::max(1, static_cast<int>(std::ceil(std::max(std::abs(knee_to[0] - knee_from[0]),
+                                                      std::abs(knee_to[1] - knee_from[1])) /
+                                             0.1)));
   for (int it = 0, stage = 0; stage < stages; ++it) {
     const double t = std::min(1.0, (stage + 1.0) / stages);
     for (int side = 0; side < 2; ++side)
@@ -852,6 +853,9 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     f.body = BodyId(m, f.body_name, file, key + (fd[s]->bodies.size() > 1 ? ".bodies" : ".body"));
     for (const std::string& name : fd[s]->bodies) {
       const int b = BodyId(m, name, file, key + ".bodies");
+      if (!IsAncestor(m, f.body, b))
+        throw Error(file + ": " + key + ".bodies: '" + name + "' is not the foot body '" +
+                    f.body_name + "' (the first) or a body it carries");
       if (std::find(f.bodies.begin(), f.bodies.end(), b) == f.bodies.end()) f.bodies.push_back(b);
     }
     if (!fd[s]->sole_size.isZero()) {
@@ -905,7 +909,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   }
 
   for (int s = 0; s < 2; ++s)
-    robot.knee_dofs[s] = FindKnee(m, ref.get(), robot.feet[s], robot.feet[1 - s].body, robot.pelvis);
+    robot.knee_dofs[s] =
+        FindKnee(m, ref.get(), robot.feet[s], robot.feet[1 - s].body, robot.pelvis);
   robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
   if (given.size() > 0) {
     robot.default_qpos.head(given.size()) = given;

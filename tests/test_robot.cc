@@ -252,6 +252,7 @@ struct Biped {
   std::string joint_attrs;            // attributes of every leg joint
   bool shared_hips = false;           // both legs hang from a body `hips` on a yaw joint
   std::string range = "-1.5 1.5";     // of every leg joint
+  std::string assets;                 // MJCF for <asset>
 };
 
 std::string BipedXml(const Biped& b) {
@@ -292,11 +293,14 @@ std::string BipedXml(const Biped& b) {
   }
   motors += "<motor name='waist' joint='waist' ctrlrange='-100 100'/>";
   if (b.shared_hips) {
-    legs = "<body name='hips'><joint name='hips_yaw' axis='0 0 1' range='-1 1'/>"
-           "<geom type='sphere' size='0.05' mass='1'/>" + legs + "</body>";
+    legs =
+        "<body name='hips'><joint name='hips_yaw' axis='0 0 1' range='-1 1'/>"
+        "<geom type='sphere' size='0.05' mass='1'/>" +
+        legs + "</body>";
     motors += "<motor name='hips_yaw' joint='hips_yaw' ctrlrange='-100 100'/>";
   }
-  return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><worldbody>"
+  return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><asset>" + b.assets +
+         "</asset><worldbody>"
          "<geom name='floor' type='plane' size='0 0 0.05'/>"
          "<body name='pelvis' pos='0 0 1'><freejoint/>"
          "<geom type='box' size='0.1 0.15 0.08' mass='8'/>"
@@ -360,13 +364,14 @@ std::array<WorldSole, 2> SolesStanding(const RobotModel& robot) {
   return out;
 }
 
+// tolerance: of the sole's size and place (a mesh's vertices are floats).
 void ExpectSole(const RobotModel& robot, double length, double width, const Eigen::Vector3d& center,
-                const std::string& what) {
+                const std::string& what, double tolerance = 1e-9) {
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
-    EXPECT_NEAR(f.length, length, 1e-9) << what;
-    EXPECT_NEAR(f.width, width, 1e-9) << what;
-    EXPECT_LT((f.sole_rotation.transpose() * f.sole_center - center).norm(), 1e-9)
+    EXPECT_NEAR(f.length, length, tolerance) << what;
+    EXPECT_NEAR(f.width, width, tolerance) << what;
+    EXPECT_LT((f.sole_rotation.transpose() * f.sole_center - center).norm(), tolerance)
         << what << ": " << f.sole_center.transpose();
     EXPECT_NE(f.sole_source.find("from the lowest points"), std::string::npos) << f.sole_source;
   }
@@ -398,6 +403,18 @@ TEST(SoleFromGeoms, SphereFoot) {
   ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "spheres");
   EXPECT_NE(robot.feet[1].sole_source.find("4 geoms of foot_right"), std::string::npos)
       << robot.feet[1].sole_source;
+}
+
+TEST(SoleFromGeoms, MeshFootByItsBoundingBox) {
+  // A mesh of a block 0.2 x 0.08 x 0.04 m off the ankle, which MuJoCo moves to
+  // its centre of mass (the geom's frame); its bottom at z = -0.07.
+  Biped b{"<geom type='mesh' mesh='block' mass='0.5'/>"};
+  b.assets =
+      "<mesh name='block' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
+      "-0.05 0.04 -0.07  -0.05 -0.04 -0.03  -0.05 0.04 -0.03  0.15 -0.04 -0.03  "
+      "0.15 0.04 -0.03'/>";
+  const RobotModel robot = LoadRobot(WriteBiped("mesh_foot", b));
+  ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "mesh", 1e-7);
 }
 
 TEST(SoleFromGeoms, RotatedFootFrame) {
@@ -435,6 +452,17 @@ TEST(SoleFromGeoms, FootOfTwoBodies) {
   const RobotModel two = LoadRobot(WriteBiped("toe_foot", b, "{bodies: [foot_%s, toe_%s]}"));
   ExpectSole(two, 0.31, 0.08, Eigen::Vector3d(0.075, 0, -0.07), "heel and toe");
   const RobotModel one = LoadRobot(WriteBiped("heel_foot", b, "{body: foot_%s}"));
+  const std::string shin = WriteBiped("shin_foot", b, "{bodies: [foot_%s, shin_%s]}");
+  try {
+    LoadRobot(shin);
+    ADD_FAILURE() << "loaded a foot with its shin";
+  } catch (const Error& e) {
+    EXPECT_NE(
+        std::string(e.what()).find(shin + ": feet.left.bodies: 'shin_left' is not the foot "
+                                          "body 'foot_left' (the first) or a body it carries"),
+        std::string::npos)
+        << e.what();
+  }
   EXPECT_NEAR(one.feet[0].length, 0.16, 1e-9);
   ASSERT_EQ(two.feet[0].bodies.size(), 2u);
   EXPECT_EQ(two.feet[0].body, mj_name2id(two.m(), mjOBJ_BODY, "foot_left"));
@@ -483,7 +511,8 @@ TEST(SoleFromGeoms, TheHumanoidsSoleIsTheOneItsDescriptionGives) {
   // models/humanoid56.yaml gives its soles; found from the MJCF's sole boxes
   // instead, in its standing keyframe, they are the same. And a timestep.
   const std::string path = test::TempDir() + "/humanoid56_found.yaml";
-  std::ofstream(path) << "mjcf: " MSTEP_SOURCE_DIR "/models/humanoid56.xml\n"
+  std::ofstream(path) << "mjcf: " MSTEP_SOURCE_DIR
+                         "/models/humanoid56.xml\n"
                          "default_pose_key: stand\npelvis: pelvis\ntrunk: chest\ntimestep: 0.0005\n"
                          "feet: {left: {body: foot_left}, right: {bodies: [foot_right]}}\n";
   const RobotModel found = LoadRobot(path);
@@ -539,8 +568,9 @@ TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
 
 TEST(StandingPose, KneesBentBeyondTheirRangeOrTooFarAreErrors) {
   for (const auto& [bend, needle] :
-       {std::pair<const char*, const char*>{"1.6", "knee_bend: 1.6 rad is beyond the range of the "
-                                                   "knee knee_left [-1.5, 1.5]"},
+       {std::pair<const char*, const char*>{"1.6",
+                                            "knee_bend: 1.6 rad is beyond the range of the "
+                                            "knee knee_left [-1.5, 1.5]"},
         {"2.8", "knee_bend: with the knees bent 2.8 rad the pelvis stands"}}) {
     Biped b{kBoxFoot};
     b.range = "-3 3";
@@ -667,10 +697,10 @@ TEST(Menagerie, ModelsResolveBesideMujocoOrFromTheEnvironment) {
   } catch (const Error& e) {
     const std::string path =
         std::filesystem::path(empty + "/unitree_h1/h1.xml").lexically_normal().string();
-    EXPECT_NE(std::string(e.what()).find(
-                  desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " + path +
-                  " (in MSTEP_MENAGERIE_DIR)"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find(desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " +
+                                   path + " (in MSTEP_MENAGERIE_DIR)"),
+        std::string::npos)
         << e.what();
   }
   unsetenv("MSTEP_MENAGERIE_DIR");
