@@ -134,7 +134,8 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
     const FootModel& fm = robot_.feet[side];
     const double m = config_.contact.sole_margin;
     for (int c = 0; c < 4; ++c) {
-      Eigen::Vector3d offset = fm.corners[c] - fm.sole_center;  // foot frame
+      // In the sole frame, whose axes FootState::rotation gives in the world.
+      Eigen::Vector3d offset = fm.sole_rotation.transpose() * (fm.corners[c] - fm.sole_center);
       offset.x() -= std::copysign(std::min(m, std::abs(offset.x())), offset.x());
       offset.y() -= std::copysign(std::min(m, std::abs(offset.y())), offset.y());
       corners_[side][c] = fs.position + fs.rotation * offset;

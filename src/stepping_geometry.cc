@@ -168,9 +168,11 @@ bool DetourAroundSupport(const Eigen::Vector2d& swing, const Eigen::Vector2d& ta
 KeepOut SupportKeepOut(const FootModel& support, const FootModel& swing, double clearance) {
   KeepOut box;
   box.back = -(0.5 * (support.length + swing.length) + clearance);
-  box.front = -support.sole_center.x() + support.shank_radius + 0.5 * swing.length + clearance;
+  // The foot body's origin (the ankle) from the sole centre, along the sole's axes.
+  const Eigen::Vector3d ankle = -support.sole_offset();
+  box.front = ankle.x() + support.shank_radius + 0.5 * swing.length + clearance;
   box.half_width = 0.5 * (support.width + swing.width) + clearance;
-  box.height = -support.sole_center.z() + clearance;
+  box.height = ankle.z() + clearance;
   return box;
 }
 
