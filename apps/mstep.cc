@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "mstep/config.h"
 #include "mstep/simulation.h"
+#include "mstep/stepping_geometry.h"
 #include "mstep/viewer.h"
 #include "paper_command.h"
 #include "render_command.h"
@@ -191,6 +192,15 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       const RobotModel robot = LoadRobot(path);
       if (parse_only) return 0;
       fmt::print("{}", DescribeRobotModel(robot));
+      // The stepping lengths the gains file gives this robot.
+      const std::string gains = DefaultControllerPath();
+      const StepLengths l = ScaleStepLengths(LoadControllerConfig(gains).stepping, LengthsOf(robot));
+      fmt::print(
+          "stepping lengths ({}): alpha {:.3f} m, min step width {:.3f} m, crossover depth "
+          "{:.3f} m, max step length {:.3f} m, l0 {:.3f} m, ld {:.3f} m, lift clearance {:.3f} m, "
+          "swing clearance {:.3f} m\n",
+          fs::path(gains).filename().string(), l.alpha, l.min_step_width, l.crossover_depth,
+          l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance);
       return 0;
     }
     if (*stand_pose) {

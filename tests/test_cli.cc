@@ -82,7 +82,9 @@ TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
   for (const char* found : {"mass: 56.00 kg", "nv: 39", "nu: 33", "pelvis: pelvis (free joint)",
                             "trunk: chest", "left foot: foot_left, sole 0.220 x 0.090 m",
                             "right foot: foot_right", "upper body: waist, chest, neck",
-                            "33 motors"})
+                            "33 motors", "stance: 0.180 m",
+                            // the gains file's lengths for it: 0.56 x half the stance, ...
+                            "stepping lengths (paper.yaml): alpha 0.050 m, min step width 0.216 m"})
     EXPECT_NE(r.out.find(found), std::string::npos) << found << " in\n" << r.out;
   // A robot that cannot be used: exit 2, one line saying why.
   const std::string bad = mstep::test::TempDir() + "/no_pelvis.yaml";
