@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -194,7 +194,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       fmt::print("{}", DescribeRobotModel(robot));
       // The stepping lengths the gains file gives this robot.
       const std::string gains = DefaultControllerPath();
-      const StepLengths l = ScaleStepLengths(LoadControllerConfig(gains).stepping, LengthsOf(robot));
+      const StepLengths l =
+          ScaleStepLengths(LoadControllerConfig(gains).stepping, LengthsOf(robot));
       fmt::print(
           "stepping lengths ({}): alpha {:.3f} m, min step width {:.3f} m, crossover depth "
           "{:.3f} m, max step length {:.3f} m, l0 {:.3f} m, ld {:.3f} m, lift clearance {:.3f} m, "

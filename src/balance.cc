@@ -113,7 +113,7 @@ Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState
 }
 
 Eigen::Vector3d PelvisUprightAngularMomentum(const RobotModel& robot, const RobotState& s,
-                                            const MomentumGains& g) {
+                                             const MomentumGains& g) {
   if (g.upright_rate <= 0) return Eigen::Vector3d::Zero();
   // ω turns the pelvis's up axis back to vertical, about a horizontal axis,
   // at upright_rate times the tilt.
@@ -132,10 +132,10 @@ MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,
   const Eigen::Vector3d r_Gd = MidFeetCom(s, StanceComHeight(robot, s));
   in.ldot_d =
       DesiredLinearMomentumRate(config.momentum, robot.mass, r_Gd, s, Eigen::Vector3d::Zero());
-  in.kdot_d = DesiredAngularMomentumRate(
-      config.momentum, s,
-      UprightAngularMomentum(robot, s, config.momentum) +
-          PelvisUprightAngularMomentum(robot, s, config.momentum));
+  in.kdot_d =
+      DesiredAngularMomentumRate(config.momentum, s,
+                                 UprightAngularMomentum(robot, s, config.momentum) +
+                                     PelvisUprightAngularMomentum(robot, s, config.momentum));
   in.priority = priority;
   in.support = {true, true};
   in.has_swing = false;

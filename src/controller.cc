@@ -90,8 +90,8 @@ void Controller::StepTarget(const RobotState& s) {
   const bool rear = crossover_ && config_.stepping.crossover_behind;
   telemetry_.avoidance_active =
       options_.collision_avoidance &&
-      AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, lengths_.l0,
-                         lengths_.ld, &s_des, rear ? &behind : nullptr);
+      AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, lengths_.l0, lengths_.ld, &s_des,
+                         rear ? &behind : nullptr);
   telemetry_.s_des = s_des;
   telemetry_.has_step_target = true;
   telemetry_.crossover = crossover_;
@@ -154,8 +154,9 @@ void Controller::SteppingInputs(const RobotState& s) {
     const Eigen::Vector2d forward = sup.rotation.col(0).head<2>().normalized();
     const bool detour_on = options_.collision_avoidance && lengths_.swing_clearance > 0;
     Eigen::Vector2d clear_spot;
-    const bool above_support = !ClearOfSupportSole(sw.position.head<2>(), sup.position.head<2>(),
-                                                   forward, fm, fs, lengths_.swing_clearance, &clear_spot);
+    const bool above_support =
+        !ClearOfSupportSole(sw.position.head<2>(), sup.position.head<2>(), forward, fm, fs,
+                            lengths_.swing_clearance, &clear_spot);
     if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
       const Eigen::Vector2d plant = detour_on ? clear_spot : sw.position.head<2>();
       in.swing_position_d << plant, sup.position.z() - 0.05;

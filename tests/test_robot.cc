@@ -81,7 +81,8 @@ TEST_F(RobotTest, UpperBodyTurnIsTheAngularMomentumOfTurningAboutThePelvis) {
   EXPECT_TRUE(upper[robot_.pelvis]);
   EXPECT_TRUE(upper[robot_.trunk]);
   for (const FootModel& f : robot_.feet) EXPECT_FALSE(upper[f.body]);
-  EXPECT_EQ(robot_.pelvis_up, Eigen::Vector3d::UnitZ());  // humanoid56's pelvis frame stands upright
+  EXPECT_EQ(robot_.pelvis_up,
+            Eigen::Vector3d::UnitZ());  // humanoid56's pelvis frame stands upright
   // With every body counted as upper, K ω is the angular momentum of the
   // whole robot turning rigidly at ω about the pelvis origin: MuJoCo's.
   robot_.upper_bodies.clear();

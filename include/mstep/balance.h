@@ -59,7 +59,7 @@ Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState
 // adds it, so a pelvis tilted on its hips (a trunk without a waist joint
 // bent, say) straightens too (zero when upright_rate is 0).
 Eigen::Vector3d PelvisUprightAngularMomentum(const RobotModel& robot, const RobotState& s,
-                                            const MomentumGains& g);
+                                             const MomentumGains& g);
 
 // Postural balance: eq. (1)-(2) with l_d = 0, k_d = 0, r_Gd over the middle
 // of the feet at the standing CoM height; both feet support.

@@ -84,9 +84,9 @@ struct TaskConfig {
   double posture_kp = 60.0, posture_kd = 15.0;         // weak whole-body hold
   double pelvis_kp = 100.0, pelvis_kd = 20.0;
   double leg_twist_kp = 100.0, leg_twist_kd = 20.0;
-  double swing_kp = 420.0, swing_kd = 41.0;         // swing foot position
+  double swing_kp = 420.0, swing_kd = 41.0;          // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
-  double swing_max_acc = 88.0;  // bound on the swing foot's desired acceleration (m/s²)
+  double swing_max_acc = 88.0;   // bound on the swing foot's desired acceleration (m/s²)
   double contact_kp = 0.0;       // a_c: support soles turned back flat (0: off)
   double contact_kd = 20.0;      // a_c = -K v_c against soft-contact drift
 };
@@ -108,8 +108,8 @@ struct SteppingConfig {
   // Lengths are in units of the robot's own (see StepLengths): the stance
   // width w (between the soles' centres, standing), the leg length L_leg (hip
   // joint to sole, straight) and the sole length.
-  double lift_clearance = 0.047;      // the sole rises this high before moving toward s_proj (× L_leg)
-  double alpha = 0.56;                // CoM shift toward the support foot, eq. 4 (× w/2)
+  double lift_clearance = 0.047;  // the sole rises this high before moving toward s_proj (× L_leg)
+  double alpha = 0.56;            // CoM shift toward the support foot, eq. 4 (× w/2)
   double lift_length_scale = 0.8;     // paper: L = 80 % while lifting
   double landing_distance = 0.02;     // paper: 2 cm to s_proj
   double max_lift_time = 0.07;        // or this long in the lifting phase (s)
