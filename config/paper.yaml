@@ -77,6 +77,7 @@ stepping:                    # Sec. III-IV
   crossover_swing_kp: 1000     # a crossover's swing foot goes the long way round the support foot, and must be fast about it (at 400, 70 N sideways is lost); searched
   crossover_swing_kd: 63       # = 2√kp
   crossover_swing_max_acc: 0   # m/s² (0: unbounded)
+  trailing_foot: true          # while the CoM moves (> 0.1 m/s), the foot behind along its motion swings if the feet are more than half a sole length apart along it: after a step the paper's farther foot can be the one ahead, which the CoM is moving over, and lifting it leaves the CoM falling past the rear foot (false: the paper's farther foot)
   side_step: false             # a target beside the stance, beyond a foot, is stepped to by that foot (a side step); the paper (false) swings the farther foot, which crosses over
   crossover_behind: true       # a crossover leaves the avoidance triangle by its rear edge and lands behind the support foot, so the swing foot passes behind the support heel, where there is room; in front (the paper's nearer edge, false) it passes between the support shank and toes, where the legs tangle
   hold_step_side: false        # decide before the lift whether the step crosses over the support foot, and hold it through the swing: otherwise s_des can flip from one side of the support foot to the other in mid-air

@@ -90,6 +90,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("hold_step_side", &c->hold_step_side);
   a->Visit("crossover_behind", &c->crossover_behind);
   a->Visit("side_step", &c->side_step);
+  a->Visit("trailing_foot", &c->trailing_foot);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);
 }

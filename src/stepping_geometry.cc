@@ -51,6 +51,17 @@ Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
   return (left - target).norm() > (right - target).norm() ? Side::kLeft : Side::kRight;
 }
 
+bool TrailingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
+                  const Eigen::Vector2d& com_velocity, double margin, Side* trailing) {
+  const double speed = com_velocity.norm();
+  if (speed <= kTrailingMinSpeed) return false;
+  const Eigen::Vector2d u = com_velocity / speed;
+  const double l = left.dot(u), r = right.dot(u);
+  if (std::abs(l - r) <= margin) return false;
+  *trailing = l < r ? Side::kLeft : Side::kRight;
+  return true;
+}
+
 namespace {
 
 double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {

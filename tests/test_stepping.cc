@@ -205,6 +205,28 @@ TEST(Stepping, DiagonalPushWithoutAvoidanceStrikesTheSupportLeg) {
   RecordProperty("foot_collisions_with", std::to_string(with.foot_collisions));
 }
 
+TEST(Stepping, AfterAStepTheTrailingFootStepsNext) {
+  // 90 N for 0.5 s at 45°. The right foot steps forward first; the push goes
+  // on. The paper's farther foot is then the right one again, ahead, which the
+  // CoM is moving over: lifted, it leaves the CoM falling past the left foot.
+  // The trailing foot, the left, steps instead, and the push is recovered.
+  const SteppingRun r = Push(90, 45);
+  EXPECT_TRUE(r.summary.recovered) << r.summary.fall_reason;
+  ASSERT_GE(r.summary.steps.size(), 2u);
+  EXPECT_EQ(r.summary.steps[0].foot, Side::kRight);
+  EXPECT_EQ(r.summary.steps[1].foot, Side::kLeft);
+  for (std::size_t i = 1; i < r.summary.steps.size(); ++i)
+    EXPECT_NE(r.summary.steps[i].foot, r.summary.steps[i - 1].foot) << "step " << i;
+
+  const Scenario push = test::PushScenario(90, 0.5, 45, true, 5.0);
+  ControllerConfig paper = LoadControllerConfig(push.controller);
+  paper.stepping.trailing_foot = false;
+  const RunSummary f = Simulation(push, paper).Run();
+  EXPECT_FALSE(f.recovered);
+  ASSERT_GE(f.steps.size(), 2u);
+  EXPECT_EQ(f.steps[1].foot, Side::kRight);  // the same foot twice
+}
+
 TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {
   // 8 headings 45° apart, between the 15° grid the defaults were chosen on,
   // pushes started at 1.1 s (the search used 1.0 s): 60, 70 and 80 N for

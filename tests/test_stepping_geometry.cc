@@ -31,6 +31,24 @@ TEST(SwingFoot, ThePapersFartherFootOrASideStepAheadOfTheStance) {
   EXPECT_EQ(ChooseSwingFoot({0.09, 0}, {-0.09, 0}, {0.3, -0.1}, true), Side::kLeft);
 }
 
+TEST(SwingFoot, TheTrailingFootAlongTheCoMsMotion) {
+  // The right foot a step ahead of the left.
+  const Eigen::Vector2d left(0.0, 0.09), right(0.3, -0.09);
+  Side s = Side::kRight;
+  ASSERT_TRUE(TrailingFoot(left, right, {0.5, 0.0}, 0.11, &s));
+  EXPECT_EQ(s, Side::kLeft);  // moving forward: the rear, left foot
+  ASSERT_TRUE(TrailingFoot(left, right, {-0.5, 0.1}, 0.11, &s));
+  EXPECT_EQ(s, Side::kRight);  // moving back: the right foot is behind
+  // Sideways motion, the feet side by side across it: the one behind.
+  ASSERT_TRUE(TrailingFoot({0, 0.09}, {0, -0.09}, {0, 0.4}, 0.11, &s));
+  EXPECT_EQ(s, Side::kRight);
+  // Undecided: too slow, or the feet level along the motion; s untouched.
+  s = Side::kRight;
+  EXPECT_FALSE(TrailingFoot(left, right, {0.05, 0.0}, 0.11, &s));
+  EXPECT_FALSE(TrailingFoot({0, 0.09}, {0.05, -0.09}, {0.5, 0.0}, 0.11, &s));
+  EXPECT_EQ(s, Side::kRight);
+}
+
 TEST(CollisionAvoidance, MovesTargetsOutOfTheTriangleOnly) {
   // Swing foot at the right (y = -0.2), support at the origin; triangle
   // pointing left (+y) with half base 0.1 and height 0.3.

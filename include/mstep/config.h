@@ -136,6 +136,10 @@ struct SteppingConfig {
   // beside the stance makes a crossover). With side_step, a target beside the
   // stance, beyond the near foot, is stepped to by the near foot (a side step).
   bool side_step = false;
+  // While the CoM moves, the foot behind along its motion swings, if the feet
+  // are more than half a sole length apart along it (the paper: the farther;
+  // with side_step, the side step's choice stands).
+  bool trailing_foot = true;
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
   double recovery_time = 0.7;     // after a touchdown, balance keeps the stepping priority (s)
 };

@@ -45,6 +45,15 @@ Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
                      const Eigen::Vector2d& target, bool side_step,
                      const Side* last_swing = nullptr);
 
+// The trailing foot: of two feet moving with the CoM at `com_velocity`, the
+// one behind along it, if the CoM moves (faster than kTrailingMinSpeed) and
+// the feet are more than `margin` apart along it. Returns false, leaving
+// `trailing` alone, otherwise. Swung instead of the paper's farther foot, it
+// keeps the foot ahead, which the CoM moves over, on the ground.
+inline constexpr double kTrailingMinSpeed = 0.1;  // m/s
+bool TrailingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
+                  const Eigen::Vector2d& com_velocity, double margin, Side* trailing);
+
 // Collision avoidance (Sec. III-D): moves s_des out of the isosceles
 // triangle with base 2 L_0 at the support foot's centre, height L_d along the
 // line from the swing foot's ground point through it, to the nearest point
