@@ -231,7 +231,7 @@ TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {
   // 8 headings 45° apart, between the 15° grid the defaults were chosen on,
   // pushes started at 1.1 s (the search used 1.0 s): 60, 70 and 80 N for
   // 0.5 s are all recovered, and every 80 N push is recovered by stepping.
-  // The weakest of these headings gives way at 100 N.
+  // The weakest of these headings gives way at 110 N.
   EnvelopeSpec spec;
   spec.headings_deg.clear();
   for (int i = 0; i < 8; ++i) spec.headings_deg.push_back(22.5 + 45.0 * i);
