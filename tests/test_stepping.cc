@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 #include "mstep/envelope.h"
 #include "test_util.h"
@@ -48,6 +49,16 @@ SteppingRun Push(double force, double heading, bool stepping = true, double sim_
   if (first_swing_done) r.s_des_travel = (hi - lo).norm();
   test::ExpectNoMujocoWarnings(sim.d());
   return r;
+}
+
+// A 0.5 s push of `force` N at `heading` with the shipped gains but for the
+// stepping settings `change` makes.
+RunSummary PushWith(double force, double heading,
+                    const std::function<void(SteppingConfig*)>& change) {
+  const Scenario push = test::PushScenario(force, 0.5, heading, true, 5.0);
+  ControllerConfig config = LoadControllerConfig(push.controller);
+  change(&config.stepping);
+  return Simulation(push, config).Run();
 }
 
 double Advance(const StepRecord& s, double heading_deg) {
@@ -171,10 +182,7 @@ TEST(Stepping, AForwardDiagonalCrossoverPassesBehindTheSupportHeel) {
   EXPECT_LT(first.land_pos.x(), left.x() - 0.05);  // and behind it
   EXPECT_LE(r.summary.steps.size(), 2u);
 
-  const Scenario push = test::PushScenario(90, 0.5, 75, true, 5.0);
-  ControllerConfig front = LoadControllerConfig(push.controller);
-  front.stepping.crossover_behind = false;
-  const RunSummary f = Simulation(push, front).Run();
+  const RunSummary f = PushWith(90, 75, [](SteppingConfig* c) { c->crossover_behind = false; });
   EXPECT_FALSE(f.recovered);
   ASSERT_GE(f.steps.size(), 1u);
   EXPECT_GT(f.steps[0].land_pos.x(), left.x());  // landed in front of the left foot
@@ -218,10 +226,7 @@ TEST(Stepping, AfterAStepTheTrailingFootStepsNext) {
   for (std::size_t i = 1; i < r.summary.steps.size(); ++i)
     EXPECT_NE(r.summary.steps[i].foot, r.summary.steps[i - 1].foot) << "step " << i;
 
-  const Scenario push = test::PushScenario(90, 0.5, 45, true, 5.0);
-  ControllerConfig paper = LoadControllerConfig(push.controller);
-  paper.stepping.trailing_foot = false;
-  const RunSummary f = Simulation(push, paper).Run();
+  const RunSummary f = PushWith(90, 45, [](SteppingConfig* c) { c->trailing_foot = false; });
   EXPECT_FALSE(f.recovered);
   ASSERT_GE(f.steps.size(), 2u);
   EXPECT_EQ(f.steps[1].foot, Side::kRight);  // the same foot twice
