@@ -240,11 +240,9 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     // While the CoM moves, the foot behind along its motion steps: lifting the
     // foot ahead, which the CoM is moving over, would leave it falling past
     // the rear one (the paper's farther foot can be either, after a step).
-    if (config_.stepping.trailing_foot && !config_.stepping.side_step) {
-      const double margin = 0.5 * LengthsOf(robot_).sole_length;
+    if (config_.stepping.trailing_foot && !config_.stepping.side_step)
       TrailingFoot(s.feet[0].position.head<2>(), s.feet[1].position.head<2>(),
-                   s.com_vel.head<2>(), margin, &swing_);
-    }
+                   s.com_vel.head<2>(), lengths_.trailing_margin, &swing_);
     swing_lifted_ = false;
     crossover_ = false;
   }

@@ -30,6 +30,9 @@ struct StepLengths {
   double max_step_length = 0.0;  // × L_leg
   double min_step_width = 0.0;   // × w
   double crossover_depth = 0.0;  // × w
+  // Feet closer than this along the CoM's motion are level (TrailingFoot):
+  // half the sole length.
+  double trailing_margin = 0.0;
 };
 StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& robot);
 
