@@ -53,6 +53,8 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("swing_max_acc", &c->swing_max_acc, Bound::kNonNegative);
   a->Visit("contact_kp", &c->contact_kp, Bound::kNonNegative);
   a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
+  a->Visit("torque_limits", &c->torque_limits);
+  a->Visit("joint_limit_time", &c->joint_limit_time, Bound::kNonNegative);
 }
 
 template <class A>

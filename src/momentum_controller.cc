@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mstep {
 
@@ -75,12 +76,12 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
       tmp_nv_(robot.m()->nv),
       P_(6, std::max(nv_ - 6, 0)),
       Jt_(6, std::max(nv_ - 6, 0)),
-      Kt_(std::max(nv_ - 6, 0), 24),
-      S2_(24, 24),
+      Kt_(std::max(nv_ - 6, 0), 24 + std::max(nv_ - 6, 0)),
+      S2_(24 + std::max(nv_ - 6, 0), 24 + std::max(nv_ - 6, 0)),
       sj_(std::max(nv_ - 6, 0)),
       gt_(std::max(nv_ - 6, 0)),
-      e_(24),
-      lambda_(24),
+      e_(24 + std::max(nv_ - 6, 0)),
+      lambda_(24 + std::max(nv_ - 6, 0)),
       u_(std::max(nv_ - 6, 0)),
       H2_(nv_, nv_),
       B_(nv_, 19),
@@ -96,6 +97,39 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
             Eigen::Vector3d(0, mu, 1) / norm, Eigen::Vector3d(0, -mu, 1) / norm};
   Mqacc_.setZero();
   tmp_nv_.setZero();
+
+  // The bounds of stage 2. A motor's torque range is its control range times
+  // its gear; a dof without a limited motor has none.
+  const mjModel* m = robot.m();
+  const double inf = std::numeric_limits<double>::infinity();
+  tau_lo_.setConstant(nv_, -inf);
+  tau_hi_.setConstant(nv_, inf);
+  for (int a = 0; a < m->nu; ++a) {
+    if (!m->actuator_ctrllimited[a]) continue;
+    const int j = robot.actuator_dof[a];
+    const double g = robot.actuator_gear[a];
+    const double lo = g * m->actuator_ctrlrange[2 * a], hi = g * m->actuator_ctrlrange[2 * a + 1];
+    tau_lo_[j] = std::min(lo, hi);
+    tau_hi_[j] = std::max(lo, hi);
+  }
+  q_lo_.setConstant(nv_, -inf);
+  q_hi_.setConstant(nv_, inf);
+  dof_qpos_.assign(nv_, -1);
+  for (int j = 6; j < nv_; ++j) {
+    const int jnt = m->dof_jntid[j];
+    if (!m->jnt_limited[jnt] ||
+        (m->jnt_type[jnt] != mjJNT_HINGE && m->jnt_type[jnt] != mjJNT_SLIDE))
+      continue;
+    dof_qpos_[j] = m->jnt_qposadr[jnt];
+    q_lo_[j] = m->jnt_range[2 * jnt];
+    q_hi_[j] = m->jnt_range[2 * jnt + 1];
+  }
+  active_.reserve(nv_);
+  qacc_lo_.setConstant(nv_, -inf);
+  qacc_hi_.setConstant(nv_, inf);
+  tau_c_.setZero(nv_);
+  tau_plan_.setZero(nv_);
+  M_.setZero(m->nv, m->nv);
 }
 
 bool MomentumController::Compute(const mjData* d, const RobotState& state, const MomentumInputs& in,
@@ -110,7 +144,7 @@ bool MomentumController::Compute(const mjData* d, const RobotState& state, const
                       state.l.allFinite() && state.k.allFinite() && state.qvel.allFinite() &&
                       state.A.allFinite() && state.A_dot_qvel.allFinite();
   out->ok = finite && SolveContactForces(state, in, out) &&
-            SolveJointAccelerations(d, state, in, out) && ComputeTorques(d, state, out);
+            SolveJointAccelerations(d, state, in, out) && ComputeTorques(d, out);
   if (!out->ok) FallbackCommand(d, out);
   return out->ok;
 }
@@ -232,6 +266,7 @@ void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp, dou
 bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotState& s,
                                                  const MomentumInputs& in, MomentumOutputs* out) {
   const TaskConfig& t = config_.tasks;
+  GeneralisedForceOffset(d, s, *out);
   // The tasks on single dofs make a diagonal Hessian dH and a gradient gH.
   dH_.setZero();
   gH_.setZero();
@@ -311,8 +346,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     const double lo = dj.minCoeff(), hi = dj.maxCoeff();
     reduced = lo > 0 && std::isfinite(hi) && hi <= 1e6 * lo;
   }
-  const bool ok = reduced ? SolveReduced(s, in, h_target, a_s, out)
-                          : SolveDense(s, in, h_target, a_s, out);
+  const bool ok =
+      reduced ? SolveReduced(d, s, in, h_target, a_s, out) : SolveDense(s, in, h_target, a_s, out);
   if (!ok) return false;
   if (in.has_swing) {
     const FootState& f = s.foot(in.swing);
@@ -342,14 +377,14 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
 // (-g̃ - Ksᵀ λ). Exactly the minimiser of the dense form, in fewer flops
 // (no nv x nv factorisation), and better conditioned: the diagonal it
 // inverts is the joints' task weights (≥ the posture weight).
-bool MomentumController::SolveReduced(const RobotState& s, const MomentumInputs& in,
-                                      const Vector6d& h_target, const Vector6d& a_s,
-                                      MomentumOutputs* out) {
+bool MomentumController::SolveReduced(const mjData* d, const RobotState& s,
+                                      const MomentumInputs& in, const Vector6d& h_target,
+                                      const Vector6d& a_s, MomentumOutputs* out) {
   const TaskConfig& t = config_.tasks;
   const int nj = nv_ - 6;
   lu_root_.compute(s.A.leftCols<6>());
   P_.noalias() = lu_root_.solve(s.A.rightCols(nj));
-  const Vector6d root_t = lu_root_.solve(h_target);
+  root_t_ = lu_root_.solve(h_target);
   sj_ = dH_.tail(nj).cwiseSqrt().cwiseInverse();  // D_j^-½
 
   // J̃ = J_j - J_r P and J_r t for a 6-row Jacobian J.
@@ -357,13 +392,13 @@ bool MomentumController::SolveReduced(const RobotState& s, const MomentumInputs&
     const Eigen::Matrix<double, 6, 6> Jr = J.leftCols<6>();
     Jt_ = J.rightCols(nj);
     Jt_.noalias() -= Jr.lazyProduct(P_);
-    *c = Jr * root_t;
+    *c = Jr * root_t_;
   };
   int m = 0;
   for (int k = 0; k < 6; ++k) {  // the root's diagonal task, z_r
     const double w = std::sqrt(dH_[k]);
     Kt_.col(m) = (w * P_.row(k).transpose()).cwiseProduct(sj_);
-    e_[m] = w * root_t[k];
+    e_[m] = w * root_t_[k];
     ++m;
   }
   const int m_aux = in.has_swing ? 12 : 6;  // rows with an auxiliary variable
@@ -391,12 +426,16 @@ bool MomentumController::SolveReduced(const RobotState& s, const MomentumInputs&
   gt_ = gH_.tail(nj);
   gt_.noalias() -= P_.transpose() * gH_.head<6>();
   gt_.array() *= sj_.array();
+  return SolveReducedRows(m, m_aux, m, out) && HoldBounds(d, s, m_aux, m, out);
+}
 
+bool MomentumController::SolveReducedRows(int m, int m_aux, int m_fixed, MomentumOutputs* out) {
+  const int nj = nv_ - 6;
   auto lambda = lambda_.head(m);
   for (int b = 0; b < m; ++b) {
     const auto kb = Kt_.col(b);
     for (int a = b; a < m; ++a) S2_(a, b) = Kt_.col(a).dot(kb);
-    if (b < m_aux) S2_(b, b) += 1.0;
+    if (b < m_aux || b >= m_fixed) S2_(b, b) += 1.0;
     lambda[b] = -kb.dot(gt_) - e_[b];
   }
   const int lds = static_cast<int>(S2_.rows());
@@ -406,8 +445,115 @@ bool MomentumController::SolveReduced(const RobotState& s, const MomentumInputs&
   u_ = -gt_;
   u_.noalias() -= Kt_.leftCols(m) * lambda;
   out->qacc.tail(nj) = u_.cwiseProduct(sj_);
-  out->qacc.head<6>() = root_t;
+  out->qacc.head<6>() = root_t_;
   out->qacc.head<6>().noalias() -= P_ * out->qacc.tail(nj);
+  return true;
+}
+
+// The bounds of stage 2: for each dof j, τ_lo ≤ τ_j ≤ τ_hi with τ = M q̈ + c
+// (stage 3), and q̈_lo ≤ q̈_j ≤ q̈_hi, the accelerations that, held for
+// joint_limit_time h, stop the joint inside its range:
+// q̈_hi = 2 (q_hi - q - q̇ h) / h². An active set: each bound the plan
+// violates becomes a row, one more auxiliary variable of weight
+// kBoundWeight on (bound - value) (in acceleration units: a torque row is
+// divided by the dof's own inertia M_jj), and a bound the plan has moved
+// inside is dropped, until neither happens. The penalty keeps the KKT
+// system regular when the bounds and the hard constraints disagree (more
+// bounds than joints, or a momentum rate the motors cannot make): the
+// tasks then yield first and the bounds are held nearly, not exactly, and
+// stage 3's clamp takes the rest. The weighted rows make the solve that of
+// an inequality-constrained QP when the bounds can be met.
+bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_aux, int m_fixed,
+                                    MomentumOutputs* out) {
+  constexpr double kBoundWeight = 1e4;  // ≫ every task weight: bounds first
+  constexpr int kMaxBoundPasses = 10;
+  const TaskConfig& t = config_.tasks;
+  const mjModel* m = robot_.m();
+  const int nj = nv_ - 6;
+  active_.clear();
+  out->bounds_active = 0;
+  const double h = t.joint_limit_time;
+  const bool joints = h > 0;
+  if (!t.torque_limits && !joints) return true;
+  if (joints) {
+    for (int j = 6; j < nv_; ++j) {
+      if (dof_qpos_[j] < 0) continue;
+      const double q = d->qpos[dof_qpos_[j]], drift = q + s.qvel[j] * h;
+      qacc_lo_[j] = 2.0 * (q_lo_[j] - drift) / (h * h);
+      qacc_hi_[j] = 2.0 * (q_hi_[j] - drift) / (h * h);
+    }
+  }
+  auto bound_of = [&](const ActiveBound& b) {
+    if (b.torque) return b.upper ? tau_hi_[b.dof] : tau_lo_[b.dof];
+    return b.upper ? qacc_hi_[b.dof] : qacc_lo_[b.dof];
+  };
+  auto value_of = [&](const ActiveBound& b) {
+    return b.torque ? tau_plan_[b.dof] : out->qacc[b.dof];
+  };
+  auto is_active = [&](int dof, bool torque) {
+    for (const ActiveBound& b : active_)
+      if (b.dof == dof && b.torque == torque) return true;
+    return false;
+  };
+  bool dense_M = false;
+  for (int pass = 0; pass < kMaxBoundPasses; ++pass) {
+    if (t.torque_limits) {  // the plan's torques, τ = M q̈ + c
+      if (dense_M) {
+        tau_plan_.noalias() = M_.topLeftCorner(nv_, nv_) * out->qacc;
+      } else {
+        tmp_nv_.head(nv_) = out->qacc;
+        mj_mulM(m, d, Mqacc_.data(), tmp_nv_.data());
+        tau_plan_ = Mqacc_.head(nv_);
+      }
+      tau_plan_ += tau_c_;
+    }
+    bool changed = false;
+    const auto inside = [&](const ActiveBound& b) {
+      const bool in = b.upper ? value_of(b) < bound_of(b) : value_of(b) > bound_of(b);
+      changed |= in;
+      return in;
+    };
+    active_.erase(std::remove_if(active_.begin(), active_.end(), inside), active_.end());
+    for (int j = 6; j < nv_; ++j) {
+      auto add_if_violated = [&](bool torque, double v, double lo, double hi) {
+        const double tol = 1e-6 * (1.0 + std::max(std::abs(lo), std::abs(hi)));
+        if ((v > hi + tol || v < lo - tol) && !is_active(j, torque)) {
+          active_.push_back({j, torque, v > hi});
+          changed = true;
+        }
+      };
+      if (t.torque_limits) add_if_violated(true, tau_plan_[j], tau_lo_[j], tau_hi_[j]);
+      if (joints && dof_qpos_[j] >= 0)
+        add_if_violated(false, out->qacc[j], qacc_lo_[j], qacc_hi_[j]);
+    }
+    if (!changed) break;
+    if (!dense_M) {
+      mj_fullM(m, d, M_.data());
+      dense_M = true;
+    }
+    int row = m_fixed;
+    for (const ActiveBound& b : active_) {
+      const int i = b.dof;
+      auto k = Kt_.col(row);
+      if (b.torque) {
+        // τ_i = G_i q̈_j + M_i,r t + c_i with G_i = M_i,j - M_i,r P.
+        const auto Mi = M_.col(i);  // = row i: M is symmetric
+        const double w = std::sqrt(kBoundWeight) / Mi[i];
+        k.noalias() = -P_.transpose() * Mi.head<6>();
+        k += Mi.segment(6, nj);
+        k.array() *= w * sj_.array();
+        e_[row] = w * (bound_of(b) - Mi.head<6>().dot(root_t_) - tau_c_[i]);
+      } else {
+        const double w = std::sqrt(kBoundWeight);
+        k.setZero();
+        k[i - 6] = w * sj_[i - 6];
+        e_[row] = w * bound_of(b);
+      }
+      ++row;
+    }
+    if (!SolveReducedRows(row, m_aux, m_fixed, out)) return false;
+  }
+  out->bounds_active = static_cast<int>(active_.size());
   return true;
 }
 
@@ -482,19 +628,22 @@ bool MomentumController::SolveDense(const RobotState& s, const MomentumInputs& i
   return true;
 }
 
-// Stage 3: τ = M q̈ + C q̇ + g - passive - Σ J_footᵀ [f; n], motors clamped.
-bool MomentumController::ComputeTorques(const mjData* d, const RobotState& s,
-                                        MomentumOutputs* out) {
-  const mjModel* m = robot_.m();
-  tmp_nv_.head(nv_) = out->qacc;
-  mj_mulM(m, d, Mqacc_.data(), tmp_nv_.data());
-  for (int j = 0; j < nv_; ++j) out->tau[j] = Mqacc_[j] + d->qfrc_bias[j] - d->qfrc_passive[j];
+void MomentumController::GeneralisedForceOffset(const mjData* d, const RobotState& s,
+                                                const MomentumOutputs& out) {
+  for (int j = 0; j < nv_; ++j) tau_c_[j] = d->qfrc_bias[j] - d->qfrc_passive[j];
   for (int side = 0; side < 2; ++side) {
-    const FootWrench& fw = out->feet[side];
+    const FootWrench& fw = out.feet[side];
     const Matrix6Xd& J = s.feet[side].jacobian;
-    out->tau.noalias() -= J.topRows<3>().transpose() * fw.force;
-    out->tau.noalias() -= J.bottomRows<3>().transpose() * fw.moment;
+    tau_c_.noalias() -= J.topRows<3>().transpose() * fw.force;
+    tau_c_.noalias() -= J.bottomRows<3>().transpose() * fw.moment;
   }
+}
+
+// Stage 3: τ = M q̈ + c, c = C q̇ + g - passive - Σ J_footᵀ [f; n], motors clamped.
+bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
+  tmp_nv_.head(nv_) = out->qacc;
+  mj_mulM(robot_.m(), d, Mqacc_.data(), tmp_nv_.data());
+  out->tau = Mqacc_.head(nv_) + tau_c_;
   if (!out->tau.allFinite()) return false;
   out->root_residual = out->tau.head<6>().norm();
   out->saturated = ToMotorCommands(out->tau, &out->ctrl);

@@ -430,7 +430,7 @@ constexpr LogColumn kLogColumns[] = {
     {"saturated", kInt}, {"left_tilt", 4},    {"right_tilt", 4},     {"left_x", 5},
     {"left_y", 5},       {"left_yaw", 4},     {"right_x", 5},        {"right_y", 5},
     {"right_yaw", 4},    {"swing_target_x", 5}, {"swing_target_y", 5}, {"swing_target_z", 5},
-    {"avoidance", kInt}, {"detour", kInt},    {"crossover", kInt},
+    {"avoidance", kInt}, {"detour", kInt},    {"crossover", kInt},   {"bounds_active", kInt},
 };
 constexpr int kNumLogColumns = sizeof(kLogColumns) / sizeof(kLogColumns[0]);
 constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
@@ -503,7 +503,7 @@ void Simulation::FillLogRow(double* row) const {
     put({f.position.x(), f.position.y(), std::atan2(f.rotation(1, 0), f.rotation(0, 0))});
   put({opt(in.has_swing, in.swing_position_d.x()), opt(in.has_swing, in.swing_position_d.y()),
        opt(in.has_swing, in.swing_position_d.z()), t.avoidance_active ? 1.0 : 0.0,
-       t.detour_active ? 1.0 : 0.0, t.crossover ? 1.0 : 0.0});
+       t.detour_active ? 1.0 : 0.0, t.crossover ? 1.0 : 0.0, static_cast<double>(o.bounds_active)});
 }
 
 void Simulation::WriteLogRow() {

@@ -138,6 +138,105 @@ TEST_F(MomentumControllerTest, SwingLegTwistIsDampedOnlyWhenAsked) {
   EXPECT_GT(std::abs(off - on), 5.0);
 }
 
+// Stage 2 with its bounds on and off, from one state: the momentum rate and
+// the feet are held either way; the plan's torques τ = M q̈ + c (before the
+// clamp) are what the bounds act on.
+struct BoundedPlans {
+  MomentumOutputs clamped, bounded;
+};
+
+TEST_F(MomentumControllerTest, BoundedStageTwoPlansWithinTheMotorsRanges) {
+  // The chest turning forward at 10 rad/s: its default-pose task asks the
+  // chest motor for more than its 120 N·m.
+  Settle(0.3);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  const int chest = robot.m()->jnt_dofadr[mj_name2id(robot.m(), mjOBJ_JOINT, "chest")] + 1;
+  d->qvel[chest] = 10.0;
+  mj_step1(robot.m(), d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  BoundedPlans p;
+  for (bool bounded : {false, true}) {
+    ControllerConfig config = config_;
+    config.tasks.torque_limits = bounded;
+    config.tasks.joint_limit_time = 0.0;
+    MomentumController mc(robot, config);
+    const MomentumInputs in = PosturalBalance(robot, s, config, Priority::kAngular);
+    MomentumOutputs& out = bounded ? p.bounded : p.clamped;
+    ASSERT_TRUE(mc.Compute(d, s, in, &out));  // the first call sizes the outputs
+    g_allocations = 0;
+    g_count_allocations = true;
+    ASSERT_TRUE(mc.Compute(d, s, in, &out));
+    g_count_allocations = false;
+    EXPECT_EQ(g_allocations.load(), 0);  // the active set allocates nothing
+    // Hard constraints hold either way.
+    EXPECT_LT((s.A * out.qacc + s.A_dot_qvel - out.hdot_a).norm(), 1e-6 * robot.mass * 9.81);
+    for (const FootState& f : s.feet)
+      EXPECT_LT((f.jacobian * out.qacc + f.bias + config.tasks.contact_kd * f.velocity).norm(),
+                1e-6);
+  }
+  // Each motor's range (gear 1 on humanoid56).
+  auto excess = [&](const MomentumOutputs& out) {
+    double worst = 0;
+    for (int a = 0; a < robot.m()->nu; ++a) {
+      const double tau = out.tau[robot.actuator_dof[a]];
+      const double hi = robot.m()->actuator_ctrlrange[2 * a + 1];
+      worst = std::max(worst, (std::abs(tau) - hi) / hi);
+    }
+    return worst;
+  };
+  // Clamped: the plan asks the chest for more than it has; stage 3 clamps.
+  ASSERT_LT(p.clamped.tau[chest], -1.2 * 120.0);
+  EXPECT_EQ(p.clamped.bounds_active, 0);
+  EXPECT_GE(p.clamped.saturated, 1);
+  // Bounded: every planned torque within its range, to the penalty's
+  // fraction of a percent, and the chest turned back more gently.
+  EXPECT_GE(p.bounded.bounds_active, 1);
+  EXPECT_LT(excess(p.bounded), 0.01);
+  EXPECT_GT(p.bounded.qacc[chest], p.clamped.qacc[chest]);  // less deceleration asked
+  EXPECT_LT(p.bounded.qacc[chest], 0.0);                    // but still slowing it
+}
+
+TEST_F(MomentumControllerTest, BoundedStageTwoStopsAJointInsideItsRange) {
+  // The left elbow 0.1 rad from its straight stop, straightening at
+  // 15 rad/s. With h = 0.05 s the bound asks q̈ ≥ 2 (q_lo - q - q̇ h) / h²
+  // = 520 rad/s²; the default-pose task alone brakes less.
+  Settle(0.3);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  const int jnt = mj_name2id(robot.m(), mjOBJ_JOINT, "elbow_left");
+  const int dof = robot.m()->jnt_dofadr[jnt];
+  const double lo = robot.m()->jnt_range[2 * jnt];
+  d->qpos[robot.m()->jnt_qposadr[jnt]] = lo + 0.1;
+  d->qvel[dof] = -15.0;
+  mj_step1(robot.m(), d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  const double h = 0.05;
+  const double bound = 2.0 * (lo - (lo + 0.1) - (-15.0) * h) / (h * h);
+  auto elbow_acc = [&](double joint_limit_time, int* active) {
+    ControllerConfig config = config_;
+    config.tasks.torque_limits = false;
+    config.tasks.joint_limit_time = joint_limit_time;
+    MomentumController mc(robot, config);
+    const MomentumInputs in = PosturalBalance(robot, s, config, Priority::kAngular);
+    MomentumOutputs out;
+    EXPECT_TRUE(mc.Compute(d, s, in, &out));
+    *active = out.bounds_active;
+    return out.qacc[dof];
+  };
+  int active = 0;
+  const double free = elbow_acc(0.0, &active);
+  ASSERT_LT(free, 0.9 * bound);  // the task alone would reach the stop
+  EXPECT_EQ(active, 0);
+  const double held = elbow_acc(h, &active);
+  EXPECT_GE(active, 1);
+  EXPECT_NEAR(held, bound, 0.01 * bound);
+}
+
 TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
   RobotState s = SettleAndReadState(0.1);
   const RobotModel& robot = sim_->robot();

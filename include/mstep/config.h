@@ -89,6 +89,12 @@ struct TaskConfig {
   double swing_max_acc = 88.0;   // bound on the swing foot's desired acceleration (m/s²)
   double contact_kp = 0.0;       // a_c: support soles turned back flat (0: off)
   double contact_kd = 20.0;      // a_c = -K v_c against soft-contact drift
+  // Stage 2's bounds: each motor's torque within its range, and each limited
+  // joint's acceleration such that, held, it stops inside its range within
+  // joint_limit_time (s; 0: no joint bounds). false: torques are clamped after
+  // the solve (the motion planned is then not the one the motors make).
+  bool torque_limits = false;
+  double joint_limit_time = 0.0;
 };
 
 // A desired-CoP indicator's gains (eq. 9-10).

@@ -47,6 +47,7 @@ struct MomentumOutputs {
   Eigen::VectorXd ctrl;                     // motor commands, nu, clamped
   double root_residual = 0.0;               // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
   int saturated = 0;                        // motors clamped at their limits this tick
+  int bounds_active = 0;                    // stage 2's torque and joint bounds it held
   Vector6d swing_acc_d = Vector6d::Zero();  // swing foot: desired acceleration
   Vector6d swing_acc = Vector6d::Zero();    // swing foot: planned acceleration
   bool ok = false;                          // false: a stage failed and ctrl holds the fallback
@@ -77,8 +78,7 @@ class MomentumController {
                           MomentumOutputs* out);  // stage 1
   bool SolveJointAccelerations(const mjData* d, const RobotState& s, const MomentumInputs& in,
                                MomentumOutputs* out);  // stage 2
-  bool ComputeTorques(const mjData* d, const RobotState& s,
-                      MomentumOutputs* out);  // stage 3
+  bool ComputeTorques(const mjData* d, MomentumOutputs* out);  // stage 3
 
   // Motor commands from generalised forces, clamped; returns how many clamped.
   int ToMotorCommands(const Eigen::VectorXd& tau, Eigen::VectorXd* ctrl) const;
@@ -100,10 +100,18 @@ class MomentumController {
   std::array<int, 2> beta_offset_{-1, -1};
 
   // Stage 2, the two ways of solving its KKT system (see the .cc file).
-  bool SolveReduced(const RobotState& s, const MomentumInputs& in, const Vector6d& h_target,
-                    const Vector6d& a_s, MomentumOutputs* out);
+  bool SolveReduced(const mjData* d, const RobotState& s, const MomentumInputs& in,
+                    const Vector6d& h_target, const Vector6d& a_s, MomentumOutputs* out);
   bool SolveDense(const RobotState& s, const MomentumInputs& in, const Vector6d& h_target,
                   const Vector6d& a_s, MomentumOutputs* out);
+  // The reduced KKT system with m constraint rows, of which the first m_aux
+  // and those from m_fixed on carry an auxiliary variable; fills out->qacc.
+  bool SolveReducedRows(int m, int m_aux, int m_fixed, MomentumOutputs* out);
+  // The bounds of stage 2, held by an active set around SolveReducedRows.
+  bool HoldBounds(const mjData* d, const RobotState& s, int m_aux, int m_fixed,
+                  MomentumOutputs* out);
+  // c in τ = M q̈ + c: bias, passive and the contact wrenches of stage 1.
+  void GeneralisedForceOffset(const mjData* d, const RobotState& s, const MomentumOutputs& out);
 
   // Stage 2 scratch: the objective is ½ q̈ᵀ diag(dH) q̈ + gHᵀ q̈ plus the
   // momentum and swing-foot terms.
@@ -114,6 +122,19 @@ class MomentumController {
   Matrix6Xd P_, Jt_;         // A_root⁻¹ A_joints; a Jacobian on the joints
   Eigen::MatrixXd Kt_, S2_;  // scaled constraint rows (as columns), Schur complement
   Eigen::VectorXd sj_, gt_, e_, lambda_, u_;
+  Vector6d root_t_;  // A_root⁻¹ (ḣ_a - Ȧq̇)
+  // Bounds: per dof, the torque range (±inf where there is none) and the
+  // joint range's qpos address (-1: not limited).
+  Eigen::VectorXd tau_lo_, tau_hi_, q_lo_, q_hi_;
+  std::vector<int> dof_qpos_;
+  struct ActiveBound {
+    int dof;
+    bool torque;  // else the joint's acceleration
+    bool upper;
+  };
+  std::vector<ActiveBound> active_;  // the bounds held, one row each
+  Eigen::VectorXd qacc_lo_, qacc_hi_, tau_c_, tau_plan_;
+  Eigen::MatrixXd M_;  // the dense mass matrix, formed only when a bound binds
   // Dense path: H2_ holds H's lower triangle, then its Cholesky factor L;
   // B_ holds [J_cᵀ | -g], then L⁻¹ [J_cᵀ | -g].
   Eigen::MatrixXd H2_, B_;
