@@ -74,9 +74,9 @@ void Controller::StepTarget(const RobotState& s) {
   // and held through the swing, so the target cannot flip from one side of
   // the support foot to the other in mid-air.
   const double w = lengths_.min_step_width;
+  Eigen::Vector2d lateral = s.foot(support).rotation.col(1).head<2>().normalized();
+  if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
   if (w > 0) {
-    Eigen::Vector2d lateral = s.foot(support).rotation.col(1).head<2>().normalized();
-    if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
     const double d = (s_des - sup).dot(lateral);
     if (phase_ == Phase::kPreparatory || !config_.stepping.hold_step_side)
       crossover_ = d < -lengths_.crossover_depth;
@@ -86,12 +86,13 @@ void Controller::StepTarget(const RobotState& s) {
   // A crossover lands behind the support foot, not in front: the swing foot
   // then goes round the support heel, where there is room, rather than
   // between the support shank and toes, where the legs tangle.
-  const Eigen::Vector2d behind = -s.foot(support).rotation.col(0).head<2>();
+  const Eigen::Vector2d rear_across = RearCrossoverSide(
+      s.foot(swing_).position.head<2>(), sup, s.foot(support).rotation.col(0).head<2>(), lateral);
   const bool rear = crossover_ && config_.stepping.crossover_behind;
   telemetry_.avoidance_active =
       options_.collision_avoidance &&
       AvoidFootCollision(s.foot(swing_).position.head<2>(), sup, lengths_.l0, lengths_.ld, &s_des,
-                         rear ? &behind : nullptr);
+                         rear ? &rear_across : nullptr);
   telemetry_.s_des = s_des;
   telemetry_.has_step_target = true;
   telemetry_.crossover = crossover_;

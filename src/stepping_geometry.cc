@@ -103,6 +103,13 @@ bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
   return true;
 }
 
+Eigen::Vector2d RearCrossoverSide(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
+                                  const Eigen::Vector2d& forward, const Eigen::Vector2d& own_side) {
+  const Eigen::Vector2d behind = -forward.normalized();
+  const bool swing_behind = (swing - support).dot(behind) > 0;
+  return swing_behind ? Eigen::Vector2d(behind - own_side.normalized()) : behind;
+}
+
 namespace {
 // Does the segment a-b pass through the open box |x| < hx, |y| < hy?
 bool SegmentCrossesBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double hx, double hy) {

@@ -232,6 +232,47 @@ TEST(Stepping, AfterAStepTheTrailingFootStepsNext) {
   EXPECT_EQ(f.steps[1].foot, Side::kRight);  // the same foot twice
 }
 
+TEST(Stepping, ARearCrossoverGoesOnRoundTheHeelWithoutTurningBack) {
+  // 90 N for 0.5 s at 60°, the robot at rest (1.27 s). The right foot
+  // crosses over behind the left heel to land on its far side. Behind the
+  // heel, the avoidance triangle points forward and "behind" no longer tells
+  // its edges apart: s_des used to flip between the far side and the right
+  // foot's own side every few ticks, the foot hovered behind the heel for
+  // 0.3 s, and the robot fell after 11 steps. Now s_des stays on the far side
+  // through the swing and one step recovers the push.
+  Scenario sc = test::PushScenario(90, 0.5, 60, true, 5.0);
+  sc.pushes[0].time = 1.27;
+  Simulation sim(sc);
+  int flips = 0, swing_ticks = 0;
+  double last_side = 0;
+  bool first_swing_done = false;
+  while (sim.d()->time < sc.sim_time - 1e-9 && !sim.fallen()) {
+    sim.Step();
+    const ControllerTelemetry& t = sim.controller().telemetry();
+    const bool swinging = t.phase == Phase::kLifting || t.phase == Phase::kLanding;
+    if (swinging && !first_swing_done && t.crossover) {
+      // Which side of the support foot s_des lies, along the support sole's
+      // lateral axis (positive: the far side of the left support foot).
+      const FootState& sup = sim.state().foot(Other(t.swing));
+      const double side = (t.s_des - sup.position.head<2>()).dot(sup.rotation.col(1).head<2>());
+      const double sign = side > 0 ? 1.0 : -1.0;
+      flips += swing_ticks > 0 && sign != last_side;
+      last_side = sign;
+      ++swing_ticks;
+    }
+    if (swing_ticks > 0 && !swinging) first_swing_done = true;
+  }
+  const RunSummary r = sim.Summary();
+  EXPECT_TRUE(r.recovered) << r.fall_reason;
+  ASSERT_GE(r.steps.size(), 1u);
+  EXPECT_EQ(r.steps[0].foot, Side::kRight);
+  EXPECT_TRUE(r.steps[0].crossover);
+  EXPECT_GT(swing_ticks, 100);
+  EXPECT_EQ(flips, 0);
+  EXPECT_GT(last_side, 0.0);  // landed on the far side
+  EXPECT_LE(r.steps.size(), 3u);
+}
+
 TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {
   // 8 headings 45° apart, between the 15° grid the defaults were chosen on,
   // pushes started at 1.1 s (the search used 1.0 s): 60, 70 and 80 N for

@@ -3,6 +3,7 @@
 // over the support foot is planted, and s_proj.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "mstep/stepping_geometry.h"
@@ -90,6 +91,35 @@ TEST(CollisionAvoidance, CanLeaveByTheEdgeOnAGivenSide) {
   // Outside the triangle nothing moves, whatever the side.
   Eigen::Vector2d out(0.3, 0.15);
   EXPECT_FALSE(AvoidFootCollision(swing, support, 0.1, 0.3, &out, &behind));
+}
+
+TEST(CollisionAvoidance, ARearCrossoverKeepsItsWayOutWhenTheFootIsBehindTheHeel) {
+  // Left foot supporting at the origin, heading +x; the right foot crosses
+  // over behind it to a target on the left. Beside or ahead of the support
+  // foot, the way out is the rear edge: "behind".
+  const Eigen::Vector2d support(0, 0), forward(1, 0), own_side(0, -1), behind(-1, 0);
+  const double l0 = 0.24, ld = 0.77;
+  for (const Eigen::Vector2d& swing : {Eigen::Vector2d(0, -0.18), Eigen::Vector2d(0.1, -0.18)})
+    EXPECT_LT((RearCrossoverSide(swing, support, forward, own_side) - behind).norm(), 1e-12);
+  Eigen::Vector2d beside(0.05, 0.2);
+  const Eigen::Vector2d beside_way =
+      RearCrossoverSide(Eigen::Vector2d(0, -0.18), support, forward, own_side);
+  ASSERT_TRUE(AvoidFootCollision(Eigen::Vector2d(0, -0.18), support, l0, ld, &beside, &beside_way));
+  EXPECT_LT(beside.x(), 0.0);  // behind the support foot
+  // With the swing foot gone round behind the heel, 1 mm either side of the
+  // support foot's centre line: the target stays across (on the left), where
+  // "behind" alone sends it to one side or the other with that millimetre.
+  std::array<double, 2> behind_y{};
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d swing(-0.24, i == 0 ? -0.001 : 0.001);
+    Eigen::Vector2d s(0.08, 0.2), b(0.08, 0.2);
+    const Eigen::Vector2d way = RearCrossoverSide(swing, support, forward, own_side);
+    ASSERT_TRUE(AvoidFootCollision(swing, support, l0, ld, &s, &way));
+    EXPECT_GT(s.y(), 0.2) << i;  // out by the edge across, on the left
+    ASSERT_TRUE(AvoidFootCollision(swing, support, l0, ld, &b, &behind));
+    behind_y[i] = b.y();
+  }
+  EXPECT_LT(behind_y[0] * behind_y[1], 0.0);  // "behind" alone: one side, then the other
 }
 
 // Is a point strictly inside the box |x| < hx, |y| < hy about `c`, axis-aligned?

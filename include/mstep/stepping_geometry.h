@@ -66,6 +66,18 @@ bool TrailingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
 bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
                         double ld, Eigen::Vector2d* s_des, const Eigen::Vector2d* side = nullptr);
 
+// The `side` by which a crossover behind the support foot leaves the
+// triangle (`forward`: the support sole's heading; `own_side`: from the
+// support foot toward the swing foot's side, both in the ground plane).
+// The triangle turns with the swing foot: with the swing foot beside or
+// ahead of the support foot, its long edges lie in front and behind, and
+// the side is behind. Once the swing foot has gone round behind the heel,
+// they lie across and on its own side, where "behind" alone cannot tell them
+// apart and the target flips between them with every millimetre the foot
+// moves; the side is then behind and across, which picks the one across.
+Eigen::Vector2d RearCrossoverSide(const Eigen::Vector2d& swing, const Eigen::Vector2d& support,
+                                  const Eigen::Vector2d& forward, const Eigen::Vector2d& own_side);
+
 // The swing foot's path around the support foot (extends Sec. III-D): the
 // swing sole's centre keeps out of a box about the support sole's centre,
 // aligned with its heading, of half extents `half_size` (the sole's length
