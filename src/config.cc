@@ -51,7 +51,6 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("swing_rot_kp", &c->swing_rot_kp, Bound::kNonNegative);
   a->Visit("swing_rot_kd", &c->swing_rot_kd, Bound::kNonNegative);
   a->Visit("swing_max_acc", &c->swing_max_acc, Bound::kNonNegative);
-  a->Visit("contact_kp", &c->contact_kp, Bound::kNonNegative);
   a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
   a->Visit("torque_limits", &c->torque_limits);
   a->Visit("joint_limit_time", &c->joint_limit_time, Bound::kNonNegative);
@@ -69,8 +68,6 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("lift", &c->lift);
   a->Visit("target", &c->target);
   a->Visit("lift_polygon_scale", &c->lift_polygon_scale, Bound::kUnit);
-  a->Visit("lift_unload", &c->lift_unload, Bound::kUnit);
-  a->Visit("max_preparatory_time", &c->max_preparatory_time, Bound::kPositive);
   a->Visit("lift_clearance", &c->lift_clearance, Bound::kNonNegative);
   a->Visit("alpha", &c->alpha, Bound::kNonNegative);
   a->Visit("lift_length_scale", &c->lift_length_scale, Bound::kPositive);
@@ -79,7 +76,6 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("max_landing_time", &c->max_landing_time, Bound::kPositive);
   a->Visit("land_on_ground", &c->land_on_ground);
   a->Visit("leg_use", &c->leg_use, Bound::kUnit);
-  a->Visit("swing_follows_com", &c->swing_follows_com);
   a->Visit("l0", &c->l0, Bound::kNonNegative);
   a->Visit("ld", &c->ld, Bound::kNonNegative);
   a->Visit("swing_clearance", &c->swing_clearance, Bound::kNonNegative);
@@ -88,8 +84,6 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("crossover_depth", &c->crossover_depth, Bound::kNonNegative);
   a->Visit("crossover_swing_kp", &c->crossover_swing_kp, Bound::kNonNegative);
   a->Visit("crossover_swing_kd", &c->crossover_swing_kd, Bound::kNonNegative);
-  a->Visit("crossover_swing_max_acc", &c->crossover_swing_max_acc, Bound::kNonNegative);
-  a->Visit("hold_step_side", &c->hold_step_side);
   a->Visit("crossover_behind", &c->crossover_behind);
   a->Visit("side_step", &c->side_step);
   a->Visit("trailing_foot", &c->trailing_foot);

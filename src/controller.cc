@@ -32,7 +32,7 @@ Phase NextPhase(Phase current, const PhaseSignals& s) {
       return s.stepping_enabled && s.settled && s.trigger_outside ? Phase::kPreparatory
                                                                   : Phase::kBalance;
     case Phase::kPreparatory:
-      if (s.lift_outside && s.swing_unloaded) return Phase::kLifting;
+      if (s.lift_outside) return Phase::kLifting;
       return s.recovered ? Phase::kBalance : Phase::kPreparatory;
     case Phase::kLifting:
       if (s.touchdown) return Phase::kBalance;
@@ -70,16 +70,14 @@ void Controller::StepTarget(const RobotState& s) {
   if (reach.norm() > max_len) s_des = sup + max_len * reach.normalized();
   // Keep a stance width on the swing foot's own side (a forward push puts
   // s_des on the midline); clearly across the support foot is a crossover
-  // step. With hold_step_side, which of the two is decided while preparing
-  // and held through the swing, so the target cannot flip from one side of
-  // the support foot to the other in mid-air.
+  // step. The choice is made anew each tick (holding it from the lift
+  // through the swing was measured and recovers fewer pushes).
   const double w = lengths_.min_step_width;
   Eigen::Vector2d lateral = s.foot(support).rotation.col(1).head<2>().normalized();
   if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
   if (w > 0) {
     const double d = (s_des - sup).dot(lateral);
-    if (phase_ == Phase::kPreparatory || !config_.stepping.hold_step_side)
-      crossover_ = d < -lengths_.crossover_depth;
+    crossover_ = d < -lengths_.crossover_depth;
     if (!crossover_ && d < w) s_des += (w - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;
@@ -187,9 +185,7 @@ void Controller::SteppingInputs(const RobotState& s) {
     const Eigen::Vector3d fwd = sup.rotation.col(0);
     const double yaw = std::atan2(fwd.y(), fwd.x());
     in.swing_rotation_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    // v_d: the paper's 0, or the target's own velocity, which moves with the CoM.
-    in.swing_velocity_d.setZero();
-    if (c.swing_follows_com) in.swing_velocity_d.head<2>() = s.com_vel.head<2>();
+    in.swing_velocity_d.setZero();  // v_d: the paper's 0
   }
   telemetry_.r_Gd = r_Gd;
   in.ldot_d = DesiredLinearMomentumRate(config_.momentum, robot_.mass, r_Gd, s, l_d);
@@ -226,7 +222,7 @@ void Controller::SetSwingGains(bool crossover, MomentumInputs* in) const {
   const TaskConfig& t = config_.tasks;
   in->swing_kp = crossover ? c.crossover_swing_kp : t.swing_kp;
   in->swing_kd = crossover ? c.crossover_swing_kd : t.swing_kd;
-  in->swing_max_acc = crossover ? c.crossover_swing_max_acc : t.swing_max_acc;
+  in->swing_max_acc = crossover ? 0.0 : t.swing_max_acc;  // a crossover: unbounded
 }
 
 void Controller::EnterPhase(Phase next, const RobotState& s) {
@@ -295,11 +291,6 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   sig.lift_outside =
       phase_ == Phase::kPreparatory && !t.polygon.Contains(t.p_lift, c.lift_polygon_scale);
   sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
-  // A loaded foot cannot lift: wait until the CoM shift has moved the planned
-  // load onto the support foot (or the preparatory phase has lasted long enough).
-  sig.swing_unloaded = phase_ != Phase::kPreparatory || c.lift_unload >= 1.0 ||
-                       outputs_.feet[Index(swing_)].force.z() < c.lift_unload * m * gravity_ ||
-                       s.time - phase_start_ >= c.max_preparatory_time;
   if (single) {
     const FootState& sw = s.foot(swing_);
     // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.

@@ -334,8 +334,6 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     if (!in.support[side]) continue;
     const FootState& f = s.feet[side];
     bc_foot_[side] = -f.bias - t.contact_kd * f.velocity;
-    // A sole that has started to roll onto an edge is turned back flat.
-    bc_foot_[side].tail<3>() += t.contact_kp * f.rotation.col(2).cross(Eigen::Vector3d::UnitZ());
   }
 
   // The reduced solve needs the joints' diagonal weights positive and of

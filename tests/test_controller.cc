@@ -32,8 +32,6 @@ TEST(PhaseMachine, TransitionTable) {
        "just landed: settle first"},
       {Phase::kPreparatory, Sig({&S::trigger_outside}), Phase::kPreparatory, "waiting for lift"},
       {Phase::kPreparatory, Sig({&S::lift_outside}), Phase::kLifting, "lift indicator out"},
-      {Phase::kPreparatory, Sig({&S::lift_outside}, {&S::swing_unloaded}), Phase::kPreparatory,
-       "swing foot still loaded"},
       {Phase::kPreparatory, Sig({&S::recovered}), Phase::kBalance, "push absorbed"},
       {Phase::kPreparatory, Sig({&S::lift_outside, &S::recovered}), Phase::kLifting,
        "lift wins over recovery"},

@@ -71,10 +71,9 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
   Eigen::Map<const Eigen::VectorXd> qvel(d->qvel, robot.nv());
   // Momentum rate realised: A q̈ + Ȧq̇ = ḣ_a (a hard constraint).
   EXPECT_LT((s.A * out.qacc + s.A_dot_qvel - out.hdot_a).norm(), 1e-6 * out.hdot_a.norm());
-  // Feet held: J q̈ + J̇q̇ = -K_d v, plus K_p turning a tilted sole flat.
+  // Feet held: J q̈ + J̇q̇ = -K_d v.
   for (const FootState& f : s.feet) {
-    Vector6d a_c = -config.tasks.contact_kd * f.velocity;
-    a_c.tail<3>() += config.tasks.contact_kp * f.rotation.col(2).cross(Eigen::Vector3d::UnitZ());
+    const Vector6d a_c = -config.tasks.contact_kd * f.velocity;
     EXPECT_LT((f.jacobian * out.qacc + f.bias - a_c).norm(), 1e-6);
   }
   // Stage 3: the free joint needs no force when stages 1 and 2 agree.

@@ -87,7 +87,6 @@ struct TaskConfig {
   double swing_kp = 420.0, swing_kd = 41.0;          // swing foot position
   double swing_rot_kp = 150.0, swing_rot_kd = 25.0;  // swing foot orientation
   double swing_max_acc = 88.0;   // bound on the swing foot's desired acceleration (m/s²)
-  double contact_kp = 0.0;       // a_c: support soles turned back flat (0: off)
   double contact_kd = 20.0;      // a_c = -K v_c against soft-contact drift
   // Stage 2's bounds: each motor's torque within its range, and each limited
   // joint's acceleration such that, held, it stops inside its range within
@@ -109,8 +108,6 @@ struct SteppingConfig {
   IndicatorGains lift{2.0, 2.0};     // paper: foot lifting timing
   IndicatorGains target{4.0, 25.0};  // paper: target stepping point
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
-  double lift_unload = 1.0;  // lift once the swing foot's planned load is below this × m g (1: off)
-  double max_preparatory_time = 0.2;  // ... or after this long (s)
   // Lengths are in units of the robot's own (see StepLengths): the stance
   // width w (between the soles' centres, standing), the leg length L_leg (hip
   // joint to sole, straight) and the sole length.
@@ -122,7 +119,6 @@ struct SteppingConfig {
   double max_landing_time = 0.45;     // then the foot is planted where it is (s)
   bool land_on_ground = true;         // landing: L at least reaches s_des on the ground
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
-  bool swing_follows_com = false;     // v_d = horizontal CoM velocity (paper: v_d = 0)
   double l0 = 1.33;                   // collision avoidance: half base of the triangle (× w)
   double ld = 0.96;                   // collision avoidance: height of the triangle (× L_leg)
   // The swing sole keeps this clear of the support sole and shank (× sole length; 0: off).
@@ -133,8 +129,7 @@ struct SteppingConfig {
   double crossover_depth = 0.53;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
-  double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.0, crossover_swing_max_acc = 0.0;
-  bool hold_step_side = false;    // crossover or not decided before the lift, then held
+  double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.0;
   // A crossover's s_des leaves the avoidance triangle by its rear edge, so the
   // foot passes behind the support heel (the paper: by the nearer edge).
   bool crossover_behind = true;

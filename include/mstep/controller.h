@@ -25,7 +25,6 @@ struct PhaseSignals {
   bool trigger_outside = false;  // trigger indicator outside the support polygon
   bool settled = true;           // settle_time passed since the last touchdown
   bool lift_outside = false;     // lift indicator outside the scaled polygon
-  bool swing_unloaded = true;    // the swing foot carries (almost) no load
   bool near_target = false;  // swing foot within landing_distance of s_proj (or lifted long enough)
   bool touchdown = false;    // swing foot touched the ground after lifting off
   bool recovered = false;    // back inside: preparatory phase abandoned

@@ -37,7 +37,6 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   swing_rot_kp: 150
   swing_rot_kd: 25
   swing_max_acc: 88.38       # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded); searched (was 67)
-  contact_kp: 0              # a_c = K_p (n × z) turns a support sole that rolls onto an edge back flat (0: off); searched (was 100; 100 recovers the same pushes)
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
 
 balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
@@ -49,15 +48,12 @@ stepping:                    # Sec. III-IV
   lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
   target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
   lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
-  lift_unload: 1.0             # ... and once the planned load on the swing foot is below 10 % of the weight: a loaded foot cannot lift, and a strong push can send p_l out before the CoM shift of eq. (4) has begun
-  max_preparatory_time: 0.2    # s: lift after this long in the preparatory phase regardless; searched (was 0.3)
   lift_clearance: 0.03748      # m: the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor; searched (was 0.035)
   alpha: 0.05015               # eq. (4) CoM shift toward the support foot (m): about half the half stance width; searched (was 0.047)
   lift_length_scale: 0.8      # paper: L = 80 % of the CoM-support foot distance while lifting
   landing_distance: 0.02       # paper: 2 cm to s_proj starts the landing
   land_on_ground: true         # landing: L = ‖r_G - support foot‖ (paper), but at least ‖r_G - s_des‖: with a bent support knee the paper's L leaves the foot above the ground
   leg_use: 0.85                # the CoM height target while stepping lets both legs reach across the stride to s_des at this fraction of their length (paper: current height; ours must drop for a long step); searched (was 0.95): lower, the swing foot reaches the ground ahead of a CoM vaulting over the support leg
-  swing_follows_com: false      # v_d = the CoM's horizontal velocity, which s_proj moves with (paper: v_d = 0, which leaves the foot lagging a moving target by v·K_d/K_p)
   max_lift_time: 0.07022      # ... or this long after lift-off (s), so a target that keeps moving with a strong push cannot hold the foot in the air; searched (was 0.08)
   max_landing_time: 0.4465     # s: a landing still in the air after this plants the foot where it is (a sole over the support foot first moves out past its edge); the next step takes the rest; searched (was 0.21)
   l0: 0.24                     # collision triangle half base (m): sole half width + shank radius + margin; searched (was 0.2)
@@ -68,7 +64,5 @@ stepping:                    # Sec. III-IV
   crossover_depth: 0.0945      # m: s_des this far across the support foot, toward the other side, makes the step a crossover, which lands there; nearer, the foot lands min_step_width on its own side; searched (was 0.11, half the stance width)
   crossover_swing_kp: 1000     # a crossover's swing foot goes the long way round the support foot, and must be fast about it (at 400, 70 N sideways is lost); searched
   crossover_swing_kd: 63.25    # = 2√kp
-  crossover_swing_max_acc: 0   # m/s² (0: unbounded)
-  hold_step_side: false        # decide before the lift whether the step crosses over the support foot, and hold it through the swing: otherwise s_des can flip from one side of the support foot to the other in mid-air
   settle_time: 0.05            # after touchdown, before deciding to step again (s); searched (was 0.15): against a strong push the next step must follow at once, or the CoM runs past the front foot before the rear foot lifts
   recovery_time: 0.6969        # s: after a touchdown the postural balance keeps the angular priority; the hip strategy would fold the trunk of a robot still moving on spread feet; searched (was 0.45)
