@@ -47,7 +47,7 @@ std::string EnvelopePlotVars(const EnvelopeSpec& spec);
 int PlotRun(const std::string& dir);
 
 struct SweepOptions {
-  double heading = 0, duration = 0.5, sim_time = 5.0;
+  double heading = 0, duration = 0.5, sim_time = kEnvelopeSimTime;
   std::string headings;   // "FROM:TO:STEP" or "A,B,..." (deg); empty: heading
   std::string forces = "40:200:10";
   std::string times = "1.0";  // push start times (s)

@@ -116,7 +116,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   sweep->add_option("--durations", sweep_options.durations, "Push durations (s): list");
   sweep->add_option("--forces", sweep_options.forces, "FROM:TO:STEP in N (default 40:200:10)");
   sweep->add_option("--times", sweep_options.times, "Push start times (s): list (default 1.0)");
-  sweep->add_option("--sim-time", sweep_options.sim_time, "Simulated time per push (s)");
+  sweep->add_option("--sim-time", sweep_options.sim_time, "Simulated time per push (s, default 8)");
   bool sweep_no_stepping = false;
   sweep->add_flag("--no-stepping", sweep_no_stepping, "Postural balance only");
   sweep->add_flag("--both", sweep_options.both, "Stepping and postural balance alone");

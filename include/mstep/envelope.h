@@ -10,6 +10,12 @@
 
 namespace mstep {
 
+// Simulated time per push of a sweep (s). A push counts as recovered when the
+// robot is at rest, upright and at its height by then; some recoveries take
+// several steps and 3-4 s after the push, and at 5 s they still counted as
+// not recovered.
+inline constexpr double kEnvelopeSimTime = 8.0;
+
 struct EnvelopeSpec {
   std::vector<double> headings_deg{0.0};
   std::vector<double> forces;  // N, ascending
@@ -17,7 +23,7 @@ struct EnvelopeSpec {
   std::vector<double> durations{0.5};
   std::vector<bool> stepping{true};  // stepping on, off, or both
   std::string robot, controller;     // files; empty: the defaults
-  double sim_time = 5.0;
+  double sim_time = kEnvelopeSimTime;
   int workers = 1;
 };
 

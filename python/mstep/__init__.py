@@ -688,7 +688,7 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
           forces: Sequence[float] | str = "40:200:10", *,
           start_times: float | Sequence[float] | str = 1.0,
           durations: float | Sequence[float] | str = 0.5,
-          stepping: bool | Sequence[bool] = (True, False), sim_time: float = 5.0,
+          stepping: bool | Sequence[bool] = (True, False), sim_time: float = 8.0,
           robot: PathLike | None = None, controller: PathLike | None = None,
           workers: int | None = None, out: PathLike | None = None) -> Envelope:
     """Pushes at every heading x force x start time x duration, as ``mstep sweep``.
@@ -697,6 +697,7 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     ``sweep("0:345:15", "60:150:10", start_times=(1.0, 1.17))``. ``stepping``
     is True, False or both (the default). The pushes run on ``workers``
     threads (default: the cores); the results do not depend on how many.
+    Each push is simulated for ``sim_time`` seconds, as ``mstep sweep``.
     With ``out``, runs.csv, envelope.csv and envelope.png are written there.
     """
     modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
