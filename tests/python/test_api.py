@@ -203,6 +203,19 @@ def test_a_gain_changed_from_python_changes_the_run():
     assert drift(b) < drift(a)
 
 
+def test_a_bounded_stage_two_plans_within_the_motors_ranges():
+    # The paper's forward push: stage 3 clamps the motors of the default plan;
+    # with torque_limits, stage 2 holds bounds instead (the log counts them),
+    # and fewer motor commands are clamped.
+    bounded = mstep.load_config(overrides={"tasks.torque_limits": True})
+    clamped = mstep.push(120, 0.5, 0, sim_time=2.0)
+    held = mstep.push(120, 0.5, 0, sim_time=2.0, controller=bounded)
+    assert clamped.log["bounds_active"].max() == 0
+    assert held.log["bounds_active"].max() >= 1
+    assert np.all(np.isfinite(held.log["com_x"]))
+    assert held.log["saturated"].sum() < clamped.log["saturated"].sum()
+
+
 @pytest.mark.parametrize(
     "call, error, words",
     [
@@ -211,6 +224,10 @@ def test_a_gain_changed_from_python_changes_the_run():
         (lambda: mstep.load_config(overrides={"stepping.alfa": 1.0}), ValueError, "alfa"),
         (lambda: mstep.load_config(overrides={"stepping.alpha": "x"}), ValueError, "alpha"),
         (lambda: mstep.load_config(overrides={"stepping.alpha": math.nan}), ValueError, "alpha"),
+        (lambda: mstep.load_config(overrides={"stepping.hold_step_side": True}), ValueError,
+         "hold_step_side"),
+        (lambda: mstep.load_config(overrides={"tasks.torque_limits": 2.5}), ValueError,
+         "torque_limits"),
         (lambda: mstep.push(100, -0.5, 0), ValueError, "duration"),
         (lambda: mstep.push(math.inf, 0.5, 0), ValueError, "force"),
         (lambda: mstep.push(100, 0.5, 0, priority="sideways"), ValueError, "priority"),
