@@ -42,14 +42,21 @@ void Restore(const Recording& r, std::size_t i, const mjModel* m, mjData* d) {
   (void)m;
 }
 
-void BM_ControllerTick(benchmark::State& st) {
+// The tick on the recorded states; `bounded`: stage 2 with the motors'
+// torque ranges and the joints' ranges (tasks.torque_limits, joint_limit_time).
+void ControllerTick(benchmark::State& st, bool bounded) {
   Recording& r = Recorded();
   const RobotModel& robot = r.sim->robot();
   const mjModel* m = robot.m();
   MjDataPtr d(mj_makeData(m));
   RobotStateWorkspace ws(robot);
   RobotState state(robot.nv());
-  Controller controller(robot, LoadControllerConfig(DefaultControllerPath()), ControlOptions{});
+  ControllerConfig config = LoadControllerConfig(DefaultControllerPath());
+  if (bounded) {
+    config.tasks.torque_limits = true;
+    config.tasks.joint_limit_time = 0.05;
+  }
+  Controller controller(robot, config, ControlOptions{});
   std::size_t i = 0;
   for (auto _ : st) {
     st.PauseTiming();
@@ -62,7 +69,10 @@ void BM_ControllerTick(benchmark::State& st) {
     benchmark::DoNotOptimize(d->ctrl[0]);
   }
 }
+void BM_ControllerTick(benchmark::State& st) { ControllerTick(st, false); }
+void BM_ControllerTickBounded(benchmark::State& st) { ControllerTick(st, true); }
 BENCHMARK(BM_ControllerTick);
+BENCHMARK(BM_ControllerTickBounded);
 
 void BM_MjStep(benchmark::State& st) {
   Recording& r = Recorded();
