@@ -238,10 +238,22 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     // foot ahead, which the CoM is moving over, would leave it falling past
     // the rear one (the paper's farther foot can be either, after a step).
     if (config_.stepping.trailing_foot && !config_.stepping.side_step)
-      TrailingFoot(s.feet[0].position.head<2>(), s.feet[1].position.head<2>(),
-                   s.com_vel.head<2>(), lengths_.trailing_margin, &swing_);
+      TrailingFoot(s.feet[0].position.head<2>(), s.feet[1].position.head<2>(), s.com_vel.head<2>(),
+                   lengths_.foot_margin, &swing_);
     swing_lifted_ = false;
     crossover_ = false;
+    // A step that would not move the foot is no step. The chosen foot's
+    // target can lie where it stands: a target just across the support foot,
+    // not far enough for a crossover, is held a stance width out on the
+    // foot's own side. It would step in place while the CoM drifts on, and
+    // step again; the other foot steps instead.
+    if (config_.stepping.skip_step_in_place) {
+      StepTarget(s);
+      if ((telemetry_.s_des - s.foot(swing_).position.head<2>()).norm() < lengths_.foot_margin) {
+        swing_ = Other(swing_);
+        crossover_ = false;
+      }
+    }
   }
   if (next == Phase::kLifting) {
     StepRecord step;

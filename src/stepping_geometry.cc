@@ -24,7 +24,7 @@ StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& r) {
   s.max_step_length = c.max_step_length * r.leg_length;
   s.min_step_width = c.min_step_width * r.stance_width;
   s.crossover_depth = c.crossover_depth * r.stance_width;
-  s.trailing_margin = 0.5 * r.sole_length;
+  s.foot_margin = 0.5 * r.sole_length;
   return s;
 }
 

@@ -54,8 +54,8 @@ SteppingRun Push(double force, double heading, bool stepping = true, double sim_
 // A 0.5 s push of `force` N at `heading` with the shipped gains but for the
 // stepping settings `change` makes.
 RunSummary PushWith(double force, double heading,
-                    const std::function<void(SteppingConfig*)>& change) {
-  const Scenario push = test::PushScenario(force, 0.5, heading, true, 5.0);
+                    const std::function<void(SteppingConfig*)>& change, double sim_time = 5.0) {
+  const Scenario push = test::PushScenario(force, 0.5, heading, true, sim_time);
   ControllerConfig config = LoadControllerConfig(push.controller);
   change(&config.stepping);
   return Simulation(push, config).Run();
@@ -271,6 +271,42 @@ TEST(Stepping, ARearCrossoverGoesOnRoundTheHeelWithoutTurningBack) {
   EXPECT_EQ(flips, 0);
   EXPECT_GT(last_side, 0.0);  // landed on the far side
   EXPECT_LE(r.steps.size(), 3u);
+}
+
+TEST(Stepping, AStepInPlaceIsTakenByTheOtherFoot) {
+  // 120 N for 0.5 s at 15°. After two steps the CoM still drifts forward
+  // and left, and the farther foot's target lies just across the support
+  // foot: held a stance width out on its own side, it is where the foot
+  // stands. That foot would step in place, and the robot runs on in short
+  // and long steps and falls (15 steps). The other foot steps instead: at
+  // every preparatory phase the swing foot's target is at least half a sole
+  // length from it, and the push is recovered in a few steps.
+  Scenario sc = test::PushScenario(120, 0.5, 15, true, 8.0);
+  Simulation sim(sc);
+  const double margin = 0.5 * sim.robot().feet[0].length;
+  int preparations = 0;
+  Phase last = Phase::kBalance;
+  double nearest = 1e9;
+  while (sim.d()->time < sc.sim_time - 1e-9 && !sim.fallen()) {
+    sim.Step();
+    const ControllerTelemetry& t = sim.controller().telemetry();
+    if (t.phase == Phase::kPreparatory && last != Phase::kPreparatory) {
+      ++preparations;
+      const Eigen::Vector2d foot = sim.state().foot(t.swing).position.head<2>();
+      nearest = std::min(nearest, (t.s_des - foot).norm());
+    }
+    last = t.phase;
+  }
+  const RunSummary r = sim.Summary();
+  EXPECT_TRUE(r.recovered) << r.fall_reason;
+  EXPECT_LE(r.steps.size(), 8u);
+  EXPECT_GE(preparations, 3);
+  EXPECT_GE(nearest, margin);
+
+  const RunSummary in_place =
+      PushWith(120, 15, [](SteppingConfig* c) { c->skip_step_in_place = false; }, 8.0);
+  EXPECT_TRUE(in_place.fell);
+  EXPECT_GT(in_place.steps.size(), r.steps.size());
 }
 
 TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {

@@ -141,6 +141,7 @@ struct SteppingConfig {
   // are more than half a sole length apart along it (the paper: the farther;
   // with side_step, the side step's choice stands).
   bool trailing_foot = true;
+  bool skip_step_in_place = true;  // a step shorter than half a sole: the other foot steps
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
   double recovery_time = 0.7;     // after a touchdown, balance keeps the stepping priority (s)
 };

@@ -30,9 +30,9 @@ struct StepLengths {
   double max_step_length = 0.0;  // × L_leg
   double min_step_width = 0.0;   // × w
   double crossover_depth = 0.0;  // × w
-  // Feet closer than this along the CoM's motion are level (TrailingFoot):
-  // half the sole length.
-  double trailing_margin = 0.0;
+  // Half the sole length: feet closer than this along the CoM's motion are
+  // level (TrailingFoot), and a step shorter than this is a step in place.
+  double foot_margin = 0.0;
 };
 StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& robot);
 
