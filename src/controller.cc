@@ -246,11 +246,17 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     // target can lie where it stands: a target just across the support foot,
     // not far enough for a crossover, is held a stance width out on the
     // foot's own side. It would step in place while the CoM drifts on, and
-    // step again; the other foot steps instead.
+    // step again; the other foot steps instead, unless its step would be one
+    // in place too (the robot settling).
     if (config_.stepping.skip_step_in_place) {
-      StepTarget(s);
-      if ((telemetry_.s_des - s.foot(swing_).position.head<2>()).norm() < lengths_.foot_margin) {
+      auto step_length = [&] {
+        crossover_ = false;
+        StepTarget(s);
+        return (telemetry_.s_des - s.foot(swing_).position.head<2>()).norm();
+      };
+      if (step_length() < lengths_.foot_margin) {
         swing_ = Other(swing_);
+        if (step_length() < lengths_.foot_margin) swing_ = Other(swing_);
         crossover_ = false;
       }
     }
