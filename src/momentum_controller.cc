@@ -76,12 +76,13 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
       tmp_nv_(robot.m()->nv),
       P_(6, std::max(nv_ - 6, 0)),
       Jt_(6, std::max(nv_ - 6, 0)),
-      Kt_(std::max(nv_ - 6, 0), 24 + std::max(nv_ - 6, 0)),
-      S2_(24 + std::max(nv_ - 6, 0), 24 + std::max(nv_ - 6, 0)),
+      // Constraint rows: 24 at most, and a torque and a joint bound per joint.
+      Kt_(std::max(nv_ - 6, 0), 24 + 2 * std::max(nv_ - 6, 0)),
+      S2_(24 + 2 * std::max(nv_ - 6, 0), 24 + 2 * std::max(nv_ - 6, 0)),
       sj_(std::max(nv_ - 6, 0)),
       gt_(std::max(nv_ - 6, 0)),
-      e_(24 + std::max(nv_ - 6, 0)),
-      lambda_(24 + std::max(nv_ - 6, 0)),
+      e_(24 + 2 * std::max(nv_ - 6, 0)),
+      lambda_(24 + 2 * std::max(nv_ - 6, 0)),
       u_(std::max(nv_ - 6, 0)),
       H2_(nv_, nv_),
       B_(nv_, 19),
@@ -124,7 +125,7 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
     q_lo_[j] = m->jnt_range[2 * jnt];
     q_hi_[j] = m->jnt_range[2 * jnt + 1];
   }
-  active_.reserve(nv_);
+  active_.reserve(2 * static_cast<std::size_t>(nv_));
   qacc_lo_.setConstant(nv_, -inf);
   qacc_hi_.setConstant(nv_, inf);
   tau_c_.setZero(nv_);
@@ -515,7 +516,8 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
     for (int j = 6; j < nv_; ++j) {
       auto add_if_violated = [&](bool torque, double v, double lo, double hi) {
         const double tol = 1e-6 * (1.0 + std::max(std::abs(lo), std::abs(hi)));
-        if ((v > hi + tol || v < lo - tol) && !is_active(j, torque)) {
+        const bool room = m_fixed + static_cast<int>(active_.size()) < Kt_.cols();
+        if ((v > hi + tol || v < lo - tol) && !is_active(j, torque) && room) {
           active_.push_back({j, torque, v > hi});
           changed = true;
         }

@@ -384,5 +384,31 @@ TEST_F(MomentumControllerTest, TickDoesNotAllocate) {
   EXPECT_EQ(sim_->controller().solver_failures(), 0);
 }
 
+TEST_F(MomentumControllerTest, BoundedTickDoesNotAllocateNorFail) {
+#if !defined(MSTEP_COUNT_MALLOC)
+  GTEST_SKIP() << "malloc counting needs glibc without sanitizers";
+#endif
+  // The same push as above with both kinds of bound on: many rows come and go
+  // through the steps, and every tick still solves without allocating.
+  ControllerConfig config = config_;
+  config.tasks.torque_limits = true;
+  config.tasks.joint_limit_time = 0.05;
+  Scenario sc = test::BaseScenario(2.0);
+  sc.pushes.push_back(Push{0.2, 0.4, 150.0, 30.0, "", Eigen::Vector3d::Zero()});
+  Simulation sim(sc, config);
+  int most_bounds = 0;
+  for (int i = 0; i < 1500 && !sim.fallen(); ++i) {
+    g_allocations = 0;
+    g_count_allocations = true;
+    sim.Step();
+    g_count_allocations = false;
+    ASSERT_EQ(g_allocations.load(), 0) << "tick " << i;
+    most_bounds = std::max(most_bounds, sim.controller().outputs().bounds_active);
+    for (int a = 0; a < sim.m()->nu; ++a) ASSERT_TRUE(std::isfinite(sim.d()->ctrl[a]));
+  }
+  EXPECT_GE(most_bounds, 2);
+  EXPECT_EQ(sim.controller().solver_failures(), 0);
+}
+
 }  // namespace
 }  // namespace mstep
