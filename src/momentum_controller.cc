@@ -499,12 +499,10 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
     if (t.torque_limits) {  // the plan's torques, τ = M q̈ + c
       if (dense_M) {
         tau_plan_.noalias() = M_.topLeftCorner(nv_, nv_) * out->qacc;
+        tau_plan_ += tau_c_;
       } else {
-        tmp_nv_.head(nv_) = out->qacc;
-        mj_mulM(m, d, Mqacc_.data(), tmp_nv_.data());
-        tau_plan_ = Mqacc_.head(nv_);
+        GeneralisedForces(d, out->qacc, &tau_plan_);
       }
-      tau_plan_ += tau_c_;
     }
     bool changed = false;
     const auto inside = [&](const ActiveBound& b) {
@@ -639,11 +637,16 @@ void MomentumController::GeneralisedForceOffset(const mjData* d, const RobotStat
   }
 }
 
+void MomentumController::GeneralisedForces(const mjData* d, const Eigen::VectorXd& qacc,
+                                           Eigen::VectorXd* tau) {
+  tmp_nv_.head(nv_) = qacc;
+  mj_mulM(robot_.m(), d, Mqacc_.data(), tmp_nv_.data());
+  *tau = Mqacc_.head(nv_) + tau_c_;
+}
+
 // Stage 3: τ = M q̈ + c, c = C q̇ + g - passive - Σ J_footᵀ [f; n], motors clamped.
 bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
-  tmp_nv_.head(nv_) = out->qacc;
-  mj_mulM(robot_.m(), d, Mqacc_.data(), tmp_nv_.data());
-  out->tau = Mqacc_.head(nv_) + tau_c_;
+  GeneralisedForces(d, out->qacc, &out->tau);
   if (!out->tau.allFinite()) return false;
   out->root_residual = out->tau.head<6>().norm();
   out->saturated = ToMotorCommands(out->tau, &out->ctrl);

@@ -112,6 +112,8 @@ class MomentumController {
                   MomentumOutputs* out);
   // c in τ = M q̈ + c: bias, passive and the contact wrenches of stage 1.
   void GeneralisedForceOffset(const mjData* d, const RobotState& s, const MomentumOutputs& out);
+  // τ = M q̈ + c with MuJoCo's sparse M (c from GeneralisedForceOffset).
+  void GeneralisedForces(const mjData* d, const Eigen::VectorXd& qacc, Eigen::VectorXd* tau);
 
   // Stage 2 scratch: the objective is ½ q̈ᵀ diag(dH) q̈ + gHᵀ q̈ plus the
   // momentum and swing-foot terms.
