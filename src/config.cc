@@ -87,7 +87,6 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("crossover_behind", &c->crossover_behind);
   a->Visit("side_step", &c->side_step);
   a->Visit("trailing_foot", &c->trailing_foot);
-  a->Visit("skip_step_in_place", &c->skip_step_in_place);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);
 }

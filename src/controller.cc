@@ -159,6 +159,12 @@ void Controller::SteppingInputs(const RobotState& s) {
     if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
       const Eigen::Vector2d plant = detour_on ? clear_spot : sw.position.head<2>();
       in.swing_position_d << plant, sup.position.z() - 0.05;
+    } else if (phase_ == Phase::kLanding && c.land_on_ground) {
+      // A landing meets the ground under s_proj: straight at s_proj, which
+      // lies below the ground when L exceeds the reach to s_des, the foot
+      // would come down short of it, by up to 0.1 m.
+      in.swing_position_d = LandingAim(sw.position, telemetry_.s_proj.head<2>(), sup.position.z(),
+                                       telemetry_.s_proj.z());
     }
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.
@@ -242,24 +248,6 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
                    lengths_.foot_margin, &swing_);
     swing_lifted_ = false;
     crossover_ = false;
-    // A step that would not move the foot is no step. The chosen foot's
-    // target can lie where it stands: a target just across the support foot,
-    // not far enough for a crossover, is held a stance width out on the
-    // foot's own side. It would step in place while the CoM drifts on, and
-    // step again; the other foot steps instead, unless its step would be one
-    // in place too (the robot settling).
-    if (config_.stepping.skip_step_in_place) {
-      auto step_length = [&] {
-        crossover_ = false;
-        StepTarget(s);
-        return (telemetry_.s_des - s.foot(swing_).position.head<2>()).norm();
-      };
-      if (step_length() < lengths_.foot_margin) {
-        swing_ = Other(swing_);
-        if (step_length() < lengths_.foot_margin) swing_ = Other(swing_);
-        crossover_ = false;
-      }
-    }
   }
   if (next == Phase::kLifting) {
     StepRecord step;

@@ -221,4 +221,14 @@ Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vecto
   return com + L * dir / norm;
 }
 
+Eigen::Vector3d LandingAim(const Eigen::Vector3d& foot, const Eigen::Vector2d& spot, double ground,
+                           double target_z) {
+  const Eigen::Vector3d on_ground(spot.x(), spot.y(), ground);
+  const double height = foot.z() - ground;
+  if (target_z >= ground || height < kGroundContactHeight)
+    return Eigen::Vector3d(spot.x(), spot.y(), target_z);
+  // On the line from the foot through the spot, at the target's depth.
+  return foot + (foot.z() - target_z) / height * (on_ground - foot);
+}
+
 }  // namespace mstep

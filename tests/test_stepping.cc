@@ -227,8 +227,7 @@ TEST(Stepping, AfterAStepTheTrailingFootStepsNext) {
     EXPECT_NE(r.summary.steps[i].foot, r.summary.steps[i - 1].foot) << "step " << i;
 
   const RunSummary f = PushWith(90, 45, [](SteppingConfig* c) {
-    c->trailing_foot = false;  // the paper's farther foot, even for a step in place
-    c->skip_step_in_place = false;
+    c->trailing_foot = false;  // the paper's farther foot
   });
   EXPECT_FALSE(f.recovered);
   ASSERT_GE(f.steps.size(), 2u);
@@ -276,51 +275,15 @@ TEST(Stepping, ARearCrossoverGoesOnRoundTheHeelWithoutTurningBack) {
   EXPECT_LE(r.steps.size(), 3u);
 }
 
-TEST(Stepping, AStepInPlaceIsTakenByTheOtherFoot) {
-  // 120 N for 0.5 s at 15°. After two steps the CoM still drifts forward
-  // and left, and the farther foot's target lies just across the support
-  // foot: held a stance width out on its own side, it is where the foot
-  // stands. That foot would step in place, and the robot runs on in short
-  // and long steps and falls (15 steps). The other foot steps instead: at
-  // every preparatory phase the swing foot's target is at least half a sole
-  // length from it, and the push is recovered in a few steps.
-  Scenario sc = test::PushScenario(120, 0.5, 15, true, 8.0);
-  Simulation sim(sc);
-  const double margin = 0.5 * sim.robot().feet[0].length;
-  int preparations = 0;
-  Phase last = Phase::kBalance;
-  double nearest = 1e9;
-  while (sim.d()->time < sc.sim_time - 1e-9 && !sim.fallen()) {
-    sim.Step();
-    const ControllerTelemetry& t = sim.controller().telemetry();
-    if (t.phase == Phase::kPreparatory && last != Phase::kPreparatory) {
-      ++preparations;
-      const Eigen::Vector2d foot = sim.state().foot(t.swing).position.head<2>();
-      nearest = std::min(nearest, (t.s_des - foot).norm());
-    }
-    last = t.phase;
-  }
-  const RunSummary r = sim.Summary();
-  EXPECT_TRUE(r.recovered) << r.fall_reason;
-  EXPECT_LE(r.steps.size(), 8u);
-  EXPECT_GE(preparations, 3);
-  EXPECT_GE(nearest, margin);
-
-  const RunSummary in_place =
-      PushWith(120, 15, [](SteppingConfig* c) { c->skip_step_in_place = false; }, 8.0);
-  EXPECT_TRUE(in_place.fell);
-  EXPECT_GT(in_place.steps.size(), r.steps.size());
-}
-
 TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {
   // 8 headings 45° apart, between the 15° grid the defaults were chosen on,
-  // pushes started at 1.1 s (the search used 1.0 s): 60, 70 and 80 N for
+  // pushes started at 1.1 s (the search used 1.0 s): 60, 80 and 100 N for
   // 0.5 s are all recovered, and every 80 N push is recovered by stepping.
-  // The weakest of these headings gives way at 110 N.
+  // The weakest of these headings gives way at 130 N.
   EnvelopeSpec spec;
   spec.headings_deg.clear();
   for (int i = 0; i < 8; ++i) spec.headings_deg.push_back(22.5 + 45.0 * i);
-  spec.forces = {60, 70, 80};
+  spec.forces = {60, 80, 100};
   spec.start_times = {1.1};
   spec.stepping = {true};
   spec.workers = 2;
@@ -331,6 +294,24 @@ TEST(Stepping, AReducedEnvelopeIsRecoveredAllRound) {
     EXPECT_FALSE(r.fell) << r.heading_deg << "° " << r.force << " N";
     if (r.force == 80) EXPECT_GE(r.steps, 1) << r.heading_deg << "°";
   }
+}
+
+TEST(Stepping, TheForwardDiagonalsHoldAHundredNewtons) {
+  // Pushed forward and to the side, the robot steps forward and must then
+  // catch the sideways fall with the other foot. Aimed straight at s_proj
+  // below the ground, a landing foot came down short of it, by up to 0.1 m
+  // (at 30°, the second step: 0.15 m from s_proj, 0.1 m with the aim), and
+  // at 30° and 45° the 100 N pushes ran on sideways and fell from every
+  // start time. Aimed to meet the ground under s_proj, the foot lands where
+  // the step was meant to go.
+  EnvelopeSpec spec;
+  spec.headings_deg = {30, 45};
+  spec.forces = {100};
+  spec.start_times = {1.17, 1.27};
+  spec.stepping = {true};
+  spec.workers = 2;
+  for (const EnvelopeRun& r : RunEnvelope(spec))
+    EXPECT_TRUE(r.recovered) << r.heading_deg << "° from " << r.start_time << " s";
 }
 
 TEST(Stepping, UnitreeG1RecoversAForwardPushThatPosturalBalanceCannot) {

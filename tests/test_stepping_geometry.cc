@@ -351,5 +351,31 @@ TEST(StepLengths, ScaleWithTheRobotsOwnLengths) {
   EXPECT_EQ(w.ld, m.ld);
 }
 
+TEST(LandingAim, TheFootMeetsTheGroundAtTheTargetAndAsDeep) {
+  const Eigen::Vector3d foot(0.0, 0.1, 0.04);
+  const Eigen::Vector2d s_des(0.3, 0.2);
+  const double ground = 0.0, depth = -0.02;
+  // Straight at the target below s_des, the foot would meet the ground two
+  // thirds of the way there: 0.1 m short.
+  const Eigen::Vector3d below(s_des.x(), s_des.y(), depth);
+  const double t_naive = foot.z() / (foot.z() - depth);
+  const Eigen::Vector3d naive = foot + t_naive * (below - foot);
+  EXPECT_GT((naive.head<2>() - s_des).norm(), 0.1);
+  // Aimed by LandingAim, as deep, it meets the ground at s_des.
+  const Eigen::Vector3d aim = LandingAim(foot, s_des, ground, depth);
+  EXPECT_NEAR(aim.z(), depth, 1e-12);
+  const double t = foot.z() / (foot.z() - aim.z());
+  const Eigen::Vector3d meet = foot + t * (aim - foot);
+  EXPECT_NEAR((meet.head<2>() - s_des).norm(), 0.0, 1e-12);
+}
+
+TEST(LandingAim, ATargetOnTheGroundOrAFootOnItIsAimedAtAsGiven) {
+  const Eigen::Vector2d s_des(0.3, 0.2);
+  const Eigen::Vector3d above = LandingAim({0.0, 0.1, 0.04}, s_des, 0.0, 0.01);
+  EXPECT_TRUE(above.isApprox(Eigen::Vector3d(0.3, 0.2, 0.01)));
+  const Eigen::Vector3d on = LandingAim({0.0, 0.1, 0.0}, s_des, 0.0, -0.02);
+  EXPECT_TRUE(on.isApprox(Eigen::Vector3d(0.3, 0.2, -0.02)));
+}
+
 }  // namespace
 }  // namespace mstep

@@ -117,7 +117,8 @@ struct SteppingConfig {
   double landing_distance = 0.02;     // paper: 2 cm to s_proj
   double max_lift_time = 0.07;        // or this long in the lifting phase (s)
   double max_landing_time = 0.45;     // then the foot is planted where it is (s)
-  bool land_on_ground = true;         // landing: L at least reaches s_des on the ground
+  bool land_on_ground =
+      true;  // landing: L at least reaches s_des, and the foot meets the ground under s_proj
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
   double l0 = 1.33;                   // collision avoidance: half base of the triangle (× w)
   double ld = 0.96;                   // collision avoidance: height of the triangle (× L_leg)
@@ -141,7 +142,6 @@ struct SteppingConfig {
   // are more than half a sole length apart along it (the paper: the farther;
   // with side_step, the side step's choice stands).
   bool trailing_foot = true;
-  bool skip_step_in_place = true;  // a step shorter than half a sole: the other foot steps
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
   double recovery_time = 0.7;     // after a touchdown, balance keeps the stepping priority (s)
 };

@@ -31,7 +31,7 @@ struct StepLengths {
   double min_step_width = 0.0;   // × w
   double crossover_depth = 0.0;  // × w
   // Half the sole length: feet closer than this along the CoM's motion are
-  // level (TrailingFoot), and a step shorter than this is a step in place.
+  // level (TrailingFoot).
   double foot_margin = 0.0;
 };
 StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& robot);
@@ -115,5 +115,16 @@ bool ClearOfSupportSole(const Eigen::Vector2d& swing, const Eigen::Vector2d& sup
 // s_proj (Fig. 6): the point at distance L from the CoM toward s_des.
 Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vector3d& s_des,
                                   double L);
+
+// The landing aim: a foot at `foot` moving straight at a target below the
+// ground (at height `target_z`: s_proj, when L exceeds the reach to s_des)
+// meets the ground short of it, by the fraction of the way that its height
+// above the ground (`ground`) is of its whole drop. The aim returned lies as
+// deep, on the line from the foot through `spot` on the ground, so that the
+// foot meets the ground at `spot` and as soon. A target on or above the
+// ground, or a foot within kGroundContactHeight of it, is aimed at as given.
+inline constexpr double kGroundContactHeight = 1e-3;  // m
+Eigen::Vector3d LandingAim(const Eigen::Vector3d& foot, const Eigen::Vector2d& spot, double ground,
+                           double target_z);
 
 }  // namespace mstep
