@@ -44,10 +44,10 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   swing_kd: 41               # = 2√kp, critically damped
   swing_rot_kp: 150
   swing_rot_kd: 25
-  swing_max_acc: 88          # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded); searched (88.38, rounded; was 67); forward it matters beyond the pushes searched: 0 recovers more of them (113 / 99 of the tuning / held-out sets against 110 / 95) but loses 160-180 N forward
+  swing_max_acc: 88          # m/s²: a far target asks a bounded acceleration, not one that saturates every motor (0: unbounded); searched (88.38, rounded; was 67); forward it matters beyond the pushes searched: 0 recovers as many of them (120 / 107 of the tuning / held-out sets against 119 / 106; 650 of the 720 compass pushes against 647) but holds 160 N forward against 200 N, and 90 N at 45° against 100 N
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
-  torque_limits: false       # true: stage 2 plans within the motors' torque ranges; false: stage 3 clamps the torques it computes. Measured (README, "Switches beyond the paper"): true recovers 95 / 90 of the tuning / held-out pushes against 110 / 95, and 100 / 170 N forward / backward against 190 / 210 N
-  joint_limit_time: 0        # s: stage 2 bounds each limited joint's acceleration so that, held, it stops inside its range within this time (0: off); measured: 0.02 s recovers 108 / 96, 0.05 s 101 / 88
+  torque_limits: false       # true: stage 2 plans within the motors' torque ranges; false: stage 3 clamps the torques it computes. Measured (README, "Switches beyond the paper"): true recovers 106 / 97 of the tuning / held-out pushes against 119 / 106, and 100 / 180 N forward / backward against 200 / 210 N
+  joint_limit_time: 0        # s: stage 2 bounds each limited joint's acceleration so that, held, it stops inside its range within this time (0: off); measured: 0.02 s recovers 117 / 104, 0.05 s 110 / 96
 
 balance_priority: linear     # postural balance: linear first (the trunk yields, hip strategy)
 balance_priority_stepping: angular  # postural balance when stepping is available: the trunk stays upright (the hip strategy folds it by 0.3 rad or more before a step, and the step then fails); a push beyond the ankle strategy is taken by a step
