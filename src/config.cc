@@ -74,6 +74,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("landing_distance", &c->landing_distance, Bound::kPositive);
   a->Visit("max_lift_time", &c->max_lift_time, Bound::kPositive);
   a->Visit("max_landing_time", &c->max_landing_time, Bound::kPositive);
+  a->Visit("landing_depth", &c->landing_depth, Bound::kNonNegative);
   a->Visit("land_on_ground", &c->land_on_ground);
   a->Visit("leg_use", &c->leg_use, Bound::kUnit);
   a->Visit("l0", &c->l0, Bound::kNonNegative);

@@ -163,8 +163,14 @@ void Controller::SteppingInputs(const RobotState& s) {
       // A landing meets the ground under s_proj: straight at s_proj, which
       // lies below the ground when L exceeds the reach to s_des, the foot
       // would come down short of it, by up to 0.1 m.
-      in.swing_position_d = LandingAim(sw.position, telemetry_.s_proj.head<2>(), sup.position.z(),
-                                       telemetry_.s_proj.z());
+      // With a straight support leg s_proj lies on the ground, and the foot
+      // comes down to it ever more slowly: landing_depth aims it deeper.
+      const double depth =
+          lengths_.landing_depth > 0
+              ? std::min(telemetry_.s_proj.z(), sup.position.z() - lengths_.landing_depth)
+              : telemetry_.s_proj.z();
+      in.swing_position_d =
+          LandingAim(sw.position, telemetry_.s_proj.head<2>(), sup.position.z(), depth);
     }
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.

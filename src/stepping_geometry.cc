@@ -18,6 +18,7 @@ StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& r) {
   StepLengths s;
   s.alpha = c.alpha * 0.5 * r.stance_width;
   s.lift_clearance = c.lift_clearance * r.leg_length;
+  s.landing_depth = c.landing_depth * r.leg_length;
   s.l0 = c.l0 * r.stance_width;
   s.ld = c.ld * r.leg_length;
   s.swing_clearance = c.swing_clearance * r.sole_length;
