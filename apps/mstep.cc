@@ -194,14 +194,17 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       fmt::print("{}", DescribeRobotModel(robot));
       // The stepping lengths the gains file gives this robot.
       const std::string gains = DefaultControllerPath();
-      const StepLengths l =
-          ScaleStepLengths(LoadControllerConfig(gains).stepping, LengthsOf(robot));
+      for (const auto& [key, value] : robot.controller_overrides)
+        fmt::print("gain of its own (the description's controller:): {} {}\n", key, value);
+      const ControllerConfig config = WithOverrides(
+          LoadControllerConfig(gains), robot.controller_overrides, path + ": controller");
+      const StepLengths l = ScaleStepLengths(config.stepping, LengthsOf(robot));
       fmt::print(
           "stepping lengths ({}): alpha {:.3f} m, min step width {:.3f} m, crossover depth "
           "{:.3f} m, max step length {:.3f} m, l0 {:.3f} m, ld {:.3f} m, lift clearance {:.3f} m, "
-          "swing clearance {:.3f} m\n",
+          "swing clearance {:.3f} m, landing depth {:.3f} m\n",
           fs::path(gains).filename().string(), l.alpha, l.min_step_width, l.crossover_depth,
-          l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance);
+          l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance, l.landing_depth);
       return 0;
     }
     if (*stand_pose) {

@@ -7,3 +7,7 @@ trunk: torso_link
 feet:
   left: {body: left_ankle_link}
   right: {body: right_ankle_link}
+# Gains of its own, on top of any gains file: its legs stand nearly straight, so s_proj lies on
+# the ground and the landing foot would come down to it too slowly (README, the H1).
+controller:
+  stepping.landing_depth: 0.094

@@ -169,10 +169,12 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
   return LoadControllerConfig(path, {});
 }
 
-ControllerConfig LoadControllerConfig(const std::string& path,
-                                      const std::vector<std::pair<std::string, std::string>>& overrides) {
-  YAML::Node root = LoadYamlFile(path);
-  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+namespace {
+// Replaces dotted keys of `root` by YAML values, making the mappings it
+// leaves out; errors name `path`.
+void ApplyOverrides(YAML::Node root,
+                    const std::vector<std::pair<std::string, std::string>>& overrides,
+                    const std::string& path) {
   for (const auto& [key, text] : overrides) {
     YAML::Node value;
     try {
@@ -198,7 +200,24 @@ ControllerConfig LoadControllerConfig(const std::string& path,
       start = dot + 1;
     }
   }
+}
+}  // namespace
+
+ControllerConfig LoadControllerConfig(
+    const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides) {
+  YAML::Node root = LoadYamlFile(path);
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  ApplyOverrides(root, overrides, path);
   return LoadStrict<ControllerConfig>(root, path);
+}
+
+ControllerConfig WithOverrides(const ControllerConfig& config,
+                               const std::vector<std::pair<std::string, std::string>>& overrides,
+                               const std::string& where) {
+  if (overrides.empty()) return config;
+  YAML::Node root = YAML::Load(ToYaml(config));
+  ApplyOverrides(root, overrides, where);
+  return LoadStrict<ControllerConfig>(root, where);
 }
 
 namespace {

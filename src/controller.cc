@@ -48,10 +48,11 @@ Phase NextPhase(Phase current, const PhaseSignals& s) {
 Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
                        const ControlOptions& options)
     : robot_(robot),
-      config_(config),
+      config_(WithOverrides(config, robot.controller_overrides,
+                            robot.description_path + ": controller")),
       options_(options),
-      momentum_(robot, config),
-      lengths_(ScaleStepLengths(config.stepping, LengthsOf(robot))),
+      momentum_(robot, config_),
+      lengths_(ScaleStepLengths(config_.stepping, LengthsOf(robot))),
       gravity_(-robot.m()->opt.gravity[2]) {
   steps_.reserve(64);
   outputs_.qacc.setZero(robot.nv());

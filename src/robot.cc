@@ -62,6 +62,7 @@ struct RobotDescription {
   std::string trunk;
   FeetDescription feet;
   std::vector<std::string> upper_body_joints;
+  std::vector<std::pair<std::string, std::string>> controller;  // dotted key, YAML value
 };
 
 // What `mstep stand-pose --out FILE.yaml` writes.
@@ -262,7 +263,26 @@ int BodyId(const mjModel* m, const std::string& name, const std::string& file,
 
 // Reads and checks a robot description file.
 RobotDescription ReadDescription(const std::string& file) {
-  RobotDescription desc = LoadStrict<RobotDescription>(LoadYamlFile(file), file);
+  YAML::Node root = LoadYamlFile(file);
+  // `controller:`, gains of this robot's own, is a mapping of the gains
+  // file's dotted keys; they are checked when the gains are made.
+  std::vector<std::pair<std::string, std::string>> controller;
+  if (root.IsMap() && root["controller"]) {
+    const YAML::Node c = root["controller"];
+    if (!c.IsMap())
+      throw Error(file +
+                  ": controller: expected a mapping of gains, e.g. "
+                  "{stepping.landing_depth: 0.09}");
+    for (const auto& kv : c) {
+      YAML::Emitter out;
+      out << YAML::Flow << kv.second;
+      controller.emplace_back(kv.first.as<std::string>(), out.c_str());
+    }
+    root.remove("controller");
+  }
+  RobotDescription desc = LoadStrict<RobotDescription>(root, file);
+  WithOverrides(ControllerConfig{}, controller, file + ": controller");  // known keys, valid values
+  desc.controller = std::move(controller);
   for (auto [key, value] :
        {std::pair{"mjcf", &desc.mjcf}, {"pelvis", &desc.pelvis}, {"trunk", &desc.trunk}}) {
     if (value->empty()) throw Error(file + ": " + key + ": required");
@@ -818,6 +838,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
                     const std::string& mjcf_path, MjModelPtr model, const SpecChanges& changes) {
   RobotModel robot;
   robot.description_path = file;
+  robot.controller_overrides = desc.controller;
   robot.mjcf_path = mjcf_path;
   robot.model = std::move(model);
   robot.converted_actuators = changes.converted_actuators;

@@ -68,6 +68,9 @@ Simulation::Simulation(const Scenario& scenario, const ControllerConfig& config,
 }
 
 void Simulation::CheckScenario() {
+  // The robot's own gains, so that config() is what runs.
+  config_ =
+      WithOverrides(config_, robot_.controller_overrides, robot_.description_path + ": controller");
   scenario_pushes_ = scenario_.pushes;
   if (!scenario_.options.priority.empty())
     config_.balance_priority = config_.balance_priority_stepping =

@@ -117,7 +117,9 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
        {"nv: 25  nu: 19", "pelvis: pelvis (free joint)", "trunk: torso_link",
         "left foot: left_ankle_link, sole 0.175 x 0.060 m",
         "sole from the lowest points of 3 geoms of left_ankle_link", "right foot: right_ankle_link",
-        "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors"}},
+        "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors",
+        "gain of its own (the description's controller:): stepping.landing_depth 0.094",
+        "landing depth 0.083 m"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =
@@ -137,6 +139,17 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
             std::string::npos)
       << no.out;
   EXPECT_EQ(std::count(no.out.begin(), no.out.end(), '\n'), 1) << no.out;
+  // A gain of its own that the gains file does not have: exit 2, one line naming it.
+  const std::string bad = Temp("bad_own_gain.yaml");
+  std::ofstream(bad) << "mjcf: menagerie:unitree_h1/h1.xml\npelvis: pelvis\ntrunk: torso_link\n"
+                        "feet: {left: {body: left_ankle_link}, right: {body: right_ankle_link}}\n"
+                        "controller: {stepping.landing_dept: 0.094}\n";
+  const mstep::test::CliResult own = RunCli("check " + bad);
+  EXPECT_EQ(own.code, 2) << own.out;
+  EXPECT_NE(own.out.find(bad + ": controller: stepping.landing_dept: unknown key"),
+            std::string::npos)
+      << own.out;
+  EXPECT_EQ(std::count(own.out.begin(), own.out.end(), '\n'), 1) << own.out;
 }
 
 TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {

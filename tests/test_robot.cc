@@ -533,6 +533,41 @@ TEST(SoleFromGeoms, TheHumanoidsSoleIsTheOneItsDescriptionGives) {
   EXPECT_EQ(given.m()->opt.timestep, 0.001);
 }
 
+TEST(Description, GainsOfItsOwnApplyOnTopOfTheGainsFileAndBadOnesAreErrors) {
+  // A description's `controller:` gives dotted keys of the gains file; they
+  // replace the file's values wherever the robot runs, and nothing else.
+  const std::string dir = test::TempDir();
+  const std::string base =
+      "mjcf: " MSTEP_SOURCE_DIR
+      "/models/humanoid56.xml\ndefault_pose_key: stand\npelvis: pelvis\n"
+      "trunk: chest\nfeet: {left: {body: foot_left}, right: {body: foot_right}}\n";
+  const std::string own = dir + "/own_gains.yaml";
+  std::ofstream(own) << base << "controller:\n  stepping.landing_depth: 0.05\n"
+                     << "  momentum.gamma_kd: [6, 6, 6]\n";
+  const RobotModel robot = LoadRobot(own);
+  ASSERT_EQ(robot.controller_overrides.size(), 2u);
+  const ControllerConfig file = LoadControllerConfig(test::ConfigPath());
+  const ControllerConfig c = WithOverrides(file, robot.controller_overrides, own + ": controller");
+  EXPECT_EQ(c.stepping.landing_depth, 0.05);
+  EXPECT_EQ(c.momentum.gamma_kd, Eigen::Vector3d(6, 6, 6));
+  EXPECT_EQ(ToYaml(WithOverrides(
+                c, {{"stepping.landing_depth", "0"}, {"momentum.gamma_kd", "[8, 8, 8]"}}, "back")),
+            ToYaml(file));  // nothing else moved
+  EXPECT_TRUE(LoadRobot(test::RobotPath()).controller_overrides.empty());
+
+  const std::string bad_key = dir + "/bad_gain.yaml";
+  std::ofstream(bad_key) << base << "controller: {stepping.landing_dept: 0.05}\n";
+  try {
+    WithOverrides(file, LoadRobot(bad_key).controller_overrides, bad_key + ": controller");
+    ADD_FAILURE() << "an unknown gain was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stepping.landing_dept"), std::string::npos) << e.what();
+  }
+  const std::string not_map = dir + "/gains_not_a_map.yaml";
+  std::ofstream(not_map) << base << "controller: 3\n";
+  EXPECT_THROW(LoadRobot(not_map), Error);
+}
+
 TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
   const RobotModel robot =
       LoadRobot(WriteBiped("stand_pose", {kBoxFoot}, "{body: foot_%s}", "knee_bend: 0.4\n"));

@@ -203,6 +203,11 @@ std::string DefaultControllerPath();
 
 // Each throws Error with "file: key: expected ..." on bad input.
 ControllerConfig LoadControllerConfig(const std::string& path);
+// `config` with dotted keys replaced by YAML values (a robot description's
+// `controller:`); errors name `where` and the key.
+ControllerConfig WithOverrides(const ControllerConfig& config,
+                               const std::vector<std::pair<std::string, std::string>>& overrides,
+                               const std::string& where);
 // The same, with keys replaced: ("stepping.alpha", "0.06"), each value YAML
 // text; checked as strictly as the file.
 ControllerConfig LoadControllerConfig(

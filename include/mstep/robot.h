@@ -74,6 +74,10 @@ struct RobotModel {
   MjModelPtr model;
   std::string description_path;
   std::string mjcf_path;
+  // Gains this robot needs other than the gains file's: the description's
+  // `controller:` mapping, dotted key to YAML value, applied on top of any
+  // gains file by the Controller (WithOverrides).
+  std::vector<std::pair<std::string, std::string>> controller_overrides;
   int pelvis = -1;
   int trunk = -1;
   int nv_robot = 0;  // the robot's dofs, first in the model (boxes come after)
