@@ -45,8 +45,7 @@ int RunBench(const BenchOptions& o) {
   // Replay: the same states through a fresh controller, then through mj_step.
   RobotStateWorkspace ws(sim.robot());
   RobotState state(sim.robot().nv());
-  ControllerConfig config = LoadControllerConfig(scenario.controller);
-  Controller controller(sim.robot(), config, ControlOptions{});
+  Controller controller(sim.robot(), sim.config(), ControlOptions{});
   MjDataPtr scratch(mj_makeData(m));
   std::vector<double> tick_us(n), state_us(n), step_us(n);
   using Clock = std::chrono::steady_clock;

@@ -48,8 +48,7 @@ Phase NextPhase(Phase current, const PhaseSignals& s) {
 Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
                        const ControlOptions& options)
     : robot_(robot),
-      config_(WithOverrides(config, robot.controller_overrides,
-                            robot.description_path + ": controller")),
+      config_(config),
       options_(options),
       momentum_(robot, config_),
       lengths_(ScaleStepLengths(config_.stepping, LengthsOf(robot))),
@@ -163,9 +162,9 @@ void Controller::SteppingInputs(const RobotState& s) {
     } else if (phase_ == Phase::kLanding && c.land_on_ground) {
       // A landing meets the ground under s_proj: straight at s_proj, which
       // lies below the ground when L exceeds the reach to s_des, the foot
-      // would come down short of it, by up to 0.1 m.
-      // With a straight support leg s_proj lies on the ground, and the foot
-      // comes down to it ever more slowly: landing_depth aims it deeper.
+      // would come down short of it, by up to 0.1 m. With a straight support
+      // leg s_proj lies on the ground, and the foot comes down to it ever
+      // more slowly: landing_depth aims it deeper.
       const double depth =
           lengths_.landing_depth > 0
               ? std::min(telemetry_.s_proj.z(), sup.position.z() - lengths_.landing_depth)

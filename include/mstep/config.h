@@ -118,8 +118,8 @@ struct SteppingConfig {
   double max_lift_time = 0.07;        // or this long in the lifting phase (s)
   double max_landing_time = 0.45;     // then the foot is planted where it is (s)
   double landing_depth = 0.0;         // the landing aims at least this far below the sole (× L_leg)
-  bool land_on_ground =
-      true;  // landing: L at least reaches s_des, and the foot meets the ground under s_proj
+  // Landing: L at least reaches s_des, and the foot meets the ground under s_proj.
+  bool land_on_ground = true;
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
   double l0 = 1.33;                   // collision avoidance: half base of the triangle (× w)
   double ld = 0.96;                   // collision avoidance: height of the triangle (× L_leg)

@@ -80,6 +80,8 @@ struct ControllerTelemetry {
 
 class Controller {
  public:
+  // `config` is what runs: the robot's own gains (RobotModel::
+  // controller_overrides) already applied, as Simulation does.
   Controller(const RobotModel& robot, const ControllerConfig& config,
              const ControlOptions& options);
 

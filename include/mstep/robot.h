@@ -76,7 +76,7 @@ struct RobotModel {
   std::string mjcf_path;
   // Gains this robot needs other than the gains file's: the description's
   // `controller:` mapping, dotted key to YAML value, applied on top of any
-  // gains file by the Controller (WithOverrides).
+  // gains file by Simulation (WithOverrides), before a scenario's options.
   std::vector<std::pair<std::string, std::string>> controller_overrides;
   int pelvis = -1;
   int trunk = -1;
