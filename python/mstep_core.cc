@@ -364,6 +364,13 @@ NB_MODULE(_core, m) {
       });
   m.def("load_robot", [](const std::string& path) { return LoadRobot(path); }, "path"_a);
   m.def("robot_mjcf_xml", &RobotMjcfXml, "path"_a);
+  m.def(
+      "robot_model_mjb",
+      [](const std::string& path) {
+        const std::string mjb = RobotModelMjb(path);
+        return nb::bytes(mjb.data(), mjb.size());
+      },
+      "path"_a);
 
   nb::class_<LoopController>(m, "LoopController")
       .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool>(),

@@ -401,6 +401,17 @@ RobotModel DescribeRobot(const std::string& description_path, const mjModel* m) 
   return robot;
 }
 
+std::string RobotModelMjb(const std::string& description_path) {
+  const std::string& file = description_path;
+  const RobotDescription desc = ReadDescription(file);
+  const std::string path = ResolveMjcf(desc, file);
+  SpecChanges changes;
+  MjModelPtr m = LoadMjcf(path, desc, "", &changes);
+  std::string mjb(static_cast<std::size_t>(mj_sizeModel(m.get())), '\0');
+  mj_saveModel(m.get(), nullptr, mjb.data(), static_cast<int>(mjb.size()));
+  return mjb;
+}
+
 std::string RobotMjcfXml(const std::string& description_path) {
   const std::string& file = description_path;
   const RobotDescription desc = ReadDescription(file);

@@ -195,12 +195,20 @@ class Robot:
 
     @property
     def mjcf_xml(self) -> str:
-        """The MJCF of the model mstep runs, its asset folders absolute."""
+        """The MJCF of the model mstep runs, its asset folders absolute, to read or save.
+
+        For a loop of your own use ``make_model()``: compiled from this text, the model
+        differs from mstep's in the last digits."""
         return _core.robot_mjcf_xml(str(self.description_path))
 
     def make_model(self) -> _mujoco.MjModel:
-        """The model mstep runs, as a ``mujoco.MjModel``: for ``Controller`` in your loop."""
-        return _mujoco.MjModel.from_xml_string(self.mjcf_xml)
+        """The model mstep runs, as a ``mujoco.MjModel``: for ``Controller`` in your loop.
+
+        The very numbers of mstep's own model, bit for bit (it comes as MuJoCo's binary
+        model file; compiled from ``mjcf_xml`` instead, a keyframe would be rounded to the
+        6 digits MuJoCo writes it with)."""
+        mjb = _core.robot_model_mjb(str(self.description_path))
+        return _mujoco.MjModel.from_binary_path("mstep_robot.mjb", {"mstep_robot.mjb": mjb})
 
     @property
     def hip_width(self) -> float:

@@ -371,6 +371,38 @@ def test_a_menagerie_robot_in_a_users_loop_is_bit_for_bit_mstep_run():
     assert np.linalg.norm(mine.final_com - mine.initial_com) < 0.005
 
 
+def test_a_pushed_menagerie_robot_steps_the_same_in_a_users_loop_as_in_mstep_run():
+    # A backward push the H1 steps from and falls after several steps: a run
+    # that grows any difference of the models, down to their last bits (the
+    # model compiled from the changed spec itself differed by 1e-15 m in its
+    # capsule feet, and the second step came 0.4 s earlier).
+    path = ROOT / "models" / "unitree_h1.yaml"
+    model = menagerie_robot("unitree_h1").make_model()
+    data = mujoco.MjData(model)
+    push = mstep.Push(60, 0.5, 180, time=1.0)
+    controller = mstep.Controller(model, data, robot=path, pushes=[push])
+    controller.reset()
+    while data.time < 3.0 - 1e-9:
+        controller.step()
+        mujoco.mj_step(model, data)
+    mine = controller.summary()
+    theirs = mstep.run(mstep.Scenario(robot=path, sim_time=3.0, pushes=[push])).summary
+    assert len(mine.steps) >= 3
+    assert [s.land_time for s in mine.steps] == [s.land_time for s in theirs.steps]
+    np.testing.assert_array_equal(mine.final_com, theirs.final_com)
+
+
+def test_make_model_is_the_model_mstep_runs_down_to_the_keyframes_digits():
+    # humanoid56 is loaded unchanged: make_model() is then the file itself,
+    # with its keyframe's 8 digits (compiled from mjcf_xml, MuJoCo's writer
+    # rounds them to 6) and its inertias to the last bit.
+    robot = mstep.load_robot()
+    model = robot.make_model()
+    again = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    for field in ("key_qpos", "geom_pos", "geom_size", "body_quat", "body_inertia"):
+        np.testing.assert_array_equal(getattr(model, field), getattr(again, field), err_msg=field)
+
+
 def test_a_menagerie_file_loaded_as_it_is_is_refused_with_the_way_to_load_it():
     h1 = menagerie_robot("unitree_h1")  # motors, but no floor in h1.xml
     model = mujoco.MjModel.from_xml_path(str(h1.mjcf_path))
