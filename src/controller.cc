@@ -308,7 +308,10 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
     // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.
     if (!sw.contact && sw.position.z() > s.foot(Other(swing_)).position.z() + kLiftClearance)
       swing_lifted_ = true;
-    sig.touchdown = swing_lifted_ && sw.contact;
+    // In the landing phase any contact is a touchdown: a sole that never rose
+    // clear (a slow lift on a heavy robot) and is down again ends its step,
+    // rather than hold the robot in single support until it falls.
+    sig.touchdown = sw.contact && (swing_lifted_ || phase_ == Phase::kLanding);
     sig.near_target = (sw.position - t.s_proj).norm() < c.landing_distance ||
                       (phase_ == Phase::kLifting && s.time - phase_start_ >= c.max_lift_time);
   }

@@ -527,12 +527,19 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
   std::vector<int> floors;
   for (int g = 0; g < m->ngeom; ++g)
     if (m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE) floors.push_back(g);
+  // By their contype/conaffinity, or by an explicit <contact><pair> with a
+  // floor (Apptronik Apollo's scene.xml collides only so).
   auto collides = [&](int g) {
     if (floors.empty()) return m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0;
-    for (int p : floors)
+    for (int p : floors) {
       if ((m->geom_contype[g] & m->geom_conaffinity[p]) ||
           (m->geom_contype[p] & m->geom_conaffinity[g]))
         return true;
+      for (int i = 0; i < m->npair; ++i)
+        if ((m->pair_geom1[i] == g && m->pair_geom2[i] == p) ||
+            (m->pair_geom1[i] == p && m->pair_geom2[i] == g))
+          return true;
+    }
     return false;
   };
   const Eigen::Vector3d origin = BodyPosition(d, f->body);

@@ -468,7 +468,9 @@ void Simulation::RecordLog(std::size_t reserve_rows) {
 
 Eigen::Vector2d Simulation::TrunkTilt() const {
   const double* R = data_->xmat + 9 * robot_.trunk;  // row-major; column 2 is the trunk's z
-  return {std::atan2(R[2], R[8]), std::atan2(-R[5], R[8])};
+  // Roll is the lean out of the sagittal plane, so a trunk pitched past the
+  // horizontal (folded forward) reads its small roll, not one near π.
+  return {std::atan2(R[2], R[8]), std::atan2(-R[5], std::hypot(R[2], R[8]))};
 }
 
 void Simulation::FillLogRow(double* row) const {

@@ -406,6 +406,41 @@ TEST(SoleFromGeoms, SphereFoot) {
       << robot.feet[1].sole_source;
 }
 
+TEST(SoleFromGeoms, AFootThatCollidesOnlyByAContactPair) {
+  // As Apptronik Apollo's scene.xml: the sole geom collides with nothing by
+  // contype/conaffinity, only by a <contact><pair> with the floor.
+  const std::string foot =
+      "<geom type='box' pos='0.05 0 -0.05' size='0.1 0.04 0.02' mass='0.5' contype='0' "
+      "conaffinity='0'/>";
+  const std::string path = WriteBiped("pair_foot", {foot});
+  const std::string xml = std::filesystem::path(path).parent_path() / "biped.xml";
+  std::stringstream text;
+  text << std::ifstream(xml).rdbuf();
+  std::string mjcf = text.str();
+  // Without a pair the foot has nothing to stand on.
+  try {
+    LoadRobot(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("feet.left: no sole given"), std::string::npos)
+        << e.what();
+  }
+  for (const char* side : {"left", "right"}) {
+    const std::size_t at =
+        mjcf.find("contype='0' conaffinity='0'/>", mjcf.find("foot_" + std::string(side)));
+    mjcf.insert(at, fmt::format("name='sole_{}' ", side));
+  }
+  const std::size_t end = mjcf.rfind("</mujoco>");
+  mjcf.insert(end,
+              "<contact><pair geom1='sole_left' geom2='floor'/><pair geom1='floor' "
+              "geom2='sole_right'/></contact>");
+  std::ofstream(xml) << mjcf;
+  const RobotModel robot = LoadRobot(path);
+  ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "box by a pair");
+  EXPECT_NE(robot.feet[0].sole_source.find("1 geom of foot_left: sole_left"), std::string::npos)
+      << robot.feet[0].sole_source;
+}
+
 TEST(SoleFromGeoms, MeshFootByItsBoundingBox) {
   // A mesh of a block 0.2 x 0.08 x 0.04 m off the ankle, which MuJoCo moves to
   // its centre of mass (the geom's frame); its bottom at z = -0.07.

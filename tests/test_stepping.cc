@@ -344,6 +344,18 @@ TEST(Stepping, UnitreeG1RecoversAForwardPushThatPosturalBalanceCannot) {
   EXPECT_TRUE(without.fell);
 }
 
+// The description at `path` without its `controller:` gains, written to a temporary file.
+std::string WithoutOwnGains(const std::string& path, const std::string& name) {
+  const std::string plain = ::testing::TempDir() + "/" + name + "_plain.yaml";
+  std::ifstream in(path);
+  std::ofstream out(plain);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("controller:", 0) == 0) break;
+    out << line << "\n";
+  }
+  return plain;
+}
+
 TEST(Stepping, UnitreeH1RecoversAForwardPushWithADeeperLanding) {
   // The H1 stands on straight legs: s_proj lies on the ground, and with the
   // shipped gains alone the landing foot comes down to it ever more slowly
@@ -363,21 +375,53 @@ TEST(Stepping, UnitreeH1RecoversAForwardPushWithADeeperLanding) {
   EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.1);  // a step forward
 
   // The same description without its `controller:` gains.
-  const std::string plain = ::testing::TempDir() + "/h1_plain.yaml";
-  {
-    std::ifstream in(s.robot);
-    std::ofstream out(plain);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("controller:", 0) == 0) break;
-      out << line << "\n";
-    }
-  }
+  const std::string plain = WithoutOwnGains(s.robot, "h1");
   Scenario shipped = s;
   shipped.robot = plain;
   EXPECT_EQ(Simulation(shipped).config().stepping.landing_depth, 0.0);
   EXPECT_FALSE(Simulation(shipped).Run().recovered);
   s.options.stepping = false;
   EXPECT_TRUE(Simulation(s).Run().fell);
+}
+
+TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
+  // A robot the gains were never chosen on: 31.6 kg, weak ankles (20 N m
+  // pitch: its CoP reaches 6.4 cm ahead of the ankle in single support, on a
+  // 22 cm sole). 60 N for 0.5 s is Δv 0.95 m/s. With the H1's landing_depth
+  // it steps forward and comes to rest; without that gain, or without
+  // stepping, it does not.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("booster_t1", 60);
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_GT(with.steps.back().land_pos.x(), with.steps[0].lift_pos.x() + 0.1);
+  Scenario plain = s;
+  plain.robot = WithoutOwnGains(s.robot, "t1");
+  EXPECT_FALSE(Simulation(plain).Run().recovered);
+  s.options.stepping = false;
+  EXPECT_TRUE(Simulation(s).Run().fell);
+}
+
+TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
+  // Apptronik Apollo (81 kg) lifts its foot slowly: pushed forward, the sole
+  // rose less than 1 cm before the lift timed out, came down again in the
+  // landing phase, and, never counted as lifted, was never counted as down:
+  // the robot stood in "single support" for 1.6 s on both feet until it
+  // fell. Any contact in the landing phase is a touchdown: each step ends
+  // within the lift and landing time-outs.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("apptronik_apollo", 80);
+  s.sim_time = 2.5;
+  Simulation sim(s);
+  const SteppingConfig& c = sim.config().stepping;
+  const RunSummary r = sim.Run();
+  ASSERT_GE(r.steps.size(), 2u);
+  for (const StepRecord& step : r.steps) {
+    if (step.land_time < 0) continue;  // the last, still in the air
+    EXPECT_LE(step.land_time - step.lift_time, c.max_lift_time + c.max_landing_time + 0.01)
+        << "lifted at " << step.lift_time;
+  }
 }
 
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {

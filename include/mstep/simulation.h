@@ -122,7 +122,8 @@ class Simulation {
   bool fallen() const { return summary_.fell; }
   // The run cannot go on: fallen, or the simulation went unstable.
   bool unstable() const { return unstable_; }
-  // Trunk pitch (forward +) and roll (leftward +) from the vertical (rad).
+  // Trunk pitch (forward +) from the vertical, and roll (leftward +) out of
+  // the sagittal plane (rad).
   Eigen::Vector2d TrunkTilt() const;
 
   // An extra push (viewer, tools) from now on.

@@ -1,0 +1,11 @@
+# Apptronik Apollo from MuJoCo Menagerie: pip install 'mstep[menagerie]' (scripts/setup.sh does).
+# Its scene.xml, not apptronik_apollo.xml: the feet collide only by the scene's <contact><pair>s
+# with its floor, from which mstep also finds the soles. Its servos become torque motors; the
+# standing pose is computed. The scene's 5 ms step is replaced: the controller ticks once a step.
+mjcf: menagerie:apptronik_apollo/scene.xml
+pelvis: base_link
+trunk: torso_link
+feet:
+  left: {body: l_foot_link}
+  right: {body: r_foot_link}
+timestep: 0.002
