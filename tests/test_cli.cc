@@ -120,6 +120,15 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094",
         "landing depth 0.083 m"}},
+      {"booster_t1",
+       {"nv: 29  nu: 23", "pelvis: Trunk (free joint)",
+        "left foot: left_foot_link, sole 0.223 x 0.100 m", "converted to torque motors: 23",
+        "Left_Ankle_Pitch: position servo -> motor, ±20 N m",
+        "gain of its own (the description's controller:): stepping.landing_depth 0.094"}},
+      {"apptronik_apollo",
+       {"nv: 38  nu: 32", "timestep: 0.002 s", "left foot: l_foot_link, sole 0.200 x 0.085 m",
+        "sole from the lowest points of 1 geom of l_foot_link: collision_l_sole",
+        "converted to torque motors: 32"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =
