@@ -9,3 +9,8 @@ feet:
   left: {body: l_foot_link}
   right: {body: r_foot_link}
 timestep: 0.002
+# Gains of its own, on top of any gains file: while stepping, the CoM held at the height of
+# straight legs reaching across the stride (the paper holds the current height), not lowered to
+# 0.85 of the leg's length (README, "Bring your own humanoid").
+controller:
+  stepping.leg_use: 1.0

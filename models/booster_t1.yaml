@@ -9,6 +9,6 @@ feet:
   left: {body: left_foot_link}
   right: {body: right_foot_link}
 # Gains of its own, on top of any gains file: the H1's deeper landing, which the T1 also
-# needs (README, other humanoids). Measured with it, not tuned for it.
+# needs (README, "Bring your own humanoid"). Measured with it, not tuned for it.
 controller:
   stepping.landing_depth: 0.094

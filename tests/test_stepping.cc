@@ -404,24 +404,45 @@ TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
 }
 
 TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
-  // Apptronik Apollo (81 kg) lifts its foot slowly: pushed forward, the sole
-  // rose less than 1 cm before the lift timed out, came down again in the
-  // landing phase, and, never counted as lifted, was never counted as down:
-  // the robot stood in "single support" for 1.6 s on both feet until it
-  // fell. Any contact in the landing phase is a touchdown: each step ends
+  // Apptronik Apollo (81 kg) with the gains file alone: its CoM asked down
+  // 0.15 m as a step begins, it lifts its foot slowly. Pushed forward, the
+  // sole rose less than 1 cm before the lift timed out, came down again in
+  // the landing phase and, never counted as lifted, was never counted as
+  // down: the robot stood in "single support" on both feet for 1.6 s until
+  // it fell. Any contact in the landing phase is a touchdown: each step ends
   // within the lift and landing time-outs.
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
   Scenario s = MenageriePush("apptronik_apollo", 80);
+  s.robot = WithoutOwnGains(s.robot, "apollo");
   s.sim_time = 2.5;
   Simulation sim(s);
   const SteppingConfig& c = sim.config().stepping;
   const RunSummary r = sim.Run();
   ASSERT_GE(r.steps.size(), 2u);
+  EXPECT_LT(r.steps[0].length, 0.02);  // the first sole barely moved
   for (const StepRecord& step : r.steps) {
     if (step.land_time < 0) continue;  // the last, still in the air
     EXPECT_LE(step.land_time - step.lift_time, c.max_lift_time + c.max_landing_time + 0.01)
         << "lifted at " << step.lift_time;
   }
+}
+
+TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
+  // Its description holds the CoM, while stepping, at the height straight
+  // legs reach across the stride (leg_use 1, as the paper holds the current
+  // height): 100 N for 0.5 s on 80.9 kg (Δv 0.62 m/s) is then recovered with
+  // one step forward; lowered to 0.85 of the legs, or without stepping, it falls.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("apptronik_apollo", 100);
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.05);
+  Scenario plain = s;
+  plain.robot = WithoutOwnGains(s.robot, "apollo_plain");
+  EXPECT_TRUE(Simulation(plain).Run().fell);
+  s.options.stepping = false;
+  EXPECT_TRUE(Simulation(s).Run().fell);
 }
 
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
