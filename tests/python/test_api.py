@@ -374,8 +374,8 @@ def test_a_menagerie_robot_in_a_users_loop_is_bit_for_bit_mstep_run():
 def test_a_pushed_menagerie_robot_steps_the_same_in_a_users_loop_as_in_mstep_run():
     # A backward push the H1 steps from and falls after several steps: a run
     # that grows any difference of the models, down to their last bits (the
-    # model compiled from the changed spec itself differed by 1e-15 m in its
-    # capsule feet, and the second step came 0.4 s earlier).
+    # model compiled from mstep's MJCF text differed by 1e-15 m in its capsule
+    # feet, and the second step came 0.4 s earlier).
     path = ROOT / "models" / "unitree_h1.yaml"
     model = menagerie_robot("unitree_h1").make_model()
     data = mujoco.MjData(model)
