@@ -187,6 +187,19 @@ std::string EnvelopePlotVars(const EnvelopeSpec& spec) {
 
 // mstep sweep: pushes over headings x forces x start times x durations; the
 // envelope, and for one heading the first step's length against the force.
+std::vector<std::pair<std::string, std::string>> ParseGainSettings(
+    const std::vector<std::string>& settings, const std::string& what) {
+  std::vector<std::pair<std::string, std::string>> gains;
+  for (const std::string& text : settings) {
+    const std::size_t eq = text.find('=');
+    Require(eq != std::string::npos && eq > 0 && eq + 1 < text.size(),
+            what + ": expected KEY=VALUE (e.g. stepping.leg_use=1.0), got '" + text + "'");
+    gains.emplace_back(text.substr(0, eq), text.substr(eq + 1));
+  }
+  WithOverrides(ControllerConfig{}, gains, what);  // known keys, valid values
+  return gains;
+}
+
 double Sweep(const SweepOptions& o, const std::string& dir) {
   EnvelopeSpec spec;
   spec.headings_deg =
@@ -199,6 +212,7 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   spec.stepping = o.both ? std::vector<bool>{true, false} : std::vector<bool>{o.stepping};
   spec.robot = o.robot;
   spec.controller = o.controller;
+  spec.gains = ParseGainSettings(o.set, "sweep: --set");
   spec.sim_time = o.sim_time;
   spec.workers = o.workers;
   MakeFolder(dir);

@@ -26,6 +26,11 @@ std::string StandPoseText(const RobotModel& robot, const Eigen::VectorXd& qpos, 
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);
 
+// --set KEY=VALUE options as (dotted key, YAML value) pairs, each checked as
+// the gains file's keys are; errors name `what`.
+std::vector<std::pair<std::string, std::string>> ParseGainSettings(
+    const std::vector<std::string>& settings, const std::string& what);
+
 // scenario.yaml and controller.yaml in DIR: exactly what the simulation runs.
 void WriteScenarioFiles(const Simulation& sim, const std::string& out_dir);
 
@@ -53,6 +58,7 @@ struct SweepOptions {
   std::string times = "1.0";  // push start times (s)
   std::string durations;      // empty: duration
   std::string robot, controller;  // empty: the defaults
+  std::vector<std::string> set;   // --set KEY=VALUE: gains over both
   bool stepping = true;
   bool both = false;  // stepping and postural balance alone
   int workers = 1;

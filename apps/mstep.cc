@@ -75,6 +75,10 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   push->add_option("--priority", priority, "Postural balance priority: linear or angular");
   push->add_option("--robot", robot, "Robot description YAML");
   push->add_option("--controller", controller, "Controller gains YAML");
+  std::vector<std::string> push_set;
+  push->add_option("--set", push_set,
+                   "A gain for this run, KEY=VALUE in the gains file's dotted keys "
+                   "(e.g. stepping.leg_use=1.0); repeatable; over the robot's own gains");
   push->add_option("--out", out_dir, "Output folder")->required();
 
   std::string render_scenario;
@@ -124,6 +128,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
                     "Pushes run at once (default: the cores); the results do not depend on it");
   sweep->add_option("--robot", sweep_options.robot, "Robot description YAML");
   sweep->add_option("--controller", sweep_options.controller, "Controller gains YAML");
+  sweep->add_option("--set", sweep_options.set,
+                    "A gain for every push, KEY=VALUE (e.g. stepping.leg_use=1.0); repeatable");
   sweep->add_option("--out", out_dir, "Output folder")->required();
 
   BenchOptions bench_options;
@@ -178,12 +184,16 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       s.controller = controller.empty() ? DefaultControllerPath() : controller;
       Require(fs::exists(s.robot), "push: --robot: file not found: " + s.robot);
       Require(fs::exists(s.controller), "push: --controller: file not found: " + s.controller);
+      // Absolute, so the scenario.yaml the run writes runs again from anywhere.
+      s.robot = fs::absolute(s.robot).lexically_normal().string();
+      s.controller = fs::absolute(s.controller).lexically_normal().string();
       s.sim_time = sim_time;
       s.pushes.push_back(Push{push_time, duration, force, heading, body, Eigen::Vector3d::Zero()});
       s.options.stepping = !no_stepping;
       s.options.collision_avoidance = !no_avoidance;
       if (!priority.empty()) ParsePriority(priority, "push: --priority");
       s.options.priority = priority;
+      s.gains = ParseGainSettings(push_set, "push: --set");
       return parse_only ? 0 : RunScenario(s, out_dir);
     }
     if (*check) {

@@ -183,10 +183,11 @@ class LoopController {
 
 // An envelope sweep: (run columns, runs array, limits array, summary line).
 nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<double>& forces,
-                        const std::vector<double>& start_times, const std::vector<double>& durations,
-                const std::vector<bool>& stepping, const std::string& robot,
-                const std::string& controller, double sim_time, int workers,
-                const std::string& out) {
+                        const std::vector<double>& start_times,
+                        const std::vector<double>& durations, const std::vector<bool>& stepping,
+                        const std::string& robot, const std::string& controller,
+                        const std::vector<std::pair<std::string, std::string>>& gains,
+                        double sim_time, int workers, const std::string& out) {
   EnvelopeSpec spec;
   spec.headings_deg = headings;
   spec.forces = forces;
@@ -195,6 +196,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
   spec.stepping = stepping;
   spec.robot = robot;
   spec.controller = controller;
+  spec.gains = gains;
   spec.sim_time = sim_time;
   spec.workers = workers;
   std::vector<EnvelopeRun> runs;
@@ -308,6 +310,7 @@ NB_MODULE(_core, m) {
       .def_rw("sim_time", &Scenario::sim_time)
       .def_rw("pushes", &Scenario::pushes)
       .def_rw("boxes", &Scenario::boxes)
+      .def_rw("gains", &Scenario::gains)
       .def_prop_rw(
           "stepping", [](const Scenario& s) { return s.options.stepping; },
           [](Scenario& s, bool v) { s.options.stepping = v; })
@@ -322,8 +325,8 @@ NB_MODULE(_core, m) {
   m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, "scenario"); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);
-  m.def("sweep", &SweepEnvelope, "headings"_a, "forces"_a, "start_times"_a, "durations"_a, "stepping"_a,
-        "robot"_a, "controller"_a, "sim_time"_a, "workers"_a, "out"_a);
+  m.def("sweep", &SweepEnvelope, "headings"_a, "forces"_a, "start_times"_a, "durations"_a,
+        "stepping"_a, "robot"_a, "controller"_a, "gains"_a, "sim_time"_a, "workers"_a, "out"_a);
   m.def("parse_number_list", &ParseNumberList, "text"_a, "what"_a);
 
   nb::class_<RobotModel>(m, "RobotModel")

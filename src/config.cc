@@ -228,8 +228,31 @@ std::string Resolve(const std::string& path, const std::string& relative_to) {
 }
 }  // namespace
 
+namespace {
+// A `gains:` mapping of dotted keys to values, taken out of `root`.
+std::vector<std::pair<std::string, std::string>> TakeGains(YAML::Node root,
+                                                           const std::string& where) {
+  std::vector<std::pair<std::string, std::string>> gains;
+  if (!root.IsMap() || !root["gains"]) return gains;
+  const YAML::Node g = root["gains"];
+  if (!g.IsMap() && !g.IsNull())
+    throw Error(where + ": gains: expected a mapping of gains, e.g. {stepping.alpha: 0.6}");
+  for (const auto& kv : g) {
+    YAML::Emitter out;
+    out << YAML::Flow << kv.second;
+    gains.emplace_back(kv.first.as<std::string>(), out.c_str());
+  }
+  root.remove("gains");
+  WithOverrides(ControllerConfig{}, gains, where + ": gains");  // known keys, valid values
+  return gains;
+}
+}  // namespace
+
 Scenario LoadScenario(const std::string& path) {
-  Scenario s = LoadStrict<Scenario>(LoadYamlFile(path), path);
+  YAML::Node root = LoadYamlFile(path);
+  auto gains = TakeGains(root, path);
+  Scenario s = LoadStrict<Scenario>(root, path);
+  s.gains = std::move(gains);
   if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
@@ -258,6 +281,7 @@ std::string ToYaml(const ControllerConfig& config) { return Emit(config); }
 
 void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
   LoadStrict<Scenario>(YAML::Load(Emit(scenario)), name);  // the loader's checks, on its text
+  WithOverrides(ControllerConfig{}, scenario.gains, name + ": gains");
   if (!scenario.options.priority.empty())
     ParsePriority(scenario.options.priority, name + ": options.priority");
   for (const std::string* f : {&scenario.robot, &scenario.controller}) {
@@ -266,6 +290,15 @@ void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
                   ": file not found: " + *f);
   }
 }
-std::string ToYaml(const Scenario& scenario) { return Emit(scenario); }
+std::string ToYaml(const Scenario& scenario) {
+  std::string text = Emit(scenario);
+  if (scenario.gains.empty()) return text;
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;
+  for (const auto& [key, value] : scenario.gains)
+    out << YAML::Key << key << YAML::Value << YAML::Load(value);
+  out << YAML::EndMap << YAML::EndMap;
+  return text + out.c_str() + "\n";
+}
 
 }  // namespace mstep

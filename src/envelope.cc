@@ -36,6 +36,7 @@ EnvelopeRun RunOne(const EnvelopeSpec& spec, const ControllerConfig& config, dou
   s.sim_time = spec.sim_time;
   s.pushes.push_back(Push{start, duration, force, heading, "", Eigen::Vector3d::Zero()});
   s.options.stepping = stepping;
+  s.gains = spec.gains;
   Simulation sim(s, config);
   const RunSummary r = sim.Run();
   EnvelopeRun e;
@@ -119,6 +120,7 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
         "sweep: --sim-time: expected a number > 0");
   Check(spec.workers >= 1 && spec.workers <= 256, "sweep: --workers: expected 1 to 256");
   const ControllerConfig config = LoadControllerConfig(spec.controller);
+  WithOverrides(config, spec.gains, "sweep: gains");  // a bad key is reported here, once
   LoadRobot(spec.robot);  // a bad robot is reported here, once
 
   struct Job {

@@ -71,6 +71,7 @@ void Simulation::CheckScenario() {
   // The robot's own gains, so that config() is what runs.
   config_ =
       WithOverrides(config_, robot_.controller_overrides, robot_.description_path + ": controller");
+  config_ = WithOverrides(config_, scenario_.gains, "gains");  // the run's own, last
   scenario_pushes_ = scenario_.pushes;
   if (!scenario_.options.priority.empty())
     config_.balance_priority = config_.balance_priority_stepping =

@@ -48,6 +48,23 @@ TEST(Cli, PushWritesSummaryAndLog) {
   EXPECT_NE(Read(out + "/controller.yaml").find("gamma_lp"), std::string::npos);
 }
 
+// A gain set on the command line runs, is written into the run's
+// controller.yaml and scenario.yaml, and that scenario runs the same again.
+TEST(Cli, SetGainsRunAndTheWrittenScenarioRunsThemAgain) {
+  const std::string out = Temp("cli_set"), again = Temp("cli_set_again");
+  const std::string push = "push --force 100 --duration 0.5 --heading 30 --sim-time 2.5 ";
+  mstep::test::CliResult r = RunCli(push + "--set stepping.alpha=0.4 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(Read(out + "/controller.yaml").find("alpha: 0.4"), std::string::npos);
+  EXPECT_NE(Read(out + "/scenario.yaml").find("stepping.alpha: 0.4"), std::string::npos);
+  r = RunCli("run " + out + "/scenario.yaml --out " + again);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Read(out + "/log.csv"), Read(again + "/log.csv"));
+  r = RunCli(push + "--out " + again);  // the shipped alpha: another run
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(Read(out + "/log.csv"), Read(again + "/log.csv"));
+}
+
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   auto expect_bad = [](const std::string& args, const std::string& needle) {
     const mstep::test::CliResult r = RunCli(args);
@@ -73,6 +90,10 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --knee-bend 3",
              "knee_bend: 3 rad is beyond the range of the knee knee_left");
   expect_bad("stand-pose /no/robot.yaml", "stand-pose: file not found: /no/robot.yaml");
+  expect_bad("push --force 30 --duration 1 --heading 0 --set stepping.nope=1" + out,
+             "push: --set: stepping.nope: unknown key");
+  expect_bad("sweep --forces 60:70:10 --set stepping.alpha" + out,
+             "sweep: --set: expected KEY=VALUE (e.g. stepping.leg_use=1.0), got 'stepping.alpha'");
   expect_bad("fly", "mstep: error:");
 }
 

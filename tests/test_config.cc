@@ -100,6 +100,20 @@ TEST(Scenario, LoadsPushesBoxesAndOptions) {
   EXPECT_EQ(s.robot, DefaultRobotPath());
 }
 
+// A scenario's `gains:` sets keys of the gains file for its run, and is saved
+// with it, so a run's scenario.yaml runs the same gains again.
+TEST(Scenario, GainsAreTheGainsFilesKeysAndAreSavedWithTheScenario) {
+  const Scenario s = LoadScenario(
+      Write("gains.yaml", "gains: {stepping.leg_use: 0.9, tasks.torque_limits: true}\n"));
+  ASSERT_EQ(s.gains.size(), 2u);
+  EXPECT_EQ(s.gains[0].first, "stepping.leg_use");
+  EXPECT_EQ(s.gains[0].second, "0.9");
+  EXPECT_EQ(s.gains[1].first, "tasks.torque_limits");
+  const Scenario again = LoadScenario(Write("gains_again.yaml", ToYaml(s)));
+  EXPECT_EQ(again.gains, s.gains);
+  EXPECT_TRUE(LoadScenario(Write("no_gains.yaml", "sim_time: 2\n")).gains.empty());
+}
+
 TEST(Scenario, BadInputIsAnError) {
   const std::string f = "bad_scenario.yaml";
   auto load = [&](const std::string& text) {
@@ -119,6 +133,10 @@ TEST(Scenario, BadInputIsAnError) {
   ExpectError(load("options: {priority: up}\n"), f, "options.priority: expected linear or angular");
   ExpectError(load("robot: nowhere.yaml\n"), f, "robot: file not found");
   ExpectError(load("wind: 3\n"), f, "wind: unknown key");
+  ExpectError(load("gains: 3\n"), f, "gains: expected a mapping of gains");
+  ExpectError(load("gains: {stepping.nope: 1}\n"), f, "gains: stepping.nope: unknown key");
+  ExpectError(load("gains: {stepping.alpha: far}\n"), f,
+              "gains: stepping.alpha: expected a number, got 'far'");
 }
 
 // Inputs the fuzzers found (fuzz/regressions/KIND-NAME): each is refused with

@@ -172,6 +172,32 @@ TEST(Simulation, ACallersOwnLoopGivesTheSameRunBitForBit) {
   }
 }
 
+// A scenario's gains run exactly as the same values in a gains file do, and
+// they are set over the robot's own gains.
+TEST(Simulation, AScenariosGainsRunAsAGainsFileWithThemAndOverTheRobotsOwn) {
+  Scenario with_gains = test::PushScenario(100, 0.5, 30, true, 3.0);
+  with_gains.gains = {{"stepping.alpha", "0.4"}};
+  ControllerConfig file_config = LoadControllerConfig(with_gains.controller);
+  file_config.stepping.alpha = 0.4;
+  Scenario from_file = test::PushScenario(100, 0.5, 30, true, 3.0);
+  from_file.controller = test::TempDir() + "/alpha_0.4.yaml";
+  std::ofstream(from_file.controller) << ToYaml(file_config);
+  Simulation a(with_gains), b(from_file), shipped(test::PushScenario(100, 0.5, 30, true, 3.0));
+  EXPECT_EQ(a.config().stepping.alpha, 0.4);
+  const RunSummary ra = a.Run(), rb = b.Run(), rs = shipped.Run();
+  ASSERT_GE(ra.steps.size(), 1u);
+  test::ExpectSameRun(ra, rb);
+  EXPECT_NE(ra.steps[0].lift_time, rs.steps[0].lift_time);  // the gain acted: a smaller shift
+
+  // The H1's description sets its own landing_depth; the scenario's wins.
+  Scenario h1 = test::BaseScenario(1.0);
+  h1.robot = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
+  ASSERT_FALSE(MenagerieDir().empty()) << "MuJoCo Menagerie's models are not installed";
+  EXPECT_EQ(Simulation(h1).config().stepping.landing_depth, 0.094);
+  h1.gains = {{"stepping.landing_depth", "0"}};
+  EXPECT_EQ(Simulation(h1).config().stepping.landing_depth, 0.0);
+}
+
 TEST(Simulation, LogRowsHaveOneValuePerColumn) {
   Simulation sim(test::PushScenario(0, 0, 0, true, 0.05));
   sim.RecordLog(100);

@@ -194,6 +194,10 @@ struct Scenario {
   std::vector<Push> pushes;
   std::vector<Box> boxes;
   ScenarioOptions options;
+  // Gains set for this run, as the gains file's dotted keys and YAML values
+  // (("stepping.alpha", "0.6")): applied last, over the gains file and the
+  // robot's own gains. A scenario file's `gains:` mapping.
+  std::vector<std::pair<std::string, std::string>> gains;
 };
 
 // Where the project's models/ and config/ live.

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mstep {
@@ -23,6 +24,8 @@ struct EnvelopeSpec {
   std::vector<double> durations{0.5};
   std::vector<bool> stepping{true};  // stepping on, off, or both
   std::string robot, controller;     // files; empty: the defaults
+  // Gains set on top of both (dotted keys, YAML values), as a scenario's `gains`.
+  std::vector<std::pair<std::string, std::string>> gains;
   double sim_time = kEnvelopeSimTime;
   int workers = 1;
 };

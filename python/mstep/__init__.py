@@ -136,6 +136,21 @@ class ControllerConfig:
         return f"ControllerConfig({str(self.path)!r}, overrides={self._overrides!r})"
 
 
+def _from_yaml_text(text: str) -> Any:
+    try:
+        return json.loads(text)  # numbers, booleans and lists, as the YAML flow writes them
+    except ValueError:
+        return text
+
+
+def _gain_items(gains: Mapping[str, Any] | None) -> list[tuple[str, str]]:
+    if gains is None:
+        return []
+    if not isinstance(gains, Mapping):
+        raise TypeError(f"gains: expected a mapping of dotted keys to values, got {gains!r}")
+    return [(str(key), _yaml_value(str(key), value)) for key, value in gains.items()]
+
+
 def _yaml_value(key: str, value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -337,7 +352,10 @@ class Scenario:
     """What a run does: the robot, the controller, pushes and boxes, options.
 
     The same as a scenario YAML file (:meth:`load` reads one). ``robot`` and
-    ``controller`` are file paths; ``None`` means the defaults.
+    ``controller`` are file paths; ``None`` means the defaults. ``gains`` sets
+    gains for this run by the gains file's dotted keys, e.g.
+    ``{"stepping.leg_use": 1.0}``: over the file and over the robot's own
+    gains (a scenario file's ``gains:`` mapping).
     """
 
     sim_time: float = 5.0
@@ -348,6 +366,7 @@ class Scenario:
     stepping: bool = True
     collision_avoidance: bool = True
     priority: str | None = None  # postural balance: "linear" or "angular"; None: the config's
+    gains: Mapping[str, Any] = field(default_factory=dict)
 
     @staticmethod
     def load(path: PathLike) -> "Scenario":
@@ -362,6 +381,7 @@ class Scenario:
             stepping=s.stepping,
             collision_avoidance=s.collision_avoidance,
             priority=s.priority or None,
+            gains={key: _from_yaml_text(text) for key, text in s.gains},
         )
 
     def to_yaml(self) -> str:
@@ -378,6 +398,7 @@ class Scenario:
         s.stepping = bool(self.stepping)
         s.collision_avoidance = bool(self.collision_avoidance)
         s.priority = self.priority or ""
+        s.gains = _gain_items(self.gains)
         _core.check_scenario(s)
         return s
 
@@ -535,11 +556,12 @@ def push(force: float, duration: float, heading_deg: float = 0.0, *, time: float
          sim_time: float = 5.0, stepping: bool = True, collision_avoidance: bool = True,
          priority: str | None = None, body: str = "", robot: PathLike | None = None,
          controller: PathLike | ControllerConfig | None = None,
-         out: PathLike | None = None) -> Result:
+         gains: Mapping[str, Any] | None = None, out: PathLike | None = None) -> Result:
     """Pushes the standing robot once, as ``mstep push`` does.
 
     ``heading_deg``: 0 forward, 90 the robot's left. ``controller`` is a config
-    file or a :class:`ControllerConfig`.
+    file or a :class:`ControllerConfig`. ``gains`` sets gains for this run by
+    dotted key, over the robot's own, as ``mstep push --set``.
     """
     config = controller if isinstance(controller, ControllerConfig) else None
     scenario = Scenario(
@@ -550,6 +572,7 @@ def push(force: float, duration: float, heading_deg: float = 0.0, *, time: float
         stepping=stepping,
         collision_avoidance=collision_avoidance,
         priority=priority,
+        gains={} if gains is None else gains,
     )
     return run(scenario, config=config, out=out)
 
@@ -598,7 +621,8 @@ class Controller:
             controller.step()
             mujoco.mj_step(model, data)
 
-    Call :meth:`step` once before each ``mujoco.mj_step``. The run gives the
+    ``gains`` sets gains by dotted key over ``config`` and the robot's own
+    (``{"stepping.leg_use": 1.0}``). Call :meth:`step` once before each ``mujoco.mj_step``. The run gives the
     same results, bit for bit, as ``mstep push`` / :func:`run` for the same
     pushes, from the standing pose that :meth:`reset` sets.
     """
@@ -608,7 +632,7 @@ class Controller:
                  config: ControllerConfig | PathLike | None = None, *,
                  pushes: Sequence[Push] = (), stepping: bool = True,
                  collision_avoidance: bool = True, priority: str | None = None,
-                 record_log: bool = True) -> None:
+                 gains: Mapping[str, Any] | None = None, record_log: bool = True) -> None:
         if not isinstance(model, _mujoco.MjModel):
             raise TypeError(f"model: expected a mujoco.MjModel, got {type(model).__name__}")
         if not isinstance(data, _mujoco.MjData):
@@ -620,7 +644,8 @@ class Controller:
             config = load_config(config)
         scenario = Scenario(sim_time=1e9, pushes=list(pushes), robot=robot,
                             controller=config.path, stepping=stepping,
-                            collision_avoidance=collision_avoidance, priority=priority)
+                            collision_avoidance=collision_avoidance, priority=priority,
+                            gains={} if gains is None else gains)
         self.model = model
         self.data = data
         self.config = config
@@ -698,7 +723,8 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
           durations: float | Sequence[float] | str = 0.5,
           stepping: bool | Sequence[bool] = (True, False), sim_time: float = 8.0,
           robot: PathLike | None = None, controller: PathLike | None = None,
-          workers: int | None = None, out: PathLike | None = None) -> Envelope:
+          gains: Mapping[str, Any] | None = None, workers: int | None = None,
+          out: PathLike | None = None) -> Envelope:
     """Pushes at every heading x force x start time x duration, as ``mstep sweep``.
 
     Lists are sequences or ``"FROM:TO:STEP"`` / ``"A,B,C"`` strings, e.g.
@@ -706,13 +732,14 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     is True, False or both (the default). The pushes run on ``workers``
     threads (default: the cores); the results do not depend on how many.
     Each push is simulated for ``sim_time`` seconds, as ``mstep sweep``.
+    ``gains`` sets gains for every push by dotted key, as ``--set``.
     With ``out``, runs.csv, envelope.csv and envelope.png are written there.
     """
     modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
     columns, runs, limits, line = _core.sweep(
         _numbers(headings, "sweep: headings"), _numbers(forces, "sweep: forces"),
         _numbers(start_times, "sweep: start_times"), _numbers(durations, "sweep: durations"),
-        modes, _path(robot), _path(controller), float(sim_time),
+        modes, _path(robot), _path(controller), _gain_items(gains), float(sim_time),
         int(workers if workers is not None else (os.cpu_count() or 1)), _path(out))
     runs.flags.writeable = False
     table = {name: runs[:, i] for i, name in enumerate(columns)}

@@ -203,6 +203,32 @@ def test_a_gain_changed_from_python_changes_the_run():
     assert drift(b) < drift(a)
 
 
+def test_gains_set_by_key_run_as_the_same_config_and_over_the_robots_own():
+    # gains= is the same run as a config with those values, in push, sweep and
+    # a user's loop; and it is set over a robot's own gain (the Apollo's
+    # leg_use 1.0, without which 100 N forward is lost).
+    values = {"stepping.alpha": 0.4}
+    a = mstep.push(100, 0.5, 30, sim_time=2.5, gains=values)
+    b = mstep.push(100, 0.5, 30, sim_time=2.5,
+                   controller=mstep.load_config().with_values(values))
+    assert [s.lift_time for s in a.summary.steps] == [s.lift_time for s in b.summary.steps]
+    np.testing.assert_array_equal(a.summary.final_com, b.summary.final_com)
+    shipped = mstep.push(100, 0.5, 30, sim_time=2.5)
+    assert shipped.summary.steps[0].lift_time != a.summary.steps[0].lift_time
+    envelope = mstep.sweep(30, "100:100:10", stepping=True, sim_time=2.5, gains=values, workers=1)
+    assert envelope.runs["steps"][0] == len(a.summary.steps)
+    assert envelope.runs["first_step_length"][0] == pytest.approx(a.summary.steps[0].length)
+
+    apollo = ROOT / "models" / "apptronik_apollo.yaml"
+    menagerie_robot("apptronik_apollo")
+    own = mstep.push(100, 0.5, 0, sim_time=4, robot=apollo)
+    set_over = mstep.push(100, 0.5, 0, sim_time=4, robot=apollo, gains={"stepping.leg_use": 0.85})
+    assert own.summary.recovered and set_over.summary.fell
+
+    scenario = mstep.Scenario(gains={"stepping.leg_use": 0.9, "stepping.side_step": True})
+    assert "stepping.leg_use: 0.9" in scenario.to_yaml()
+
+
 def test_a_bounded_stage_two_plans_within_the_motors_ranges():
     # The paper's forward push: stage 3 clamps the motors of the default plan;
     # with torque_limits, stage 2 holds bounds instead (the log counts them),
@@ -235,6 +261,10 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
         (lambda: mstep.push(100, 0.5, 0, robot="/no/robot.yaml"), FileNotFoundError, "robot"),
         (lambda: mstep.run("/no/such/scenario.yaml"), FileNotFoundError, "scenario.yaml"),
         (lambda: mstep.Scenario(sim_time=0).to_yaml(), ValueError, "sim_time"),
+        (lambda: mstep.push(10, 0.1, 0, gains={"stepping.nope": 1}), ValueError, "stepping.nope"),
+        (lambda: mstep.push(10, 0.1, 0, gains=[1]), TypeError, "gains"),
+        (lambda: mstep.sweep(0, "10:10:10", gains={"stepping.alpha": "x"}), ValueError,
+         "stepping.alpha"),
     ],
 )
 def test_bad_input_raises_with_a_one_line_message(call, error, words):
