@@ -30,6 +30,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence, Union
@@ -539,12 +540,16 @@ def run(scenario: Scenario | PathLike, *, config: ControllerConfig | None = None
         out: PathLike | None = None) -> Result:
     """Runs a scenario (a :class:`Scenario` or a scenario YAML file).
 
-    ``config`` replaces the scenario's controller config. With ``out``, the
+    ``config`` replaces the scenario's controller config; the keys it replaced
+    (:meth:`ControllerConfig.with_values`) are set over the robot's own gains,
+    as the scenario's ``gains`` are. With ``out``, the
     run folder is written as ``mstep run`` writes it (summary.json, log.csv,
     steps.csv, scenario.yaml, controller.yaml); otherwise nothing is written.
     """
     if not isinstance(scenario, Scenario):
         scenario = Scenario.load(scenario)
+    if config is not None and config.overrides:
+        scenario = dataclasses.replace(scenario, gains={**config.overrides, **scenario.gains})
     core = scenario._to_core()
     if config is None:
         config = load_config(core.controller)
@@ -642,10 +647,12 @@ class Controller:
             raise ValueError("data: made for another model (its nq, nv or nu differ)")
         if not isinstance(config, ControllerConfig):
             config = load_config(config)
+        if gains is not None and not isinstance(gains, Mapping):
+            raise TypeError(f"gains: expected a mapping of dotted keys to values, got {gains!r}")
         scenario = Scenario(sim_time=1e9, pushes=list(pushes), robot=robot,
                             controller=config.path, stepping=stepping,
                             collision_avoidance=collision_avoidance, priority=priority,
-                            gains={} if gains is None else gains)
+                            gains={**config.overrides, **({} if gains is None else gains)})
         self.model = model
         self.data = data
         self.config = config

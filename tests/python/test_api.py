@@ -224,6 +224,9 @@ def test_gains_set_by_key_run_as_the_same_config_and_over_the_robots_own():
     own = mstep.push(100, 0.5, 0, sim_time=4, robot=apollo)
     set_over = mstep.push(100, 0.5, 0, sim_time=4, robot=apollo, gains={"stepping.leg_use": 0.85})
     assert own.summary.recovered and set_over.summary.fell
+    # A config's replaced keys are set over the robot's own gains too.
+    config = mstep.load_config().with_values({"stepping.leg_use": 0.85})
+    assert mstep.push(100, 0.5, 0, sim_time=4, robot=apollo, controller=config).summary.fell
 
     scenario = mstep.Scenario(gains={"stepping.leg_use": 0.9, "stepping.side_step": True})
     assert "stepping.leg_use: 0.9" in scenario.to_yaml()
