@@ -185,8 +185,6 @@ std::string EnvelopePlotVars(const EnvelopeSpec& spec) {
   return fmt::format("has_stepping={:d}; has_postural={:d}", has(true), has(false));
 }
 
-// mstep sweep: pushes over headings x forces x start times x durations; the
-// envelope, and for one heading the first step's length against the force.
 std::vector<std::pair<std::string, std::string>> ParseGainSettings(
     const std::vector<std::string>& settings, const std::string& what) {
   std::vector<std::pair<std::string, std::string>> gains;
@@ -200,6 +198,8 @@ std::vector<std::pair<std::string, std::string>> ParseGainSettings(
   return gains;
 }
 
+// mstep sweep: pushes over headings x forces x start times x durations; the
+// envelope, and for one heading the first step's length against the force.
 double Sweep(const SweepOptions& o, const std::string& dir) {
   EnvelopeSpec spec;
   spec.headings_deg =

@@ -238,6 +238,8 @@ std::vector<std::pair<std::string, std::string>> TakeGains(YAML::Node root,
   if (!g.IsMap() && !g.IsNull())
     throw Error(where + ": gains: expected a mapping of gains, e.g. {stepping.alpha: 0.6}");
   for (const auto& kv : g) {
+    if (!kv.first.IsScalar())
+      throw Error(where + ": gains: expected dotted keys of the gains file, e.g. stepping.alpha");
     YAML::Emitter out;
     out << YAML::Flow << kv.second;
     gains.emplace_back(kv.first.as<std::string>(), out.c_str());

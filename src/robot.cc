@@ -274,6 +274,9 @@ RobotDescription ReadDescription(const std::string& file) {
                   ": controller: expected a mapping of gains, e.g. "
                   "{stepping.landing_depth: 0.09}");
     for (const auto& kv : c) {
+      if (!kv.first.IsScalar())
+        throw Error(file + ": controller: expected dotted keys of the gains file, e.g. " +
+                    "stepping.landing_depth");
       YAML::Emitter out;
       out << YAML::Flow << kv.second;
       controller.emplace_back(kv.first.as<std::string>(), out.c_str());

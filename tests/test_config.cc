@@ -134,6 +134,7 @@ TEST(Scenario, BadInputIsAnError) {
   ExpectError(load("robot: nowhere.yaml\n"), f, "robot: file not found");
   ExpectError(load("wind: 3\n"), f, "wind: unknown key");
   ExpectError(load("gains: 3\n"), f, "gains: expected a mapping of gains");
+  ExpectError(load("gains: {[1]: 2}\n"), f, "gains: expected dotted keys of the gains file");
   ExpectError(load("gains: {stepping.nope: 1}\n"), f, "gains: stepping.nope: unknown key");
   ExpectError(load("gains: {stepping.alpha: far}\n"), f,
               "gains: stepping.alpha: expected a number, got 'far'");

@@ -601,6 +601,9 @@ TEST(Description, GainsOfItsOwnApplyOnTopOfTheGainsFileAndBadOnesAreErrors) {
   const std::string not_map = dir + "/gains_not_a_map.yaml";
   std::ofstream(not_map) << base << "controller: 3\n";
   EXPECT_THROW(LoadRobot(not_map), Error);
+  const std::string list_key = dir + "/gains_list_key.yaml";
+  std::ofstream(list_key) << base << "controller: {[1]: 2}\n";
+  EXPECT_THROW(LoadRobot(list_key), Error);  // an mstep::Error, not yaml-cpp's
 }
 
 TEST(StandingPose, SolesFlatCoMOverThemKneesBent) {
