@@ -118,7 +118,7 @@ TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
   EXPECT_EQ(no.out.find('\n'), no.out.size() - 1) << no.out;
 }
 
-// Menagerie's Unitree G1 and H1: what mstep check finds in their short descriptions.
+// Menagerie's humanoids: what mstep check finds in their short descriptions.
 TEST(Cli, CheckFindsTheMenagerieRobots) {
   const struct {
     const char* robot;
@@ -150,6 +150,18 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
        {"nv: 38  nu: 32", "timestep: 0.002 s", "left foot: l_foot_link, sole 0.200 x 0.085 m",
         "sole from the lowest points of 1 geom of l_foot_link: collision_l_sole",
         "converted to torque motors: 32"}},
+      {"berkeley_humanoid",
+       {"nv: 18  nu: 12", "pelvis: torso (free joint)", "trunk: torso",
+        "standing pose: stand_pose " MSTEP_SOURCE_DIR "/models/berkeley_humanoid_stand.yaml",
+        "left foot: ll_faa, sole 0.160 x 0.055 m",
+        "the foot frame is rotated from the sole's", "upper body: none (0 dofs)",
+        "converted to torque motors: 12", "LL_FAA: position servo -> motor, ±5 N m"}},
+      {"robotis_op3",
+       {"nv: 26  nu: 20", "pelvis: body_link (free joint)",
+        "standing pose: computed: soles flat, CoM over their middle, knees bent 0.3 rad",
+        "left foot: l_ank_roll_link, sole 0.127 x 0.078 m",
+        "sole from the lowest points of 2 geoms of l_ank_roll_link", "knee: l_knee",
+        "converted to torque motors: 20"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =

@@ -61,7 +61,9 @@ INSTANTIATE_TEST_SUITE_P(Menagerie, MenagerieStanding,
                          ::testing::Values(MenagerieRobot{"g1", "unitree_g1"},
                                            MenagerieRobot{"h1", "unitree_h1"},
                                            MenagerieRobot{"t1", "booster_t1"},
-                                           MenagerieRobot{"apollo", "apptronik_apollo"}),
+                                           MenagerieRobot{"apollo", "apptronik_apollo"},
+                                           MenagerieRobot{"berkeley", "berkeley_humanoid"},
+                                           MenagerieRobot{"op3", "robotis_op3"}),
                          [](const ::testing::TestParamInfo<MenagerieRobot>& info) {
                            return std::string(info.param.scenario);
                          });
