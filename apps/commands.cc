@@ -224,6 +224,7 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   });
   const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
   WriteEnvelopeCsv(runs, limits, dir);
+  WriteEnvelopeConfig(spec, dir);
 
   const bool primary = spec.stepping.front();
   const double best = primary ? limits.front().stepping : limits.front().postural;

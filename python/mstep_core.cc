@@ -208,6 +208,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
     if (!out.empty()) {
       MakeFolder(out);
       WriteEnvelopeCsv(runs, limits, out);
+      WriteEnvelopeConfig(spec, out);
       if (headings.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
     }
   }

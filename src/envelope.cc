@@ -188,6 +188,18 @@ std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
   return limits;
 }
 
+void WriteEnvelopeConfig(const EnvelopeSpec& spec, const std::string& dir) {
+  const std::string robot_path = spec.robot.empty() ? DefaultRobotPath() : spec.robot;
+  const RobotModel robot = LoadRobot(robot_path);
+  const ControllerConfig ran = WithOverrides(
+      WithOverrides(
+          LoadControllerConfig(spec.controller.empty() ? DefaultControllerPath() : spec.controller),
+          robot.controller_overrides, robot_path + ": controller"),
+      spec.gains, "sweep: gains");
+  std::ofstream out(dir + "/controller.yaml");
+  Check(static_cast<bool>(out << ToYaml(ran)), dir + "/controller.yaml: cannot write");
+}
+
 void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
                       const std::vector<EnvelopeLimit>& limits, const std::string& dir) {
   std::ofstream csv(dir + "/runs.csv");

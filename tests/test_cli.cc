@@ -63,6 +63,12 @@ TEST(Cli, SetGainsRunAndTheWrittenScenarioRunsThemAgain) {
   r = RunCli(push + "--out " + again);  // the shipped alpha: another run
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(Read(out + "/log.csv"), Read(again + "/log.csv"));
+  // A sweep writes the gains its pushes ran with.
+  const std::string sweep = Temp("cli_set_sweep");
+  r = RunCli("sweep --heading 30 --forces 100:100:10 --sim-time 1 --set stepping.alpha=0.4 --out " +
+             sweep);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(Read(sweep + "/controller.yaml").find("alpha: 0.4"), std::string::npos);
 }
 
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {

@@ -68,6 +68,10 @@ std::vector<double> ParseNumberList(const std::string& text, const std::string& 
 void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
                       const std::vector<EnvelopeLimit>& limits, const std::string& dir);
 
+// dir/controller.yaml: the gains every push of the sweep ran with (the gains
+// file, the robot's own gains, then spec.gains).
+void WriteEnvelopeConfig(const EnvelopeSpec& spec, const std::string& dir);
+
 // One line a script can parse: "envelope: key=value ...".
 std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,
                                 const std::vector<EnvelopeLimit>& limits);
