@@ -322,6 +322,24 @@ def test_the_example_runs_headless(tmp_path):
     assert "recovered" in done.stdout and out.stat().st_size > 10_000
 
 
+def test_the_gain_comparison_example_sweeps_both_and_draws_them(tmp_path):
+    figure = tmp_path / "compare.png"
+    done = subprocess.run([sys.executable, str(ROOT / "examples" / "compare_gains.py"),
+                           "--headings", "0,90", "--forces", "100:140:20", "--times", "1.0",
+                           "--sim-time", "4", "--set", "stepping.alpha=0.4", "--out", str(figure)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert "stepping.alpha=0.4" in lines[0]
+    assert [line.split()[0] for line in lines[1:3]] == ["0.0", "90.0"]
+    assert any(line.startswith("changed:") and "of 6 pushes recovered" in line for line in lines)
+    assert figure.stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, str(ROOT / "examples" / "compare_gains.py"),
+                          "--set", "stepping.nope=1", "--forces", "100:100:10"],
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "stepping.nope" in bad.stderr
+
+
 def test_jittering_no_gain_keeps_every_recovery_and_some_jitter_moves_results():
     # Scale 0: each draw is the defaults, so every recovery is kept (the runs
     # are deterministic). Scale 0.3 on the same pushes: some recovery is lost
