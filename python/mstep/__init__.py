@@ -27,10 +27,10 @@ message as the command line.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence, Union
@@ -626,10 +626,11 @@ class Controller:
             controller.step()
             mujoco.mj_step(model, data)
 
-    ``gains`` sets gains by dotted key over ``config`` and the robot's own
-    (``{"stepping.leg_use": 1.0}``). Call :meth:`step` once before each ``mujoco.mj_step``. The run gives the
+    Call :meth:`step` once before each ``mujoco.mj_step``. The run gives the
     same results, bit for bit, as ``mstep push`` / :func:`run` for the same
-    pushes, from the standing pose that :meth:`reset` sets.
+    pushes, from the standing pose that :meth:`reset` sets. ``gains`` sets
+    gains by dotted key, over ``config`` and the robot's own
+    (``{"stepping.leg_use": 1.0}``).
     """
 
     def __init__(self, model: _mujoco.MjModel, data: _mujoco.MjData,
