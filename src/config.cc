@@ -232,20 +232,11 @@ namespace {
 // A `gains:` mapping of dotted keys to values, taken out of `root`.
 std::vector<std::pair<std::string, std::string>> TakeGains(YAML::Node root,
                                                            const std::string& where) {
-  std::vector<std::pair<std::string, std::string>> gains;
-  if (!root.IsMap() || !root["gains"]) return gains;
+  if (!root.IsMap() || !root["gains"]) return {};
   const YAML::Node g = root["gains"];
-  if (!g.IsMap() && !g.IsNull())
-    throw Error(where + ": gains: expected a mapping of gains, e.g. {stepping.alpha: 0.6}");
-  for (const auto& kv : g) {
-    if (!kv.first.IsScalar())
-      throw Error(where + ": gains: expected dotted keys of the gains file, e.g. stepping.alpha");
-    YAML::Emitter out;
-    out << YAML::Flow << kv.second;
-    gains.emplace_back(kv.first.as<std::string>(), out.c_str());
-  }
+  auto gains = g.IsNull() ? std::vector<std::pair<std::string, std::string>>{}
+                          : GainsOf(g, where + ": gains", "stepping.alpha", "0.6");
   root.remove("gains");
-  WithOverrides(ControllerConfig{}, gains, where + ": gains");  // known keys, valid values
   return gains;
 }
 }  // namespace

@@ -265,26 +265,14 @@ int BodyId(const mjModel* m, const std::string& name, const std::string& file,
 RobotDescription ReadDescription(const std::string& file) {
   YAML::Node root = LoadYamlFile(file);
   // `controller:`, gains of this robot's own, is a mapping of the gains
-  // file's dotted keys; they are checked when the gains are made.
+  // file's dotted keys, checked here as the gains file's are.
   std::vector<std::pair<std::string, std::string>> controller;
   if (root.IsMap() && root["controller"]) {
-    const YAML::Node c = root["controller"];
-    if (!c.IsMap())
-      throw Error(file +
-                  ": controller: expected a mapping of gains, e.g. "
-                  "{stepping.landing_depth: 0.09}");
-    for (const auto& kv : c) {
-      if (!kv.first.IsScalar())
-        throw Error(file + ": controller: expected dotted keys of the gains file, e.g. " +
-                    "stepping.landing_depth");
-      YAML::Emitter out;
-      out << YAML::Flow << kv.second;
-      controller.emplace_back(kv.first.as<std::string>(), out.c_str());
-    }
+    controller =
+        GainsOf(root["controller"], file + ": controller", "stepping.landing_depth", "0.09");
     root.remove("controller");
   }
   RobotDescription desc = LoadStrict<RobotDescription>(root, file);
-  WithOverrides(ControllerConfig{}, controller, file + ": controller");  // known keys, valid values
   desc.controller = std::move(controller);
   for (auto [key, value] :
        {std::pair{"mjcf", &desc.mjcf}, {"pelvis", &desc.pelvis}, {"trunk", &desc.trunk}}) {

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mstep/config.h"
@@ -287,6 +288,28 @@ inline YAML::Node LoadYamlFile(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw Error(path + ": line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
+}
+
+// A mapping of the gains file's dotted keys to values (a description's
+// `controller:`, a scenario's `gains:`) as (key, YAML value) pairs, each
+// checked as the gains file's are; errors name `where` ("FILE: gains") and
+// show `key: value` as an example.
+inline std::vector<std::pair<std::string, std::string>> GainsOf(const YAML::Node& map,
+                                                                const std::string& where,
+                                                                const std::string& key,
+                                                                const std::string& value) {
+  if (!map.IsMap())
+    throw Error(where + ": expected a mapping of gains, e.g. {" + key + ": " + value + "}");
+  std::vector<std::pair<std::string, std::string>> gains;
+  for (const auto& kv : map) {
+    if (!kv.first.IsScalar())
+      throw Error(where + ": expected dotted keys of the gains file, e.g. " + key);
+    YAML::Emitter out;
+    out << YAML::Flow << kv.second;
+    gains.emplace_back(kv.first.as<std::string>(), out.c_str());
+  }
+  WithOverrides(ControllerConfig{}, gains, where);  // known keys, valid values
+  return gains;
 }
 
 }  // namespace mstep
