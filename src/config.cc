@@ -88,6 +88,8 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("crossover_behind", &c->crossover_behind);
   a->Visit("side_step", &c->side_step);
   a->Visit("trailing_foot", &c->trailing_foot);
+  a->Visit("loose_foot_steps", &c->loose_foot_steps);
+  a->Visit("loose_foot_time", &c->loose_foot_time, Bound::kNonNegative);
   a->Visit("settle_time", &c->settle_time, Bound::kNonNegative);
   a->Visit("recovery_time", &c->recovery_time, Bound::kNonNegative);
 }

@@ -8,6 +8,22 @@ namespace mstep {
 
 namespace {
 constexpr double kLiftClearance = 0.01;  // m above the support sole: lifted off
+
+// A foot on the ground: in contact, or level and low (contact chatters). A
+// foot clearly lifted or tipped carries no force.
+bool FootDown(const RobotState& s, int side) {
+  const FootState& f = s.feet[side];
+  const double ground = s.feet[1 - side].position.z();
+  return f.contact || (f.position.z() < ground + 0.01 && f.rotation(2, 2) > std::cos(0.15));
+}
+
+// A foot clearly off the ground: no contact, and its sole centre above the
+// other's by the lift-off clearance (a foot bouncing as it lands, or tipped
+// on an edge, is not).
+bool FootLifted(const RobotState& s, int side) {
+  const FootState& f = s.feet[side];
+  return !f.contact && f.position.z() > s.feet[1 - side].position.z() + kLiftClearance;
+}
 }  // namespace
 
 const char* PhaseName(Phase p) {
@@ -206,13 +222,7 @@ void Controller::SteppingInputs(const RobotState& s) {
 // A foot meant to support that has lost the ground carries no force: it is
 // brought back down, level, where it is, and the other foot supports alone.
 void Controller::PlaceLooseFoot(const RobotState& s) {
-  // Off the ground: no contact, and clearly lifted or tipped (contact chatters).
-  auto down = [&](int side) {
-    const FootState& f = s.feet[side];
-    const double ground = s.feet[1 - side].position.z();
-    return f.contact || (f.position.z() < ground + 0.01 && f.rotation(2, 2) > std::cos(0.15));
-  };
-  const bool left = down(0), right = down(1);
+  const bool left = FootDown(s, 0), right = FootDown(s, 1);
   if (left == right) return;  // both down, or both up (nothing to stand on)
   const Side loose = left ? Side::kRight : Side::kLeft;
   const FootState& f = s.foot(loose);
@@ -226,6 +236,18 @@ void Controller::PlaceLooseFoot(const RobotState& s) {
       Eigen::AngleAxisd(std::atan2(fwd.y(), fwd.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   inputs_.swing_velocity_d.setZero();
   SetSwingGains(false, &inputs_);
+}
+
+int Controller::LiftedFoot(const RobotState& s) const {
+  const SteppingConfig& c = config_.stepping;
+  auto off = [&](int side) {
+    return lifted_since_[side] >= 0 && s.time - lifted_since_[side] >= c.loose_foot_time;
+  };
+  if (!c.loose_foot_steps || off(0) == off(1)) return -1;
+  const int side = off(0) ? 0 : 1;
+  const bool just_landed = !steps_.empty() && Index(steps_.back().foot) == side &&
+                           s.time - last_touchdown_ < config_.stepping.recovery_time;
+  return just_landed ? -1 : side;
 }
 
 // The swing foot's gains: a crossover's own, or the swing task's.
@@ -252,6 +274,9 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     if (config_.stepping.trailing_foot && !config_.stepping.side_step)
       TrailingFoot(s.feet[0].position.head<2>(), s.feet[1].position.head<2>(), s.com_vel.head<2>(),
                    lengths_.foot_margin, &swing_);
+    // A step is taken by a foot that is off the ground, if one is: lifting
+    // the only foot that stands would leave nothing to stand on.
+    if (const int lifted = LiftedFoot(s); lifted >= 0) swing_ = static_cast<Side>(lifted);
     swing_lifted_ = false;
     crossover_ = false;
   }
@@ -290,11 +315,25 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   t.p_lift = DesiredCop(s, m, gravity_, ground, c.lift);
   t.p_target = DesiredCop(s, m, gravity_, ground, c.target);
 
+  for (int side = 0; side < 2; ++side) {
+    if (!FootLifted(s, side))
+      lifted_since_[side] = -1.0;
+    else if (lifted_since_[side] < 0)
+      lifted_since_[side] = s.time;
+  }
+
   // Events for the transition function.
   const std::array<bool, 2> both{true, true};
   const bool single = phase_ == Phase::kLifting || phase_ == Phase::kLanding;
-  const std::array<bool, 2> supp =
-      single ? std::array<bool, 2>{swing_ != Side::kLeft, swing_ != Side::kRight} : both;
+  // The support polygon: of the feet on the ground. A foot that has come off
+  // it (a rear foot a straight leg no longer reaches) supports nothing, and a
+  // CoM beyond the other foot's sole is a reason to step.
+  std::array<bool, 2> supp = both;
+  if (single) {
+    supp = {swing_ != Side::kLeft, swing_ != Side::kRight};
+  } else if (const int lifted = LiftedFoot(s); lifted >= 0) {
+    supp[lifted] = false;
+  }
   t.polygon = ComputeSupportPolygon(s, supp);
   PhaseSignals sig;
   sig.stepping_enabled = options_.stepping;

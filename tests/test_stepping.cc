@@ -445,6 +445,38 @@ TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
   EXPECT_TRUE(Simulation(s).Run().fell);
 }
 
+TEST(Stepping, ARearFootThatLeftTheGroundTakesTheNextStep) {
+  // Berkeley Humanoid (16.1 kg, legs only, ankle roll ±5 N m), 25 N forward
+  // for 0.5 s (Δv 0.78 m/s). One foot steps forward; the rear leg, straight,
+  // no longer reaches the ground, and the robot stands on the front foot,
+  // which its ankles cannot hold sideways. With its own gain
+  // (loose_foot_steps) the foot off the ground supports nothing: the CoM
+  // beyond the front sole is a reason to step, and the rear foot, which is
+  // free, takes that step, to beside the front one. With the paper's polygon
+  // of both feet (the gains file alone) the CoM stayed inside it until the
+  // robot rolled over the rear foot, and then the front foot, the only one
+  // standing, was lifted.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("berkeley_humanoid", 25);
+  EXPECT_TRUE(Simulation(s).config().stepping.loose_foot_steps);
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_EQ(with.steps.size(), 2u);
+  const StepRecord &first = with.steps[0], &second = with.steps[1];
+  EXPECT_NE(first.foot, second.foot);
+  EXPECT_GT(first.land_pos.x(), first.lift_pos.x() + 0.1);              // a step forward
+  EXPECT_GT(second.land_pos.x(), second.lift_pos.x() + 0.1);            // the rear foot forward
+  EXPECT_LT(std::abs(second.land_pos.x() - first.land_pos.x()), 0.08);  // beside the first
+  Scenario plain = s;
+  plain.gains = {{"stepping.loose_foot_steps", "false"}};
+  const RunSummary without = Simulation(plain).Run();
+  EXPECT_FALSE(without.recovered);
+  ASSERT_GE(without.steps.size(), 2u);
+  EXPECT_EQ(without.steps[1].foot, without.steps[0].foot);  // the front foot lifted again
+  s.options.stepping = false;
+  EXPECT_TRUE(Simulation(s).Run().fell);
+}
+
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
   const Scenario s = LoadScenario(MSTEP_SOURCE_DIR "/scenarios/boxes.yaml");
   Simulation sim(s);

@@ -143,6 +143,12 @@ struct SteppingConfig {
   // are more than half a sole length apart along it (the paper: the farther;
   // with side_step, the side step's choice stands).
   bool trailing_foot = true;
+  // A foot off the ground for loose_foot_time (s) supports nothing: the
+  // support polygon is the other foot's, and the foot off the ground is the
+  // one that steps (false: the paper's polygon of both feet; a robot's own
+  // gain, see models/berkeley_humanoid.yaml).
+  bool loose_foot_steps = false;
+  double loose_foot_time = 0.05;
   double settle_time = 0.05;      // after touchdown, before deciding again (s)
   double recovery_time = 0.7;     // after a touchdown, balance keeps the stepping priority (s)
 };

@@ -103,6 +103,10 @@ class Controller {
   void SteppingInputs(const RobotState& s);
   void EnterPhase(Phase next, const RobotState& s);
   void PlaceLooseFoot(const RobotState& s);
+  // Which foot, if one, is off the ground and stays off: clearly lifted for
+  // loose_foot_time, and not the foot of a step that has just landed (it may
+  // bounce). -1: neither.
+  int LiftedFoot(const RobotState& s) const;
   void SetSwingGains(bool crossover, MomentumInputs* in) const;
 
   const RobotModel& robot_;
@@ -122,6 +126,7 @@ class Controller {
   bool swing_lifted_ = false;
   bool crossover_ = false;  // the swing foot lands across the support foot
   double last_touchdown_ = -1e9;
+  std::array<double, 2> lifted_since_{-1.0, -1.0};  // each foot off the ground since (-1: down)
   std::vector<StepRecord> steps_;
   int solver_failures_ = 0;
 };
