@@ -246,7 +246,7 @@ int Controller::LiftedFoot(const RobotState& s) const {
   if (!c.loose_foot_steps || off(0) == off(1)) return -1;
   const int side = off(0) ? 0 : 1;
   const bool just_landed = !steps_.empty() && Index(steps_.back().foot) == side &&
-                           s.time - last_touchdown_ < config_.stepping.recovery_time;
+                           s.time - last_touchdown_ < c.recovery_time;
   return just_landed ? -1 : side;
 }
 
@@ -325,8 +325,9 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   // Events for the transition function.
   const std::array<bool, 2> both{true, true};
   const bool single = phase_ == Phase::kLifting || phase_ == Phase::kLanding;
-  // The support polygon: of the feet on the ground. A foot that has come off
-  // it (a rear foot a straight leg no longer reaches) supports nothing, and a
+  // The support polygon: of both feet (the paper's), or, with
+  // loose_foot_steps, of the feet on the ground: a foot that has come off it
+  // (a rear foot a straight leg no longer reaches) supports nothing, and a
   // CoM beyond the other foot's sole is a reason to step.
   std::array<bool, 2> supp = both;
   if (single) {
