@@ -346,8 +346,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   if (single) {
     const FootState& sw = s.foot(swing_);
     // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.
-    if (!sw.contact && sw.position.z() > s.foot(Other(swing_)).position.z() + kLiftClearance)
-      swing_lifted_ = true;
+    if (FootLifted(s, Index(swing_))) swing_lifted_ = true;
     // In the landing phase any contact is a touchdown: a sole that never rose
     // clear (a slow lift on a heavy robot) and is down again ends its step,
     // rather than hold the robot in single support until it falls.
