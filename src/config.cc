@@ -54,6 +54,7 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
   a->Visit("torque_limits", &c->torque_limits);
   a->Visit("joint_limit_time", &c->joint_limit_time, Bound::kNonNegative);
+  a->Visit("friction_velocity", &c->friction_velocity, Bound::kNonNegative);
 }
 
 template <class A>

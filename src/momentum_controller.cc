@@ -647,6 +647,16 @@ void MomentumController::GeneralisedForces(const mjData* d, const Eigen::VectorX
 // Stage 3: τ = M q̈ + c, c = C q̇ + g - passive - Σ J_footᵀ [f; n], motors clamped.
 bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
   GeneralisedForces(d, out->qacc, &out->tau);
+  // MuJoCo's joint friction is a constraint force, not in qfrc_passive: a
+  // joint asked to move meets up to its frictionloss, which the plan left out.
+  const double v_f = config_.tasks.friction_velocity;
+  if (v_f > 0) {
+    const mjModel* m = robot_.m();
+    for (int j = 6; j < nv_; ++j) {
+      const double f = m->dof_frictionloss[j];
+      if (f > 0) out->tau[j] += f * std::tanh((d->qvel[j] + m->opt.timestep * out->qacc[j]) / v_f);
+    }
+  }
   if (!out->tau.allFinite()) return false;
   out->root_residual = out->tau.head<6>().norm();
   out->saturated = ToMotorCommands(out->tau, &out->ctrl);

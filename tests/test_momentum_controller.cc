@@ -3,10 +3,12 @@
 // allocation in the tick.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "mstep/balance.h"
 #include "mstep/controller.h"
@@ -408,6 +410,37 @@ TEST_F(MomentumControllerTest, BoundedTickDoesNotAllocateNorFail) {
   }
   EXPECT_GE(most_bounds, 2);
   EXPECT_EQ(sim.controller().solver_failures(), 0);
+}
+
+TEST(MomentumControllerFriction, JointsWithFrictionMoveAsPlanned) {
+  // MuJoCo's joint frictionloss is a constraint force, which the inverse
+  // dynamics (qfrc_bias, qfrc_passive) leaves out. The Apptronik Apollo's
+  // reaches 21 N m at the hips: a joint moving meets it against its motion,
+  // and one the plan would move slowly stays stuck. With friction_velocity
+  // set, stage 3 adds it in the direction of the planned motion, and each
+  // joint's simulated acceleration is nearer the commanded one (measured,
+  // over the 100 N backward push and its step: median 2.4 rad/s² without,
+  // 0.65 with).
+  ASSERT_FALSE(MenagerieDir().empty()) << "mujoco-menagerie is not installed";
+  auto tracking_error = [](const std::string& friction_velocity) {
+    Scenario s = test::PushScenario(100, 0.5, 180, true, 3.0);
+    s.robot = MSTEP_SOURCE_DIR "/models/apptronik_apollo.yaml";
+    s.gains = {{"tasks.friction_velocity", friction_velocity}};
+    Simulation sim(s);
+    const mjModel* m = sim.robot().m();
+    std::vector<double> errors;
+    while (sim.d()->time < s.sim_time) {
+      sim.Step();
+      const Eigen::VectorXd& commanded = sim.controller().outputs().qacc;
+      for (int j = 6; j < sim.robot().nv(); ++j)
+        if (m->dof_frictionloss[j] >= 5.0)  // the hips, knees and torso
+          errors.push_back(std::abs(sim.d()->qacc[j] - commanded[j]));
+    }
+    std::sort(errors.begin(), errors.end());
+    return errors[errors.size() / 2];
+  };
+  const double without = tracking_error("0"), with = tracking_error("0.05");  // median
+  EXPECT_LT(with, 0.5 * without);
 }
 
 }  // namespace

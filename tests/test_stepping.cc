@@ -430,10 +430,12 @@ TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
 TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
   // Its description holds the CoM, while stepping, at the height straight
   // legs reach across the stride (leg_use 1, as the paper holds the current
-  // height): 100 N for 0.5 s on 80.9 kg (Δv 0.62 m/s) is then recovered with
-  // one step forward; lowered to 0.85 of the legs, or without stepping, it falls.
+  // height), and compensates its joints' friction: 110 N for 0.5 s on 80.9 kg
+  // (Δv 0.68 m/s) is then recovered with steps forward; without those gains
+  // (lowered to 0.85 of the legs, friction left out), or without stepping, it
+  // falls. (Postural balance alone recovers 100 N, its trunk folded 2.7 rad.)
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("apptronik_apollo", 100);
+  Scenario s = MenageriePush("apptronik_apollo", 110);
   const RunSummary with = Simulation(s).Run();
   EXPECT_TRUE(with.recovered) << with.fall_reason;
   ASSERT_GE(with.steps.size(), 1u);
@@ -443,6 +445,30 @@ TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
   EXPECT_TRUE(Simulation(plain).Run().fell);
   s.options.stepping = false;
   EXPECT_TRUE(Simulation(s).Run().fell);
+}
+
+TEST(Stepping, ApptronikApolloStraightensUpAfterABackwardStep) {
+  // 100 N backward for 0.5 s on 80.9 kg (Δv 0.62 m/s): one step back. Its
+  // joints' MJCF frictionloss (up to 21 N m at the hips, 13 N m at the
+  // torso's pitch) holds every joint the plan would move slowly: without
+  // compensation the robot stands on its split stance with its trunk still
+  // tilted 0.1 rad or more after 8 s, not upright. With its description's
+  // friction_velocity stage 3 adds the friction, and the trunk comes up.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("apptronik_apollo", 100);
+  s.pushes[0].heading_deg = 180;
+  Simulation sim(s);
+  EXPECT_GT(sim.config().tasks.friction_velocity, 0);
+  const RunSummary with = sim.Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_LT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() - 0.2);  // a step back
+  Scenario plain = s;
+  plain.gains = {{"tasks.friction_velocity", "0"}};
+  const RunSummary without = Simulation(plain).Run();
+  EXPECT_FALSE(without.fell);
+  EXPECT_FALSE(without.upright);
+  EXPECT_FALSE(without.recovered);
 }
 
 TEST(Stepping, ARearFootThatLeftTheGroundTakesTheNextStep) {

@@ -94,6 +94,10 @@ struct TaskConfig {
   // the solve (the motion planned is then not the one the motors make).
   bool torque_limits = false;
   double joint_limit_time = 0.0;
+  // Stage 3 adds each joint's MJCF frictionloss, f·tanh(v / friction_velocity),
+  // with v the joint's velocity one time step on under the planned q̈
+  // (rad/s or m/s; 0: off, the friction left to resist the motion planned).
+  double friction_velocity = 0.0;
 };
 
 // A desired-CoP indicator's gains (eq. 9-10).
