@@ -25,7 +25,8 @@ contact:                     # stage 1: admissible contact forces
   sole_margin: 0.01          # m: planned CoPs stay this far inside the sole edges; a CoP on the very edge tips the foot in MuJoCo's soft contact
 
 tasks:                       # stage 2: secondary objectives (weights relative to momentum)
-  momentum_weight: 1.0
+  momentum_weight: 1.0        # the momentum rate's weight when it is an objective (momentum_constraint false); with the constraint it is met exactly and this does not matter
+  momentum_constraint: true  # stage 2 meets stage 1's admissible momentum rate exactly (A q̈ = ḣ_a), so stage 3's torques agree with the contact forces planned. false: the rate is an objective of weight momentum_weight (the design's weighted least squares) and only the feet are held exactly. A robot's own gain: the Unitree H1's legs (five joints, pitch-only ankles) cannot move its CoM sideways or roll it with the feet flat, so an exact rate is asked of its arms, which swing at their 40 N m limits and up to 2.9 rad for seconds after a step. Its description sets false with momentum_weight 300: 185 of its 336 sweep pushes recovered against 166 (30: 189, 100: 181), backward 60 N against 50 N. On humanoid56 (false, 300) the tuning set gives 119 of 130, as with the constraint, but 45° falls to 90 N against 150 N
   upper_body_weight: 2.5     # default upper-body pose (the paper: upper body holds its pose); searched (was 2.0)
   swing_foot_weight: 520       # swing foot to T_d; searched (524.9, rounded; was 420)
   posture_weight: 0.3        # pull of every joint to the default pose (null space); searched (was 0.05): a firmer posture keeps the legs from drifting between fast successive steps

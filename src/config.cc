@@ -55,6 +55,7 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("torque_limits", &c->torque_limits);
   a->Visit("joint_limit_time", &c->joint_limit_time, Bound::kNonNegative);
   a->Visit("friction_velocity", &c->friction_velocity, Bound::kNonNegative);
+  a->Visit("momentum_constraint", &c->momentum_constraint);
 }
 
 template <class A>
@@ -206,12 +207,23 @@ void ApplyOverrides(YAML::Node root,
 }
 }  // namespace
 
+namespace {
+// The checks that concern more than one key.
+ControllerConfig Checked(const ControllerConfig& c, const std::string& where) {
+  if (!c.tasks.momentum_constraint && (c.tasks.torque_limits || c.tasks.joint_limit_time > 0))
+    throw Error(where +
+                ": tasks.momentum_constraint: false takes neither tasks.torque_limits nor "
+                "tasks.joint_limit_time (stage 2's bounds need the momentum constraint)");
+  return c;
+}
+}  // namespace
+
 ControllerConfig LoadControllerConfig(
     const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides) {
   YAML::Node root = LoadYamlFile(path);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   ApplyOverrides(root, overrides, path);
-  return LoadStrict<ControllerConfig>(root, path);
+  return Checked(LoadStrict<ControllerConfig>(root, path), path);
 }
 
 ControllerConfig WithOverrides(const ControllerConfig& config,
@@ -220,7 +232,7 @@ ControllerConfig WithOverrides(const ControllerConfig& config,
   if (overrides.empty()) return config;
   YAML::Node root = YAML::Load(ToYaml(config));
   ApplyOverrides(root, overrides, where);
-  return LoadStrict<ControllerConfig>(root, where);
+  return Checked(LoadStrict<ControllerConfig>(root, where), where);
 }
 
 namespace {

@@ -328,8 +328,9 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
   }
 
   // Hard constraints: the admissible momentum rate, A q̈ = ḣ_a - Ȧq̇, so the
-  // torques of stage 3 agree with the contact forces of stage 1; and each
-  // support foot held, J_c q̈ = -J̇_c q̇ - K v_c.
+  // torques of stage 3 agree with the contact forces of stage 1 (unless
+  // momentum_constraint is off: then the rate is an objective of weight
+  // momentum_weight); and each support foot held, J_c q̈ = -J̇_c q̇ - K v_c.
   const Vector6d h_target = out->hdot_a - s.A_dot_qvel;
   for (int side = 0; side < 2; ++side) {
     if (!in.support[side]) continue;
@@ -339,7 +340,9 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
 
   // The reduced solve needs the joints' diagonal weights positive and of
   // comparable size (its accuracy goes with their spread); else the dense one.
-  bool reduced = nv_ > 6;
+  // The reduced solve takes the momentum rate as a constraint; as an
+  // objective, the dense one.
+  bool reduced = nv_ > 6 && t.momentum_constraint;
   if (reduced) {
     const auto dj = dH_.tail(nv_ - 6);
     const double lo = dj.minCoeff(), hi = dj.maxCoeff();
@@ -597,8 +600,13 @@ bool MomentumController::SolveDense(const RobotState& s, const MomentumInputs& i
     }
     g2.noalias() -= J.transpose() * (ws * a_s);
   }
-  int nc = 6;
-  e_.head<6>() = h_target;
+  // The constraints' columns: the momentum rows (unless the rate is only an
+  // objective), then each support foot's.
+  int nc = 0;
+  if (t.momentum_constraint) {
+    e_.head<6>() = h_target;
+    nc = 6;
+  }
   for (int side = 0; side < 2; ++side) {
     if (!in.support[side]) continue;
     B_.middleCols<6>(nc) = s.feet[side].jacobian.transpose();
@@ -617,9 +625,11 @@ bool MomentumController::SolveDense(const RobotState& s, const MomentumInputs& i
     lambda[b] = wb.dot(w) - e_[b];
   }
   const int lds = static_cast<int>(S2_.rows());
-  if (!CholeskyLower(S2_.data(), nc, lds)) return false;
-  ForwardSolve(S2_.data(), nc, lds, lambda.data(), 1, nc);
-  BackSolve(S2_.data(), nc, lds, lambda.data());
+  if (nc > 0) {
+    if (!CholeskyLower(S2_.data(), nc, lds)) return false;
+    ForwardSolve(S2_.data(), nc, lds, lambda.data(), 1, nc);
+    BackSolve(S2_.data(), nc, lds, lambda.data());
+  }
   out->qacc = w;
   out->qacc.noalias() -= B_.leftCols(nc) * lambda;
   BackSolve(H2_.data(), n, ldh, out->qacc.data());

@@ -72,6 +72,10 @@ TEST(ControllerConfig, BadInputIsAnError) {
   ExpectError(load("stepping: {lift_polygon_scale: 1.5}\n"), f, "in [0, 1]");
   ExpectError(load("stepping: [1, 2]\n"), f, "stepping: expected a mapping");
   ExpectError(load("momentum: {gamma_lp: [1, 2, 3]\n"), f, "not valid YAML");
+  ExpectError(load("tasks: {momentum_constraint: false, torque_limits: true}\n"), f,
+              "tasks.momentum_constraint: false takes neither tasks.torque_limits");
+  ExpectError(load("tasks: {momentum_constraint: false, joint_limit_time: 0.02}\n"), f,
+              "nor tasks.joint_limit_time");
   ExpectError([] { LoadControllerConfig("/nonexistent/gains.yaml"); }, "/nonexistent/gains.yaml",
               "cannot open file");
 }

@@ -98,6 +98,39 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
   }
 }
 
+TEST_F(MomentumControllerTest, TheMomentumRateAsAnObjectiveIsApproachedAsItsWeightGrows) {
+  RobotState s = SettleAndReadState(0.3);
+  const RobotModel& robot = sim_->robot();
+  mjData* d = sim_->d();
+  // The momentum rate's error of stage 2's plan, and the feet's.
+  auto plan_errors = [&](bool constraint, double weight) {
+    ControllerConfig config = config_;
+    config.tasks.momentum_constraint = constraint;
+    config.tasks.momentum_weight = weight;
+    MomentumController mc(robot, config);
+    MomentumInputs in = PosturalBalance(robot, s, config, Priority::kLinear);
+    in.ldot_d += Eigen::Vector3d(60, -40, 10);
+    in.kdot_d += Eigen::Vector3d(3, -5, 2);
+    MomentumOutputs out;
+    EXPECT_TRUE(mc.Compute(d, s, in, &out));
+    double feet = 0;
+    for (const FootState& f : s.feet) {
+      const Vector6d a_c = -config.tasks.contact_kd * f.velocity;
+      feet = std::max(feet, (f.jacobian * out.qacc + f.bias - a_c).norm());
+    }
+    const double momentum = (s.A * out.qacc + s.A_dot_qvel - out.hdot_a).norm() / out.hdot_a.norm();
+    return std::make_pair(momentum, feet);
+  };
+  const auto exact = plan_errors(true, 1.0);
+  const auto weak = plan_errors(false, 1.0), firm = plan_errors(false, 1000.0);
+  EXPECT_LT(exact.first, 1e-6);
+  // As an objective the rate yields to the other tasks, less as its weight grows;
+  // the feet stay held exactly.
+  EXPECT_GT(weak.first, 1e-3);
+  EXPECT_LT(firm.first, 0.1 * weak.first);
+  for (const auto& e : {exact, weak, firm}) EXPECT_LT(e.second, 1e-6);
+}
+
 TEST_F(MomentumControllerTest, SwingLegTwistIsDampedOnlyWhenAsked) {
   // The left leg swings (the right foot supports alone) with its hip twisting
   // at 2 rad/s. The twist is redundant with the swing-foot pose, so only the

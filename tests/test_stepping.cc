@@ -384,6 +384,51 @@ TEST(Stepping, UnitreeH1RecoversAForwardPushWithADeeperLanding) {
   EXPECT_TRUE(Simulation(s).Run().fell);
 }
 
+TEST(Stepping, UnitreeH1sArmsComeBackAfterABackwardStep) {
+  // 60 N backward for 0.5 s from 1.27 s on 51.4 kg (Δv 0.58 m/s): one step
+  // back. The H1's legs (five joints, pitch-only ankles) cannot move its CoM
+  // sideways or roll it with both feet flat, so a momentum rate met exactly
+  // (tasks.momentum_constraint) takes those components from the arms: they
+  // swing at their torque limits, still more than a radian from their pose
+  // in the last second of 8 s, and the trunk stays tilted. Its description
+  // makes the rate an objective: the arms come back and the robot recovers.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("unitree_h1", 60);
+  s.pushes[0].heading_deg = 180;
+  s.pushes[0].time = 1.27;
+  // The arms' largest distance from their default pose in the last second.
+  auto late_arm_excursion = [](const Scenario& scenario, RunSummary* summary) {
+    Simulation sim(scenario);
+    const RobotModel& robot = sim.robot();
+    const mjModel* m = robot.m();
+    double worst = 0;
+    while (sim.d()->time < scenario.sim_time) {
+      sim.Step();
+      if (sim.d()->time < scenario.sim_time - 1.0) continue;
+      for (int j = 0; j < m->njnt; ++j) {
+        const char* id = mj_id2name(m, mjOBJ_JOINT, j);
+        const std::string name = id ? id : "";
+        if (name.find("shoulder") == std::string::npos && name.find("elbow") == std::string::npos)
+          continue;
+        const int adr = m->jnt_qposadr[j];
+        worst = std::max(worst, std::abs(sim.d()->qpos[adr] - robot.default_qpos[adr]));
+      }
+    }
+    *summary = sim.Summary();
+    return worst;
+  };
+  EXPECT_FALSE(Simulation(s).config().tasks.momentum_constraint);
+  RunSummary with, exact;
+  EXPECT_LT(late_arm_excursion(s, &with), 0.3);
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_LT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() - 0.1);  // a step back
+  Scenario constrained = s;
+  constrained.gains = {{"tasks.momentum_constraint", "true"}};
+  EXPECT_GT(late_arm_excursion(constrained, &exact), 1.0);
+  EXPECT_FALSE(exact.recovered);
+}
+
 TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
   // A robot the gains were never chosen on: 31.6 kg, weak ankles (20 N m
   // pitch: its CoP reaches 6.4 cm ahead of the ankle in single support, on a

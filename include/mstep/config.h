@@ -94,6 +94,12 @@ struct TaskConfig {
   // the solve (the motion planned is then not the one the motors make).
   bool torque_limits = false;
   double joint_limit_time = 0.0;
+  // true: stage 2 meets the admissible momentum rate exactly (A q̈ = ḣ_a, a
+  // hard constraint), so stage 3's torques agree with stage 1's contact
+  // forces. false: the rate is an objective of weight momentum_weight, as the
+  // other tasks, and the feet alone are held exactly; what the legs cannot
+  // make is left out instead of asked of the arms.
+  bool momentum_constraint = true;
   // Stage 3 adds each joint's MJCF frictionloss, f·tanh(v / friction_velocity),
   // with v the joint's velocity one time step on under the planned q̈
   // (rad/s or m/s; 0: off, the friction left to resist the motion planned).

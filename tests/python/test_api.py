@@ -423,14 +423,14 @@ def test_a_menagerie_robot_in_a_users_loop_is_bit_for_bit_mstep_run():
 
 
 def test_a_pushed_menagerie_robot_steps_the_same_in_a_users_loop_as_in_mstep_run():
-    # A backward push the H1 steps from and falls after several steps: a run
+    # A backward push the H1 takes six steps from in 3 s, still stepping: a run
     # that grows any difference of the models, down to their last bits (the
     # model compiled from mstep's MJCF text differed by 1e-15 m in its capsule
     # feet, and the second step came 0.4 s earlier).
     path = ROOT / "models" / "unitree_h1.yaml"
     model = menagerie_robot("unitree_h1").make_model()
     data = mujoco.MjData(model)
-    push = mstep.Push(60, 0.5, 180, time=1.0)
+    push = mstep.Push(90, 0.5, 180, time=1.0)
     controller = mstep.Controller(model, data, robot=path, pushes=[push])
     controller.reset()
     while data.time < 3.0 - 1e-9:
