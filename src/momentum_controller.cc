@@ -338,10 +338,9 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     bc_foot_[side] = -f.bias - t.contact_kd * f.velocity;
   }
 
-  // The reduced solve needs the joints' diagonal weights positive and of
-  // comparable size (its accuracy goes with their spread); else the dense one.
-  // The reduced solve takes the momentum rate as a constraint; as an
-  // objective, the dense one.
+  // The reduced solve takes the momentum rate as a constraint, and needs the
+  // joints' diagonal weights positive and of comparable size (its accuracy
+  // goes with their spread); else the dense one.
   bool reduced = nv_ > 6 && t.momentum_constraint;
   if (reduced) {
     const auto dj = dH_.tail(nv_ - 6);
