@@ -54,6 +54,15 @@ class MomentumControllerTest : public ::testing::Test {
     ComputeRobotState(robot, sim_->d(), &ws, &s);
     return s;
   }
+  // Postural balance's inputs with a demanding desired rate: forward and
+  // sideways, some twist.
+  static MomentumInputs DemandingInputs(const RobotModel& robot, const RobotState& s,
+                                        const ControllerConfig& config) {
+    MomentumInputs in = PosturalBalance(robot, s, config, Priority::kLinear);
+    in.ldot_d += Eigen::Vector3d(60, -40, 10);
+    in.kdot_d += Eigen::Vector3d(3, -5, 2);
+    return in;
+  }
   std::unique_ptr<Simulation> sim_;
   ControllerConfig config_;
 };
@@ -64,10 +73,7 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
   mjData* d = sim_->d();
   const ControllerConfig& config = config_;
   MomentumController mc(robot, config);
-  // A demanding desired rate: forward and sideways, some twist.
-  MomentumInputs in = PosturalBalance(robot, s, config, Priority::kLinear);
-  in.ldot_d += Eigen::Vector3d(60, -40, 10);
-  in.kdot_d += Eigen::Vector3d(3, -5, 2);
+  const MomentumInputs in = DemandingInputs(robot, s, config);
   MomentumOutputs out;
   ASSERT_TRUE(mc.Compute(d, s, in, &out));
   Eigen::Map<const Eigen::VectorXd> qvel(d->qvel, robot.nv());
@@ -108,11 +114,8 @@ TEST_F(MomentumControllerTest, TheMomentumRateAsAnObjectiveIsApproachedAsItsWeig
     config.tasks.momentum_constraint = constraint;
     config.tasks.momentum_weight = weight;
     MomentumController mc(robot, config);
-    MomentumInputs in = PosturalBalance(robot, s, config, Priority::kLinear);
-    in.ldot_d += Eigen::Vector3d(60, -40, 10);
-    in.kdot_d += Eigen::Vector3d(3, -5, 2);
     MomentumOutputs out;
-    EXPECT_TRUE(mc.Compute(d, s, in, &out));
+    EXPECT_TRUE(mc.Compute(d, s, DemandingInputs(robot, s, config), &out));
     double feet = 0;
     for (const FootState& f : s.feet) {
       const Vector6d a_c = -config.tasks.contact_kd * f.velocity;
