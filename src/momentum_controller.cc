@@ -359,7 +359,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
 
 // The QP of stage 2 is
 //   min ½ q̈ᵀ H q̈ + gᵀ q̈   s.t.  A q̈ = h,  J_f q̈ = b_f (each support foot),
-// H = w_m AᵀA + diag(dH) + w_s J_sᵀJ_s, g = -w_m Aᵀh + gH - w_s J_sᵀ a_s.
+// H = w_m AᵀA + diag(dH) + w_s J_sᵀJ_s, g = -w_m Aᵀh + gH - w_s J_sᵀ a_s
+// (with momentum_constraint off, A q̈ = h is dropped and the dense solve kept).
 // On the feasible set the momentum term w_m ‖A q̈ - h‖² is zero, so it does
 // not move the minimiser; the reduced solve leaves it out. A's root block
 // A_r (the whole body's inertia seen from the root) is invertible, so the
@@ -653,7 +654,8 @@ void MomentumController::GeneralisedForces(const mjData* d, const Eigen::VectorX
   *tau = Mqacc_.head(nv_) + tau_c_;
 }
 
-// Stage 3: τ = M q̈ + c, c = C q̇ + g - passive - Σ J_footᵀ [f; n], motors clamped.
+// Stage 3: τ = M q̈ + c, c = C q̇ + g - passive - Σ J_footᵀ [f; n], plus the
+// joints' friction if asked, motors clamped.
 bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
   GeneralisedForces(d, out->qacc, &out->tau);
   // MuJoCo's joint friction is a constraint force, not in qfrc_passive: a

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <fstream>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "mstep/envelope.h"
 #include "test_util.h"
@@ -401,18 +403,19 @@ TEST(Stepping, UnitreeH1sArmsComeBackAfterABackwardStep) {
     Simulation sim(scenario);
     const RobotModel& robot = sim.robot();
     const mjModel* m = robot.m();
+    std::vector<int> arms;  // the shoulders' and elbows' qpos addresses
+    for (int j = 0; j < m->njnt; ++j) {
+      const char* id = mj_id2name(m, mjOBJ_JOINT, j);
+      const std::string name = id ? id : "";
+      if (name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos)
+        arms.push_back(m->jnt_qposadr[j]);
+    }
     double worst = 0;
     while (sim.d()->time < scenario.sim_time) {
       sim.Step();
       if (sim.d()->time < scenario.sim_time - 1.0) continue;
-      for (int j = 0; j < m->njnt; ++j) {
-        const char* id = mj_id2name(m, mjOBJ_JOINT, j);
-        const std::string name = id ? id : "";
-        if (name.find("shoulder") == std::string::npos && name.find("elbow") == std::string::npos)
-          continue;
-        const int adr = m->jnt_qposadr[j];
+      for (int adr : arms)
         worst = std::max(worst, std::abs(sim.d()->qpos[adr] - robot.default_qpos[adr]));
-      }
     }
     *summary = sim.Summary();
     return worst;
