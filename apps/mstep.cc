@@ -215,6 +215,15 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
           "swing clearance {:.3f} m, landing depth {:.3f} m\n",
           fs::path(gains).filename().string(), l.alpha, l.min_step_width, l.crossover_depth,
           l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance, l.landing_depth);
+      const ControllerConfig timed = ScaleTimes(config, robot.standing_com_height);
+      fmt::print(
+          "time scale ({}): {:.3f} (standing CoM {:.3f} m against reference_com_height {:.3f} m): "
+          "max lift time {:.3f} s, max landing time {:.3f} s, recovery time {:.3f} s, swing kp "
+          "{:.0f} 1/s², gamma_lp {:.0f} 1/s²\n",
+          fs::path(gains).filename().string(), TimeScale(config, robot.standing_com_height),
+          robot.standing_com_height, config.reference_com_height, timed.stepping.max_lift_time,
+          timed.stepping.max_landing_time, timed.stepping.recovery_time, timed.tasks.swing_kp,
+          timed.momentum.gamma_lp.x());
       return 0;
     }
     if (*stand_pose) {

@@ -11,6 +11,16 @@
 # sole length. The same file then fits a robot of another size. Each such
 # value says what it is for humanoid56 (stance 0.18 m, leg 0.804 m, sole 0.22 m),
 # rounded from the metres it was searched in.
+#
+# Times (s), rates (1/s) and stiffnesses (1/s²) are given for a robot whose CoM
+# stands reference_com_height high (humanoid56: 0.870 m). A robot whose CoM
+# stands at z falls as an inverted pendulum of time constant √(z/g), so mstep
+# gives it each time × t, each rate ÷ t and each stiffness ÷ t², with
+# t = √(z / reference_com_height) rounded to a thousandth (`mstep check` prints
+# it; 0.8 for a CoM at 0.56 m). Accelerations, weights and friction_velocity
+# are kept.
+
+reference_com_height: 0.87   # m (0: every time and gain used as given, whatever the robot); humanoid56's standing CoM height, 0.8698 m, to the 0.1 % the time scale is rounded to, so its gains are used exactly as searched. Measured (README, "Any humanoid"): the T1 forward 75 N against 60 N, the Berkeley Humanoid 40 N against 25 N
 
 momentum:                    # Sec. II, eq. (1)-(2)
   gamma_lp: [40, 40, 40]     # Γ_lp (1/s²): CoM stiffness; ~1 Hz, as in Lee & Goswami's examples

@@ -1,5 +1,6 @@
 #include "mstep/config.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -105,6 +106,7 @@ void Serialize(A* a, ControllerConfig* c) {
   a->Visit("balance_priority", &c->balance_priority);
   a->Visit("balance_priority_stepping", &c->balance_priority_stepping);
   a->Visit("stepping_priority", &c->stepping_priority);
+  a->Visit("reference_com_height", &c->reference_com_height, Bound::kNonNegative);
 }
 
 template <class A>
@@ -286,6 +288,40 @@ std::string Emit(const T& value) {
 }  // namespace
 
 std::string ToYaml(const ControllerConfig& config) { return Emit(config); }
+
+double TimeScale(const ControllerConfig& config, double com_height) {
+  if (config.reference_com_height <= 0) return 1.0;
+  if (!(com_height > 0)) throw Error("time scale: the standing CoM height must be above 0");
+  return std::round(1000.0 * std::sqrt(com_height / config.reference_com_height)) / 1000.0;
+}
+
+ControllerConfig ScaleTimes(const ControllerConfig& config, double com_height) {
+  const double t = TimeScale(config, com_height);
+  if (t == 1.0) return config;
+  ControllerConfig c = config;
+  const double rate = 1.0 / t, stiffness = rate * rate;
+  MomentumGains& m = c.momentum;
+  TaskConfig& k = c.tasks;
+  SteppingConfig& s = c.stepping;
+  m.gamma_lp *= stiffness;
+  m.gamma_ld *= rate;
+  m.gamma_kd *= rate;
+  m.upright_rate *= rate;
+  for (double* kp : {&k.upper_body_kp, &k.posture_kp, &k.pelvis_kp, &k.leg_twist_kp, &k.swing_kp,
+                     &k.swing_rot_kp, &s.crossover_swing_kp})
+    *kp *= stiffness;
+  for (double* kd : {&k.upper_body_kd, &k.posture_kd, &k.pelvis_kd, &k.leg_twist_kd, &k.swing_kd,
+                     &k.swing_rot_kd, &s.crossover_swing_kd, &k.contact_kd})
+    *kd *= rate;
+  for (IndicatorGains* g : {&s.trigger, &s.lift, &s.target}) {
+    g->d_l *= rate;
+    g->d_k *= rate;
+  }
+  for (double* time : {&k.joint_limit_time, &s.max_lift_time, &s.max_landing_time,
+                       &s.loose_foot_time, &s.settle_time, &s.recovery_time})
+    *time *= t;
+  return c;
+}
 
 void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
   LoadStrict<Scenario>(YAML::Load(Emit(scenario)), name);  // the loader's checks, on its text

@@ -64,7 +64,7 @@ Phase NextPhase(Phase current, const PhaseSignals& s) {
 Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
                        const ControlOptions& options)
     : robot_(robot),
-      config_(config),
+      config_(ScaleTimes(config, robot.standing_com_height)),
       options_(options),
       momentum_(robot, config_),
       lengths_(ScaleStepLengths(config_.stepping, LengthsOf(robot))),

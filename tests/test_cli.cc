@@ -106,12 +106,14 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
 TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
   const mstep::test::CliResult r = RunCli("check " MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* found : {"mass: 56.00 kg", "nv: 39", "nu: 33", "pelvis: pelvis (free joint)",
-                            "trunk: chest", "left foot: foot_left, sole 0.220 x 0.090 m",
-                            "right foot: foot_right", "upper body: waist, chest, neck",
-                            "33 motors", "stance: 0.180 m",
-                            // the gains file's lengths for it: 0.56 x half the stance, ...
-                            "stepping lengths (paper.yaml): alpha 0.050 m, min step width 0.216 m"})
+  for (const char* found :
+       {"mass: 56.00 kg", "nv: 39", "nu: 33", "pelvis: pelvis (free joint)", "trunk: chest",
+        "left foot: foot_left, sole 0.220 x 0.090 m", "right foot: foot_right",
+        "upper body: waist, chest, neck", "33 motors", "stance: 0.180 m",
+        // the gains file's lengths for it: 0.56 x half the stance, ...
+        "stepping lengths (paper.yaml): alpha 0.050 m, min step width 0.216 m",
+        // the reference robot of the file's times: unscaled
+        "time scale (paper.yaml): 1.000 (standing CoM 0.870 m"})
     EXPECT_NE(r.out.find(found), std::string::npos) << found << " in\n" << r.out;
   // A robot that cannot be used: exit 2, one line saying why.
   const std::string bad = mstep::test::TempDir() + "/no_pelvis.yaml";
@@ -146,7 +148,9 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "sole from the lowest points of 3 geoms of left_ankle_link", "right foot: right_ankle_link",
         "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094",
-        "landing depth 0.083 m"}},
+        "landing depth 0.083 m",
+        // √(0.997 m / 0.870 m): its CoM stands higher, its times are longer
+        "time scale (paper.yaml): 1.070 (standing CoM 0.997 m"}},
       {"booster_t1",
        {"nv: 29  nu: 23", "pelvis: Trunk (free joint)",
         "left foot: left_foot_link, sole 0.223 x 0.100 m", "converted to torque motors: 23",
@@ -159,15 +163,15 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
       {"berkeley_humanoid",
        {"nv: 18  nu: 12", "pelvis: torso (free joint)", "trunk: torso",
         "standing pose: stand_pose " MSTEP_SOURCE_DIR "/models/berkeley_humanoid_stand.yaml",
-        "left foot: ll_faa, sole 0.160 x 0.055 m",
-        "the foot frame is rotated from the sole's", "upper body: none (0 dofs)",
-        "converted to torque motors: 12", "LL_FAA: position servo -> motor, ±5 N m"}},
+        "left foot: ll_faa, sole 0.160 x 0.055 m", "the foot frame is rotated from the sole's",
+        "upper body: none (0 dofs)", "converted to torque motors: 12",
+        "LL_FAA: position servo -> motor, ±5 N m"}},
       {"robotis_op3",
        {"nv: 26  nu: 20", "pelvis: body_link (free joint)",
         "standing pose: computed: soles flat, CoM over their middle, knees bent 0.3 rad",
         "left foot: l_ank_roll_link, sole 0.127 x 0.078 m",
         "sole from the lowest points of 2 geoms of l_ank_roll_link", "knee: l_knee",
-        "converted to torque motors: 20"}},
+        "converted to torque motors: 20", "time scale (paper.yaml): 0.559 (standing CoM 0.272 m"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =

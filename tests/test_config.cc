@@ -56,6 +56,47 @@ TEST(ControllerConfig, SavedYamlLoadsBackTheSame) {
   EXPECT_EQ(ToYaml(LoadControllerConfig(path)), ToYaml(c));
 }
 
+TEST(ControllerConfig, TimesScaleWithTheRobotsPendulum) {
+  ControllerConfig c;
+  c.tasks.joint_limit_time = 0.02;
+  c.tasks.friction_velocity = 0.05;
+  const double z_ref = c.reference_com_height;
+  // A robot whose CoM stands a quarter as high falls twice as fast.
+  EXPECT_EQ(TimeScale(c, 0.25 * z_ref), 0.5);
+  const ControllerConfig q = ScaleTimes(c, 0.25 * z_ref);
+  EXPECT_DOUBLE_EQ(q.stepping.max_lift_time, 0.5 * c.stepping.max_lift_time);
+  EXPECT_DOUBLE_EQ(q.stepping.max_landing_time, 0.5 * c.stepping.max_landing_time);
+  EXPECT_DOUBLE_EQ(q.stepping.settle_time, 0.5 * c.stepping.settle_time);
+  EXPECT_DOUBLE_EQ(q.stepping.recovery_time, 0.5 * c.stepping.recovery_time);
+  EXPECT_DOUBLE_EQ(q.stepping.loose_foot_time, 0.5 * c.stepping.loose_foot_time);
+  EXPECT_DOUBLE_EQ(q.tasks.joint_limit_time, 0.5 * c.tasks.joint_limit_time);
+  // Rates double, stiffnesses quadruple: a PD loop keeps its damping ratio.
+  EXPECT_DOUBLE_EQ(q.momentum.gamma_ld.x(), 2 * c.momentum.gamma_ld.x());
+  EXPECT_DOUBLE_EQ(q.momentum.gamma_kd.z(), 2 * c.momentum.gamma_kd.z());
+  EXPECT_DOUBLE_EQ(q.momentum.gamma_lp.y(), 4 * c.momentum.gamma_lp.y());
+  EXPECT_DOUBLE_EQ(q.momentum.upright_rate, 2 * c.momentum.upright_rate);
+  EXPECT_DOUBLE_EQ(q.tasks.swing_kp, 4 * c.tasks.swing_kp);
+  EXPECT_DOUBLE_EQ(q.tasks.swing_kd, 2 * c.tasks.swing_kd);
+  EXPECT_DOUBLE_EQ(q.tasks.posture_kp, 4 * c.tasks.posture_kp);
+  EXPECT_DOUBLE_EQ(q.tasks.contact_kd, 2 * c.tasks.contact_kd);
+  EXPECT_DOUBLE_EQ(q.stepping.crossover_swing_kp, 4 * c.stepping.crossover_swing_kp);
+  EXPECT_DOUBLE_EQ(q.stepping.trigger.d_l, 2 * c.stepping.trigger.d_l);
+  EXPECT_DOUBLE_EQ(q.stepping.target.d_k, 2 * c.stepping.target.d_k);
+  // Kept: accelerations, weights, lengths (scaled elsewhere), friction.
+  EXPECT_EQ(q.tasks.swing_max_acc, c.tasks.swing_max_acc);
+  EXPECT_EQ(q.tasks.swing_foot_weight, c.tasks.swing_foot_weight);
+  EXPECT_EQ(q.stepping.alpha, c.stepping.alpha);
+  EXPECT_EQ(q.tasks.friction_velocity, c.tasks.friction_velocity);
+  // Within 0.05 % of the reference the scale rounds to 1 and nothing
+  // changes, bit for bit; with the reference 0 nothing is scaled.
+  EXPECT_EQ(TimeScale(c, 1.0004 * z_ref), 1.0);
+  EXPECT_EQ(ToYaml(ScaleTimes(c, 1.0004 * z_ref)), ToYaml(c));
+  EXPECT_EQ(TimeScale(c, 1.01 * z_ref), 1.005);
+  c.reference_com_height = 0;
+  EXPECT_EQ(ToYaml(ScaleTimes(c, 0.25 * z_ref)), ToYaml(c));
+  EXPECT_THROW(TimeScale(ControllerConfig{}, 0.0), Error);
+}
+
 TEST(ControllerConfig, BadInputIsAnError) {
   const std::string f = "bad_controller.yaml";
   auto load = [&](const std::string& text) {
@@ -70,6 +111,8 @@ TEST(ControllerConfig, BadInputIsAnError) {
   ExpectError(load("balance_priority: sideways\n"), f,
               "balance_priority: expected linear or angular");
   ExpectError(load("stepping: {lift_polygon_scale: 1.5}\n"), f, "in [0, 1]");
+  ExpectError(load("reference_com_height: -0.9\n"), f,
+              "reference_com_height: expected a number >= 0");
   ExpectError(load("stepping: [1, 2]\n"), f, "stepping: expected a mapping");
   ExpectError(load("momentum: {gamma_lp: [1, 2, 3]\n"), f, "not valid YAML");
   ExpectError(load("tasks: {momentum_constraint: false, torque_limits: true}\n"), f,

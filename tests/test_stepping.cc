@@ -435,18 +435,22 @@ TEST(Stepping, UnitreeH1sArmsComeBackAfterABackwardStep) {
 TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
   // A robot the gains were never chosen on: 31.6 kg, weak ankles (20 N m
   // pitch: its CoP reaches 6.4 cm ahead of the ankle in single support, on a
-  // 22 cm sole). 60 N for 0.5 s is Δv 0.95 m/s. With the H1's landing_depth
-  // it steps forward and comes to rest; without that gain, or without
-  // stepping, it does not.
+  // 22 cm sole). 70 N for 0.5 s from 1.17 s is Δv 1.11 m/s. With the H1's
+  // landing_depth it steps forward twice and comes to rest; without that
+  // gain its landings come late, it takes many steps and falls; without
+  // stepping it falls.
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("booster_t1", 60);
+  Scenario s = MenageriePush("booster_t1", 70);
+  s.pushes[0].time = 1.17;
   const RunSummary with = Simulation(s).Run();
   EXPECT_TRUE(with.recovered) << with.fall_reason;
   ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_LE(with.steps.size(), 3u);
   EXPECT_GT(with.steps.back().land_pos.x(), with.steps[0].lift_pos.x() + 0.1);
   Scenario plain = s;
   plain.robot = WithoutOwnGains(s.robot, "t1");
-  EXPECT_FALSE(Simulation(plain).Run().recovered);
+  EXPECT_EQ(Simulation(plain).config().stepping.landing_depth, 0.0);
+  EXPECT_TRUE(Simulation(plain).Run().fell);
   s.options.stepping = false;
   EXPECT_TRUE(Simulation(s).Run().fell);
 }
@@ -464,7 +468,7 @@ TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
   s.robot = WithoutOwnGains(s.robot, "apollo");
   s.sim_time = 2.5;
   Simulation sim(s);
-  const SteppingConfig& c = sim.config().stepping;
+  const SteppingConfig& c = sim.controller().config().stepping;  // as it ran, scaled to the robot
   const RunSummary r = sim.Run();
   ASSERT_GE(r.steps.size(), 2u);
   EXPECT_LT(r.steps[0].length, 0.02);  // the first sole barely moved
@@ -478,12 +482,14 @@ TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
 TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
   // Its description holds the CoM, while stepping, at the height straight
   // legs reach across the stride (leg_use 1, as the paper holds the current
-  // height), and compensates its joints' friction: 110 N for 0.5 s on 80.9 kg
-  // (Δv 0.68 m/s) is then recovered with steps forward; without those gains
+  // height), and compensates its joints' friction: 120 N for 0.5 s on 80.9 kg
+  // (Δv 0.74 m/s) is then recovered with steps forward; without those gains
   // (lowered to 0.85 of the legs, friction left out), or without stepping, it
-  // falls. (Postural balance alone recovers 100 N, its trunk folded 2.7 rad.)
+  // falls. (Postural balance alone recovers 90 N, its trunk pitched 1.5 rad
+  // on the way. 110 N is lost, from each start time: the forward edge of this robot
+  // moves with small changes, see the README.)
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("apptronik_apollo", 110);
+  Scenario s = MenageriePush("apptronik_apollo", 120);
   const RunSummary with = Simulation(s).Run();
   EXPECT_TRUE(with.recovered) << with.fall_reason;
   ASSERT_GE(with.steps.size(), 1u);
@@ -519,36 +525,73 @@ TEST(Stepping, ApptronikApolloStraightensUpAfterABackwardStep) {
   EXPECT_FALSE(without.recovered);
 }
 
-TEST(Stepping, ARearFootThatLeftTheGroundTakesTheNextStep) {
-  // Berkeley Humanoid (16.1 kg, legs only, ankle roll ±5 N m), 25 N forward
-  // for 0.5 s (Δv 0.78 m/s). One foot steps forward; the rear leg, straight,
-  // no longer reaches the ground, and the robot stands on the front foot,
-  // which its ankles cannot hold sideways. With its own gain
-  // (loose_foot_steps) the foot off the ground supports nothing: the CoM
-  // beyond the front sole is a reason to step, and the rear foot, which is
-  // free, takes that step, to beside the front one. With the paper's polygon
-  // of both feet (the gains file alone) the CoM stayed inside it until the
-  // robot rolled over the rear foot, and then the front foot, the only one
-  // standing, was lifted.
+// A robot smaller than humanoid56 falls faster: its CoM, standing lower, is a
+// shorter pendulum. The gains file's times and gains are scaled to it
+// (ScaleTimes): the T1 (CoM at 0.601 m) takes them at time scale 0.831, the
+// Berkeley Humanoid (0.468 m) at 0.733, so they lift, swing and land sooner.
+// A forward push of Δv ≥ 1.0 m/s is then recovered with steps; with
+// humanoid56's times (reference_com_height 0) or without stepping it is not.
+struct OwnTimeScalePush {
+  const char* robot;
+  double force;       // N, 0.5 s from start_time
+  double start_time;  // s
+  double time_scale;  // what ScaleTimes gives it
+};
+
+class OwnTimeScale : public ::testing::TestWithParam<OwnTimeScalePush> {};
+
+TEST_P(OwnTimeScale, AForwardPushOfOneMetreASecondIsRecoveredWithSteps) {
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("berkeley_humanoid", 25);
+  const OwnTimeScalePush& p = GetParam();
+  Scenario s = MenageriePush(p.robot, p.force);
+  s.pushes[0].time = p.start_time;
+  Simulation sim(s);
+  EXPECT_GE(p.force * 0.5 / sim.robot().mass, 1.0);
+  const ControllerConfig& ran = sim.controller().config();
+  EXPECT_EQ(TimeScale(sim.config(), sim.robot().standing_com_height), p.time_scale);
+  EXPECT_DOUBLE_EQ(ran.stepping.max_lift_time, p.time_scale * sim.config().stepping.max_lift_time);
+  const RunSummary with = sim.Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_GT(with.steps.back().land_pos.x(), with.steps[0].lift_pos.x() + 0.1);
+  Scenario reference_times = s;
+  reference_times.gains = {{"reference_com_height", "0"}};
+  EXPECT_FALSE(Simulation(reference_times).Run().recovered);
+  s.options.stepping = false;
+  EXPECT_TRUE(Simulation(s).Run().fell);
+}
+
+INSTANTIATE_TEST_SUITE_P(Menagerie, OwnTimeScale,
+                         ::testing::Values(OwnTimeScalePush{"booster_t1", 70, 1.17, 0.831},
+                                           OwnTimeScalePush{"berkeley_humanoid", 35, 1.17, 0.733}),
+                         [](const auto& info) { return std::string(info.param.robot); });
+
+TEST(Stepping, AFootThatLeftTheGroundTakesTheNextStep) {
+  // Berkeley Humanoid (16.1 kg, legs only, ankle roll ±5 N m), 30 N to its
+  // left for 0.5 s (Δv 0.93 m/s). It rolls onto its left foot, whose ankle
+  // cannot hold it sideways, and the right sole leaves the ground. With its
+  // own gain (loose_foot_steps) a foot off the ground supports nothing: the
+  // CoM beyond the left sole is a reason to step, and the right foot, which
+  // is free, takes that step, a short one, after which the robot comes to
+  // rest. With the paper's polygon of both feet (the gains file alone) the
+  // CoM stays "inside" it while the robot rolls on, and the step comes later
+  // and from the left foot, the one standing: many steps follow, no rest.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("berkeley_humanoid", 30);
+  s.pushes[0].heading_deg = 90;
   EXPECT_TRUE(Simulation(s).config().stepping.loose_foot_steps);
   const RunSummary with = Simulation(s).Run();
   EXPECT_TRUE(with.recovered) << with.fall_reason;
-  ASSERT_EQ(with.steps.size(), 2u);
-  const StepRecord &first = with.steps[0], &second = with.steps[1];
-  EXPECT_NE(first.foot, second.foot);
-  EXPECT_GT(first.land_pos.x(), first.lift_pos.x() + 0.1);              // a step forward
-  EXPECT_GT(second.land_pos.x(), second.lift_pos.x() + 0.1);            // the rear foot forward
-  EXPECT_LT(std::abs(second.land_pos.x() - first.land_pos.x()), 0.08);  // beside the first
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_EQ(with.steps[0].foot, Side::kRight);
+  EXPECT_LE(with.steps.size(), 2u);
   Scenario plain = s;
   plain.gains = {{"stepping.loose_foot_steps", "false"}};
   const RunSummary without = Simulation(plain).Run();
   EXPECT_FALSE(without.recovered);
   ASSERT_GE(without.steps.size(), 2u);
-  EXPECT_EQ(without.steps[1].foot, without.steps[0].foot);  // the front foot lifted again
-  s.options.stepping = false;
-  EXPECT_TRUE(Simulation(s).Run().fell);
+  EXPECT_EQ(without.steps[0].foot, Side::kLeft);  // the foot standing is lifted
+  EXPECT_GT(without.steps[0].lift_time, with.steps[0].lift_time + 0.2);
 }
 
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {

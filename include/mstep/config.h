@@ -172,7 +172,25 @@ struct ControllerConfig {
   Priority balance_priority = Priority::kLinear;            // postural balance, stepping off
   Priority balance_priority_stepping = Priority::kAngular;  // postural balance, stepping on
   Priority stepping_priority = Priority::kAngular;          // paper: while stepping
+  // The standing CoM height z_ref the file's times, rates and stiffnesses are
+  // given for (m; 0: used as given). A robot whose CoM stands at z falls as a
+  // pendulum of time constant √(z/g), so its controller takes them scaled by
+  // TimeScale (ScaleTimes): shorter and stiffer on a smaller robot.
+  double reference_com_height = 0.87;
 };
+
+// The ratio of a robot's time constant to the reference's, √(z / z_ref) for
+// a robot whose CoM stands `com_height` high, rounded to a thousandth (1
+// when z_ref is 0). A robot within 0.1 % of it keeps the file's values bit for bit.
+double TimeScale(const ControllerConfig& config, double com_height);
+
+// `config` for a robot of time scale t = TimeScale(config, com_height): each
+// time (s) multiplied by t, each rate (1/s: the momentum and task damping
+// gains, the indicators' d_l and d_k, upright_rate, contact_kd) divided by it,
+// each stiffness (1/s²) divided by t². Lengths are scaled by the robot's own
+// (StepLengths), accelerations (swing_max_acc) and weights are kept, and so is
+// friction_velocity, a property of the joints' friction, not of balance.
+ControllerConfig ScaleTimes(const ControllerConfig& config, double com_height);
 
 // A horizontal force on a body, held for a while.
 struct Push {

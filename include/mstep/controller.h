@@ -81,7 +81,8 @@ struct ControllerTelemetry {
 class Controller {
  public:
   // `config` is what runs: the robot's own gains (RobotModel::
-  // controller_overrides) already applied, as Simulation does.
+  // controller_overrides) already applied, as Simulation does. Its times,
+  // rates and stiffnesses are scaled to the robot's (ScaleTimes) here.
   Controller(const RobotModel& robot, const ControllerConfig& config,
              const ControlOptions& options);
 
