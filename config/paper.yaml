@@ -20,7 +20,7 @@
 # it; 0.8 for a CoM at 0.56 m). Accelerations, weights and friction_velocity
 # are kept.
 
-reference_com_height: 0.87   # m (0: every time and gain used as given, whatever the robot); humanoid56's standing CoM height, 0.8698 m, to the 0.1 % the time scale is rounded to, so its gains are used exactly as searched. Measured (README, "Any humanoid"): the T1 forward 75 N against 60 N, the Berkeley Humanoid 40 N against 25 N
+reference_com_height: 0.87   # m (0: every time and gain used as given, whatever the robot); humanoid56's standing CoM height, 0.8698 m, to the 0.1 % the time scale is rounded to, so its gains are used exactly as searched. Measured (README, "Bring your own humanoid"): the T1 forward 70 N against 60 N, the Berkeley Humanoid 35 N against 25 N, the G1 176 of its 264 sweep pushes against 160; the H1 and the Apollo, near humanoid56 in size, lose a few (180 / 203 against 185 / 208)
 
 momentum:                    # Sec. II, eq. (1)-(2)
   gamma_lp: [40, 40, 40]     # Γ_lp (1/s²): CoM stiffness; ~1 Hz, as in Lee & Goswami's examples
