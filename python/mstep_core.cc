@@ -280,7 +280,12 @@ NB_MODULE(_core, m) {
   m.def("cli_main", &CliMainFromPython);
 
   nb::class_<ControllerConfig>(m, "ControllerConfig")
-      .def("to_yaml", [](const ControllerConfig& c) { return ToYaml(c); });
+      .def("to_yaml", [](const ControllerConfig& c) { return ToYaml(c); })
+      .def("time_scale", &TimeScale, "com_height"_a)
+      .def(
+          "scaled_to_yaml",
+          [](const ControllerConfig& c, double z) { return ToYaml(ScaleTimes(c, z)); },
+          "com_height"_a);
   m.def(
       "load_config",
       [](const std::string& path, const std::vector<std::pair<std::string, std::string>>& o) {

@@ -129,9 +129,23 @@ class ControllerConfig:
         """A copy with dotted keys replaced, e.g. ``{"stepping.alpha": 0.6}``."""
         return ControllerConfig(self._path, {**self._overrides, **values})
 
-    def to_yaml(self) -> str:
-        """The whole config as YAML, every key with its value."""
-        return self._config.to_yaml()
+    def to_yaml(self, robot: "Robot | None" = None) -> str:
+        """The whole config as YAML, every key with its value.
+
+        With ``robot``: the values its controller runs with, each time, rate
+        and stiffness scaled by :meth:`time_scale` (the robot's own gains, in
+        its description's ``controller:``, are not applied here).
+        """
+        if robot is None:
+            return self._config.to_yaml()
+        return self._config.scaled_to_yaml(robot.standing_com_height)
+
+    def time_scale(self, robot: "Robot") -> float:
+        """√(z / reference_com_height) for a robot whose CoM stands z high,
+        rounded to a thousandth: its controller takes each time of the file
+        times this, each rate divided by it, each stiffness by its square
+        (1.0 for humanoid56, or with ``reference_com_height`` 0)."""
+        return self._config.time_scale(robot.standing_com_height)
 
     def __repr__(self) -> str:
         return f"ControllerConfig({str(self.path)!r}, overrides={self._overrides!r})"

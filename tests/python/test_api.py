@@ -381,6 +381,37 @@ def menagerie_robot(name: str) -> mstep.Robot:
         pytest.fail(f"{MENAGERIE}: {e}")
 
 
+def yaml_numbers(text: str) -> dict[str, float]:
+    """The numbers of a config's YAML, by dotted key (the nested maps' keys joined)."""
+    out, path = {}, []
+    for line in text.splitlines():
+        depth = (len(line) - len(line.lstrip())) // 2
+        key, _, value = line.strip().partition(":")
+        path = path[:depth] + [key]
+        try:
+            out[".".join(path)] = float(value)
+        except ValueError:
+            pass
+    return out
+
+
+def test_the_gains_times_are_scaled_to_the_robots_size():
+    config = mstep.load_config()
+    assert config.time_scale(mstep.load_robot()) == 1.0
+    assert config.to_yaml(mstep.load_robot()) == config.to_yaml()
+    op3 = menagerie_robot("robotis_op3")
+    t = config.time_scale(op3)
+    assert t == pytest.approx((op3.standing_com_height / 0.87) ** 0.5, abs=5e-4)
+    assert t < 0.6
+    scaled, plain = (yaml_numbers(text) for text in (config.to_yaml(op3), config.to_yaml()))
+    assert scaled["stepping.max_lift_time"] == pytest.approx(t * plain["stepping.max_lift_time"])
+    assert scaled["tasks.swing_kp"] == pytest.approx(plain["tasks.swing_kp"] / t**2)
+    assert scaled["tasks.swing_kd"] == pytest.approx(plain["tasks.swing_kd"] / t)
+    assert scaled["tasks.swing_max_acc"] == plain["tasks.swing_max_acc"]
+    off = config.with_values({"reference_com_height": 0})
+    assert off.time_scale(op3) == 1.0
+
+
 def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     g1 = menagerie_robot("unitree_g1")
     assert (g1.nv, g1.nu) == (35, 29)
