@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
+#include <vector>
 
 #include "mstep/config.h"
 #include "test_util.h"
@@ -64,24 +66,31 @@ TEST(ControllerConfig, TimesScaleWithTheRobotsPendulum) {
   // A robot whose CoM stands a quarter as high falls twice as fast.
   EXPECT_EQ(TimeScale(c, 0.25 * z_ref), 0.5);
   const ControllerConfig q = ScaleTimes(c, 0.25 * z_ref);
-  EXPECT_DOUBLE_EQ(q.stepping.max_lift_time, 0.5 * c.stepping.max_lift_time);
-  EXPECT_DOUBLE_EQ(q.stepping.max_landing_time, 0.5 * c.stepping.max_landing_time);
-  EXPECT_DOUBLE_EQ(q.stepping.settle_time, 0.5 * c.stepping.settle_time);
-  EXPECT_DOUBLE_EQ(q.stepping.recovery_time, 0.5 * c.stepping.recovery_time);
-  EXPECT_DOUBLE_EQ(q.stepping.loose_foot_time, 0.5 * c.stepping.loose_foot_time);
-  EXPECT_DOUBLE_EQ(q.tasks.joint_limit_time, 0.5 * c.tasks.joint_limit_time);
-  // Rates double, stiffnesses quadruple: a PD loop keeps its damping ratio.
-  EXPECT_DOUBLE_EQ(q.momentum.gamma_ld.x(), 2 * c.momentum.gamma_ld.x());
-  EXPECT_DOUBLE_EQ(q.momentum.gamma_kd.z(), 2 * c.momentum.gamma_kd.z());
-  EXPECT_DOUBLE_EQ(q.momentum.gamma_lp.y(), 4 * c.momentum.gamma_lp.y());
-  EXPECT_DOUBLE_EQ(q.momentum.upright_rate, 2 * c.momentum.upright_rate);
-  EXPECT_DOUBLE_EQ(q.tasks.swing_kp, 4 * c.tasks.swing_kp);
-  EXPECT_DOUBLE_EQ(q.tasks.swing_kd, 2 * c.tasks.swing_kd);
-  EXPECT_DOUBLE_EQ(q.tasks.posture_kp, 4 * c.tasks.posture_kp);
-  EXPECT_DOUBLE_EQ(q.tasks.contact_kd, 2 * c.tasks.contact_kd);
-  EXPECT_DOUBLE_EQ(q.stepping.crossover_swing_kp, 4 * c.stepping.crossover_swing_kp);
-  EXPECT_DOUBLE_EQ(q.stepping.trigger.d_l, 2 * c.stepping.trigger.d_l);
-  EXPECT_DOUBLE_EQ(q.stepping.target.d_k, 2 * c.stepping.target.d_k);
+  // Each (scaled, given) pair: times halve; rates double and stiffnesses
+  // quadruple, so that a PD loop keeps its damping ratio.
+  const auto& s = q.stepping;
+  const auto& k = q.tasks;
+  const auto& m = q.momentum;
+  const std::vector<std::pair<double, double>> times = {
+      {s.max_lift_time, c.stepping.max_lift_time},
+      {s.max_landing_time, c.stepping.max_landing_time},
+      {s.settle_time, c.stepping.settle_time},
+      {s.recovery_time, c.stepping.recovery_time},
+      {s.loose_foot_time, c.stepping.loose_foot_time},
+      {k.joint_limit_time, c.tasks.joint_limit_time}};
+  const std::vector<std::pair<double, double>> rates = {
+      {m.gamma_ld.x(), c.momentum.gamma_ld.x()}, {m.gamma_kd.z(), c.momentum.gamma_kd.z()},
+      {m.upright_rate, c.momentum.upright_rate}, {k.swing_kd, c.tasks.swing_kd},
+      {k.contact_kd, c.tasks.contact_kd},        {s.trigger.d_l, c.stepping.trigger.d_l},
+      {s.target.d_k, c.stepping.target.d_k}};
+  const std::vector<std::pair<double, double>> stiffnesses = {
+      {m.gamma_lp.y(), c.momentum.gamma_lp.y()},
+      {k.swing_kp, c.tasks.swing_kp},
+      {k.posture_kp, c.tasks.posture_kp},
+      {s.crossover_swing_kp, c.stepping.crossover_swing_kp}};
+  for (const auto& [scaled, given] : times) EXPECT_DOUBLE_EQ(scaled, 0.5 * given);
+  for (const auto& [scaled, given] : rates) EXPECT_DOUBLE_EQ(scaled, 2 * given);
+  for (const auto& [scaled, given] : stiffnesses) EXPECT_DOUBLE_EQ(scaled, 4 * given);
   // Kept: accelerations, weights, lengths (scaled elsewhere), friction.
   EXPECT_EQ(q.tasks.swing_max_acc, c.tasks.swing_max_acc);
   EXPECT_EQ(q.tasks.swing_foot_weight, c.tasks.swing_foot_weight);
