@@ -57,6 +57,8 @@ struct MomentumOutputs {
 // but the configuration is scratch, sized at construction.
 class MomentumController {
  public:
+  // `config` as it runs: Controller passes its own, with the times scaled to
+  // the robot (ScaleTimes); used on its own, scale it first.
   MomentumController(const RobotModel& robot, const ControllerConfig& config);
 
   // Runs the three stages; on failure fills ctrl with a joint-space PD hold
