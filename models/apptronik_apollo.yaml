@@ -12,7 +12,10 @@ timestep: 0.002
 # Gains of its own, on top of any gains file: while stepping, the CoM held at the height of
 # straight legs reaching across the stride (the paper holds the current height), not lowered to
 # 0.85 of the leg's length; and its joints' friction (frictionloss up to 21 N m) compensated in the
-# torques, without which a joint the plan moves slowly stays stuck (README, "Bring your own humanoid").
+# torques, without which a joint the plan moves slowly stays stuck; and the H1's and T1's landing
+# depth, with which a landing on its straight support leg comes down at once instead of hovering
+# (README, "Bring your own humanoid").
 controller:
   stepping.leg_use: 1.0
   tasks.friction_velocity: 0.05
+  stepping.landing_depth: 0.094

@@ -482,18 +482,21 @@ TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
 TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
   // Its description holds the CoM, while stepping, at the height straight
   // legs reach across the stride (leg_use 1, as the paper holds the current
-  // height), and compensates its joints' friction: 120 N for 0.5 s on 80.9 kg
-  // (Δv 0.74 m/s) is then recovered with steps forward; without those gains
-  // (lowered to 0.85 of the legs, friction left out), or without stepping, it
-  // falls. (Postural balance alone recovers 90 N, its trunk pitched 1.5 rad
-  // on the way. 110 N is lost, from each start time: the forward edge of this robot
-  // moves with small changes, see the README.)
+  // height), compensates its joints' friction, and aims its landings below
+  // the support sole (landing_depth, as the H1 and the T1): 150 N for 0.5 s
+  // on 80.9 kg (Δv 0.93 m/s) is then recovered with steps forward. Without
+  // the landing depth the first landing, on a straight support leg, comes
+  // down too slowly and the robot falls; so it does without any of its
+  // gains, or without stepping. (Postural balance alone recovers 90 N.)
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("apptronik_apollo", 120);
+  Scenario s = MenageriePush("apptronik_apollo", 150);
   const RunSummary with = Simulation(s).Run();
   EXPECT_TRUE(with.recovered) << with.fall_reason;
   ASSERT_GE(with.steps.size(), 1u);
-  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.05);
+  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.3);
+  Scenario shallow = s;
+  shallow.gains = {{"stepping.landing_depth", "0"}};
+  EXPECT_TRUE(Simulation(shallow).Run().fell);
   Scenario plain = s;
   plain.robot = WithoutOwnGains(s.robot, "apollo_plain");
   EXPECT_TRUE(Simulation(plain).Run().fell);
