@@ -479,7 +479,7 @@ TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
   }
 }
 
-TEST(Stepping, ApptronikApolloStepsForwardHoldingItsHeight) {
+TEST(Stepping, ApptronikApolloStepsForwardWithItsOwnGains) {
   // Its description holds the CoM, while stepping, at the height straight
   // legs reach across the stride (leg_use 1, as the paper holds the current
   // height), compensates its joints' friction, and aims its landings below
