@@ -80,6 +80,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("landing_depth", &c->landing_depth, Bound::kNonNegative);
   a->Visit("land_on_ground", &c->land_on_ground);
   a->Visit("leg_use", &c->leg_use, Bound::kUnit);
+  a->Visit("lift_unloading", &c->lift_unloading, Bound::kUnit);
   a->Visit("l0", &c->l0, Bound::kNonNegative);
   a->Visit("ld", &c->ld, Bound::kNonNegative);
   a->Visit("swing_clearance", &c->swing_clearance, Bound::kNonNegative);

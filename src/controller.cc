@@ -217,6 +217,12 @@ void Controller::SteppingInputs(const RobotState& s) {
   }
   telemetry_.r_Gd = r_Gd;
   in.ldot_d = DesiredLinearMomentumRate(config_.momentum, robot_.mass, r_Gd, s, l_d);
+  // Until the landing, the lower stepping height is approached no faster than
+  // the support leg stays loaded: asked for at once, it plans the support
+  // force down to half the weight, and a swing sole lifting from a falling
+  // hip barely rises before the lift times out.
+  if (phase_ != Phase::kLanding && c.lift_unloading < 1.0)
+    in.ldot_d.z() = std::max(in.ldot_d.z(), -c.lift_unloading * robot_.mass * gravity_);
 }
 
 // A foot meant to support that has lost the ground carries no force: it is

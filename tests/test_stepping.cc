@@ -455,6 +455,29 @@ TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
   EXPECT_TRUE(Simulation(s).Run().fell);
 }
 
+TEST(Stepping, BoosterT1sFirstStepRisesWhenItsSupportLegStaysLoaded) {
+  // 80 N forward for 0.5 s on 31.6 kg (Δv 1.27 m/s). As the step begins, the
+  // CoM height for the stride is asked for at once: the planned support force
+  // falls to under half the weight, the sole lifting from a falling hip rises
+  // 9 mm before the lift times out, and the first step is 1 cm long; the
+  // steps after it stay short and the robot falls. With lift_unloading 0.1
+  // (off in the shipped gains and the T1's own) the support leg carries at
+  // least 0.9 m g until the landing: the first step is a real one, and the
+  // push is recovered.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("booster_t1", 80);
+  EXPECT_EQ(Simulation(s).config().stepping.lift_unloading, 1.0);
+  const RunSummary unloaded = Simulation(s).Run();
+  EXPECT_TRUE(unloaded.fell);
+  ASSERT_GE(unloaded.steps.size(), 1u);
+  EXPECT_LT(unloaded.steps[0].length, 0.03);
+  s.gains = {{"stepping.lift_unloading", "0.1"}};
+  const RunSummary loaded = Simulation(s).Run();
+  EXPECT_TRUE(loaded.recovered) << loaded.fall_reason;
+  ASSERT_GE(loaded.steps.size(), 1u);
+  EXPECT_GT(loaded.steps[0].land_pos.x(), loaded.steps[0].lift_pos.x() + 0.2);
+}
+
 TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
   // Apptronik Apollo (81 kg) with the gains file alone: its CoM asked down
   // 0.15 m as a step begins, it lifts its foot slowly. Pushed forward, the

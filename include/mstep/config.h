@@ -131,6 +131,9 @@ struct SteppingConfig {
   // Landing: L at least reaches s_des, and the foot meets the ground under s_proj.
   bool land_on_ground = true;
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to
+  // Before the landing, the CoM height target takes at most this much of the
+  // weight off the support leg (× m g; 1: no limit).
+  double lift_unloading = 1.0;
   double l0 = 1.33;                   // collision avoidance: half base of the triangle (× w)
   double ld = 0.96;                   // collision avoidance: height of the triangle (× L_leg)
   // The swing sole keeps this clear of the support sole and shank (× sole length; 0: off).
