@@ -36,6 +36,7 @@ constexpr const char* kMenagerieWheelDir =
 // A geom's lowest points: those within this of its lowest (m). The sole:
 // the geoms whose lowest point is within kSoleDepth of the foot's lowest.
 constexpr double kGeomFlat = 0.001;
+constexpr double kNearlyLevel = 0.035;  // rad (2°)
 constexpr double kSoleDepth = 0.003;
 // A standing pose puts the soles this far into the floor (m), so that the
 // contacts exist from the first step.
@@ -510,11 +511,21 @@ void SetCorners(FootModel* f) {
 }
 
 // The sole from the foot bodies' geoms that collide with the floor, in the
-// pose of d: the rectangle of the sole frame (S, world axes) bounding their
-// lowest points, at the height of the lowest. Boxes, capsules, spheres,
+// pose of d: the rectangle of the sole frame S bounding their lowest points,
+// at the height of the lowest. S is `upright` (facing as the pelvis), or the
+// foot's own frame if that is within 2° of it. Boxes, capsules, spheres,
 // cylinders, and meshes by their bounding box, in any frame.
-void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
+void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upright,
                    const std::string& file, const std::string& key, FootModel* f) {
+  // A foot frame within 2° of upright (a foot a little off level in the
+  // model's pose, as dm_control's humanoid's in qpos0) is the sole's frame:
+  // its geoms, level in it, then have all their lowest points on the sole.
+  const Eigen::Matrix3d R_foot = BodyRotation(d, f->body);
+  const Eigen::Matrix3d off = R_foot.transpose() * upright;
+  const double off_angle = std::acos(std::clamp(0.5 * (off.trace() - 1.0), -1.0, 1.0));
+  const Eigen::Matrix3d S =
+      (off - Eigen::Matrix3d::Identity()).norm() >= 1e-6 && off_angle < kNearlyLevel ? R_foot
+                                                                                     : upright;
   std::vector<int> floors;
   for (int g = 0; g < m->ngeom; ++g)
     if (m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE) floors.push_back(g);
@@ -630,7 +641,6 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& S,
                             "sole_size",
                             names, f->length, f->width));
   const Eigen::Vector3d center_s(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), low);
-  const Eigen::Matrix3d R_foot = BodyRotation(d, f->body);
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
   // A foot frame aligned with the sole up to rounding (rotations in the MJCF

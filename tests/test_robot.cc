@@ -481,6 +481,35 @@ TEST(SoleFromGeoms, RotatedFootFrame) {
   }
 }
 
+TEST(SoleFromGeoms, AFootADegreeOffLevelInTheModelsPose) {
+  // As dm_control's humanoid in qpos0: each foot body pitched 1° (toes down),
+  // its two capsules level in it. Measured level in the world, to the
+  // millimetre, only the toes' ends would be lowest (the heels are 3.5 mm
+  // up): no sole. The foot's own frame, within 2° of upright, is the sole's.
+  const double half = 0.5 * M_PI / 180.0;
+  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+  Biped b{"<frame quat='" + q + "'>" + std::string(kCapsuleFoot) + "</frame>"};
+  b.foot_quat = q;
+  const RobotModel robot = LoadRobot(WriteBiped("pitched_foot", b));
+  ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "pitched 1 degree");
+  for (const FootModel& f : robot.feet) EXPECT_TRUE(f.sole_rotation.isIdentity(1e-12));
+  // Pitched 3°, the foot is not taken as level, and the error says why.
+  const double half3 = 1.5 * M_PI / 180.0;
+  const std::string q3 = fmt::format("{} 0 {} 0", std::cos(half3), std::sin(half3));
+  Biped b3{"<frame quat='" + q3 + "'>" + std::string(kCapsuleFoot) + "</frame>"};
+  b3.foot_quat = q3;
+  const std::string path3 = WriteBiped("pitched_foot_3", b3);
+  try {
+    LoadRobot(path3);
+    ADD_FAILURE() << "loaded a foot pitched 3 degrees";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path3 + ": feet.left: the lowest points"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("is the foot flat"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SoleFromGeoms, FootOfTwoBodies) {
   // A heel box on the foot body, a toe box on a toe body in front of it.
   Biped b{"<geom type='box' pos='0 0 -0.05' size='0.08 0.04 0.02' mass='0.4'/>",
