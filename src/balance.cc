@@ -107,8 +107,14 @@ Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState
   Eigen::Vector3d k_d = Eigen::Vector3d::Zero();
   if (g.upright_rate <= 0) return k_d;
   // k = A q̇, with q̇ the upper body's joints moving toward their default pose.
+  // Not a waist's (a pelvis above it, as dm_control's humanoid's torso): with
+  // the pelvis held, turning it back swings the legs, and with the legs held
+  // it turns the trunk toward the body the legs hang from, which nothing holds
+  // upright. The pelvis's own upright term turns the trunk; the pose task
+  // holds the waist.
   for (int j : robot.upper_body_dofs)
-    k_d += s.A.col(j).tail<3>() * (g.upright_rate * s.pose_error[j]);
+    if (!std::binary_search(robot.waist_dofs.begin(), robot.waist_dofs.end(), j))
+      k_d += s.A.col(j).tail<3>() * (g.upright_rate * s.pose_error[j]);
   return k_d;
 }
 

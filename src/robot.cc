@@ -995,6 +995,16 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
       while (r > 0 && r != robot.pelvis) r = m->body_parentid[r];
       if (r == robot.pelvis && !leg[b]) robot.upper_bodies.push_back(b);
     }
+    // The waist: the joints from the body the legs hang from up to the pelvis.
+    const int branch =
+        m->body_parentid[HipBody(m, robot.feet[0].body, robot.feet[1].body, robot.pelvis)];
+    for (int b = branch; b > 0 && b != robot.pelvis; b = m->body_parentid[b])
+      for (int dof = m->body_dofadr[b]; dof >= 0 && dof < m->body_dofadr[b] + m->body_dofnum[b];
+           ++dof)
+        if (std::find(robot.upper_body_dofs.begin(), robot.upper_body_dofs.end(), dof) !=
+            robot.upper_body_dofs.end())
+          robot.waist_dofs.push_back(dof);
+    std::sort(robot.waist_dofs.begin(), robot.waist_dofs.end());
     Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * robot.pelvis);
     robot.pelvis_up = R.transpose() * Eigen::Vector3d::UnitZ();
   }

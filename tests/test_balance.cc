@@ -176,5 +176,64 @@ TEST(PosturalBalance, ThePelvisUprightMomentumTurnsThePelvisBack) {
   EXPECT_EQ(PelvisUprightAngularMomentum(robot, s, g), Eigen::Vector3d::Zero());
 }
 
+TEST(PosturalBalance, AWaistBelowThePelvisIsNotTurnedBackByMomentum) {
+  // The Booster T1's free joint carries its trunk; its Waist joint turns the
+  // legs below it. Its column of A is the momentum of the legs swinging under
+  // a trunk held still, not of the upper body turning back over the feet
+  // (MuJoCo's subtree momentum of the waist moving with the feet held): the
+  // two point opposite ways. The upright momentum leaves the waist out, and
+  // keeps the other upper-body joints.
+  if (MenagerieDir().empty()) {
+    GTEST_FAIL() << "MuJoCo Menagerie's models are not installed: pip install "
+                    "'mstep[menagerie]' (scripts/setup.sh does)";
+  }
+  const RobotModel robot = LoadRobot(MSTEP_SOURCE_DIR "/models/booster_t1.yaml");
+  ASSERT_EQ(robot.waist_dofs.size(), 1u);
+  const int waist = robot.waist_dofs[0];
+  const mjModel* m = robot.m();
+  MomentumGains g;
+  g.upright_rate = 2.0;
+  RobotStateWorkspace ws(robot);
+  MjDataPtr d(mj_makeData(m));
+  // The upright momentum with one joint turned 0.2 rad from the pose.
+  auto upright_with = [&](int dof, RobotState* s) {
+    for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+    for (int i = 0; i < m->nv; ++i) d->qvel[i] = 0;
+    if (dof >= 0) d->qpos[m->jnt_qposadr[m->dof_jntid[dof]]] += 0.2;
+    mj_forward(m, d.get());
+    ComputeRobotState(robot, d.get(), &ws, s);
+    return UprightAngularMomentum(robot, *s, g);
+  };
+  RobotState s(robot.nv());
+  const Eigen::Vector3d at_pose = upright_with(-1, &s);
+  EXPECT_EQ(upright_with(waist, &s), at_pose);
+  const int shoulder = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "Left_Shoulder_Pitch")];
+  ASSERT_GE(shoulder, 0);
+  RobotState s_arm(robot.nv());
+  EXPECT_GT((upright_with(shoulder, &s_arm) - at_pose).norm(), 1e-5);
+
+  // The waist going back at upright_rate × its error, the root moving so that
+  // the feet keep still.
+  upright_with(waist, &s);
+  const double waist_rate = g.upright_rate * s.pose_error[waist];
+  ASSERT_NEAR(waist_rate, -0.4, 1e-9);
+  RowMatrixXd jac(6, m->nv);
+  mj_jacBody(m, d.get(), jac.data(), jac.data() + 3 * m->nv, robot.feet[0].body);
+  const Eigen::Matrix<double, 6, 6> J_root = jac.leftCols<6>();
+  Eigen::VectorXd qvel = Eigen::VectorXd::Zero(m->nv);
+  qvel.head<6>() = J_root.fullPivLu().solve(-jac.col(waist) * waist_rate);
+  qvel[waist] = waist_rate;
+  for (int i = 0; i < m->nv; ++i) d->qvel[i] = qvel[i];
+  mj_forward(m, d.get());
+  mj_subtreeVel(m, d.get());
+  for (int side = 0; side < 2; ++side) {
+    mj_jacBody(m, d.get(), jac.data(), jac.data() + 3 * m->nv, robot.feet[side].body);
+    EXPECT_LT((jac * qvel).norm(), 1e-9) << "foot " << side << " moves";
+  }
+  const Eigen::Vector3d feet_held(d->subtree_angmom + 3 * robot.pelvis);
+  const Eigen::Vector3d column = s.A.col(waist).tail<3>() * waist_rate;
+  EXPECT_LT(column.dot(feet_held), 0) << column.transpose() << " against " << feet_held.transpose();
+}
+
 }  // namespace
 }  // namespace mstep

@@ -155,6 +155,7 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
        {"nv: 29  nu: 23", "pelvis: Trunk (free joint)",
         "left foot: left_foot_link, sole 0.223 x 0.100 m", "converted to torque motors: 23",
         "Left_Ankle_Pitch: position servo -> motor, ±20 N m",
+        "waist: Waist (between the pelvis and the legs: the upper body turns on it)",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094"}},
       {"apptronik_apollo",
        {"nv: 38  nu: 32", "timestep: 0.002 s", "left foot: l_foot_link, sole 0.200 x 0.085 m",

@@ -437,8 +437,9 @@ TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
   // pitch: its CoP reaches 6.4 cm ahead of the ankle in single support, on a
   // 22 cm sole). 70 N for 0.5 s from 1.17 s is Δv 1.11 m/s. With the H1's
   // landing_depth it steps forward twice and comes to rest; without that
-  // gain its landings come late, it takes many steps and falls; without
-  // stepping it falls.
+  // gain its steps stay short (0.34 m at most), and it runs on for eight
+  // steps (it fell so before its waist was left out of the upright momentum);
+  // without stepping it falls.
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
   Scenario s = MenageriePush("booster_t1", 70);
   s.pushes[0].time = 1.17;
@@ -450,7 +451,8 @@ TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
   Scenario plain = s;
   plain.robot = WithoutOwnGains(s.robot, "t1");
   EXPECT_EQ(Simulation(plain).config().stepping.landing_depth, 0.0);
-  EXPECT_TRUE(Simulation(plain).Run().fell);
+  const RunSummary shallow = Simulation(plain).Run();
+  EXPECT_TRUE(shallow.fell || shallow.steps.size() >= 6u) << shallow.steps.size() << " steps";
   s.options.stepping = false;
   EXPECT_TRUE(Simulation(s).Run().fell);
 }
