@@ -261,6 +261,12 @@ class Robot:
         return list(self._core.unactuated_joints)
 
     @property
+    def waist_joints(self) -> list[str]:
+        """Upper-body joints between the pelvis and the legs (a pelvis above a waist):
+        held by the pose task, left out of the upright angular momentum."""
+        return list(self._core.waist_joints)
+
+    @property
     def mass(self) -> float:
         return self._core.mass
 

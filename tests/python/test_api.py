@@ -424,6 +424,7 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert len(g1.converted_actuators) == 29
     assert "left_knee_joint: position servo -> motor, ±139 N m" in g1.converted_actuators
     assert g1.unactuated_joints == []
+    assert g1.waist_joints == []  # its pelvis carries the waist above it
     assert g1.default_pose_source.startswith("computed")
     assert g1.hip_width == pytest.approx(0.1289, abs=1e-3)
     # The model mstep runs: torque motors at the joints' effort limits, a floor.
@@ -435,6 +436,8 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     h1 = menagerie_robot("unitree_h1")
     assert (h1.nv, h1.nu, h1.converted_actuators) == (25, 19, [])
     assert h1.feet[1].sole_source.startswith("from the lowest points of 3 geoms of right_ankle_link")
+    # The T1's free joint carries its trunk, above the Waist the legs hang from.
+    assert menagerie_robot("booster_t1").waist_joints == ["Waist"]
 
 
 def test_a_menagerie_robot_in_a_users_loop_is_bit_for_bit_mstep_run():
