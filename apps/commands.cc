@@ -1,6 +1,7 @@
 #include "commands.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -103,12 +104,9 @@ std::string DescribeRobotModel(const RobotModel& robot) {
   }
   out += fmt::format("upper body: {} ({} dofs)\n", upper.empty() ? "none" : upper,
                      robot.upper_body_dofs.size());
-  if (!robot.waist_dofs.empty()) {
-    std::string waist;
-    for (int dof : robot.waist_dofs) waist += (waist.empty() ? "" : ", ") + dof_joint(dof);
+  if (!robot.waist_joints.empty())
     out += fmt::format("waist: {} (between the pelvis and the legs: the upper body turns on it)\n",
-                       waist);
-  }
+                       fmt::join(robot.waist_joints, ", "));
   double lo = 1e300, hi = 0;
   for (int j = 6; j < robot.nv(); ++j) {
     if (robot.torque_limit[j] == 0) continue;

@@ -348,16 +348,7 @@ NB_MODULE(_core, m) {
       .def_prop_ro("default_pose_source", [](const RobotModel& r) { return r.default_pose_source; })
       .def_prop_ro("converted_actuators", [](const RobotModel& r) { return r.converted_actuators; })
       .def_prop_ro("unactuated_joints", [](const RobotModel& r) { return r.unactuated_joints; })
-      .def_prop_ro("waist_joints",
-                   [](const RobotModel& r) {
-                     std::vector<std::string> names;
-                     for (int dof : r.waist_dofs) {
-                       const char* n = mj_id2name(r.m(), mjOBJ_JOINT, r.m()->dof_jntid[dof]);
-                       const std::string name = n ? n : "#" + std::to_string(r.m()->dof_jntid[dof]);
-                       if (names.empty() || names.back() != name) names.push_back(name);
-                     }
-                     return names;
-                   })
+      .def_prop_ro("waist_joints", [](const RobotModel& r) { return r.waist_joints; })
       .def_prop_ro("floor_added", [](const RobotModel& r) { return r.floor_added; })
       .def_prop_ro("pelvis", [](const RobotModel& r) {
         return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis));

@@ -523,9 +523,10 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   const Eigen::Matrix3d R_foot = BodyRotation(d, f->body);
   const Eigen::Matrix3d off = R_foot.transpose() * upright;
   const double off_angle = std::acos(std::clamp(0.5 * (off.trace() - 1.0), -1.0, 1.0));
-  const Eigen::Matrix3d S =
-      (off - Eigen::Matrix3d::Identity()).norm() >= 1e-6 && off_angle < kNearlyLevel ? R_foot
-                                                                                     : upright;
+  // Aligned up to rounding (rotations in the MJCF that cancel): upright, as is.
+  const bool aligned = (off - Eigen::Matrix3d::Identity()).norm() < 1e-6;
+  const bool nearly_level = !aligned && off_angle < kNearlyLevel;
+  const Eigen::Matrix3d S = nearly_level ? R_foot : upright;
   std::vector<int> floors;
   for (int g = 0; g < m->ngeom; ++g)
     if (m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE) floors.push_back(g);
@@ -643,10 +644,8 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   const Eigen::Vector3d center_s(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), low);
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
-  // A foot frame aligned with the sole up to rounding (rotations in the MJCF
-  // that cancel) is taken as aligned.
-  if ((f->sole_rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6)
-    f->sole_rotation.setIdentity();
+  // A foot frame aligned with the sole, up to rounding or as its frame, is.
+  if (aligned || nearly_level) f->sole_rotation.setIdentity();
   std::string bodies;
   for (int b : f->bodies) bodies += (bodies.empty() ? "" : ", ") + Name(m, mjOBJ_BODY, b);
   f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}", used,
@@ -999,12 +998,18 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     const int branch =
         m->body_parentid[HipBody(m, robot.feet[0].body, robot.feet[1].body, robot.pelvis)];
     for (int b = branch; b > 0 && b != robot.pelvis; b = m->body_parentid[b])
-      for (int dof = m->body_dofadr[b]; dof >= 0 && dof < m->body_dofadr[b] + m->body_dofnum[b];
-           ++dof)
+      for (int k = 0; k < m->body_dofnum[b]; ++k) {
+        const int dof = m->body_dofadr[b] + k;
         if (std::find(robot.upper_body_dofs.begin(), robot.upper_body_dofs.end(), dof) !=
             robot.upper_body_dofs.end())
           robot.waist_dofs.push_back(dof);
+      }
     std::sort(robot.waist_dofs.begin(), robot.waist_dofs.end());
+    for (int dof : robot.waist_dofs) {
+      const std::string name = Name(m, mjOBJ_JOINT, m->dof_jntid[dof]);
+      if (robot.waist_joints.empty() || robot.waist_joints.back() != name)
+        robot.waist_joints.push_back(name);
+    }
     Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * robot.pelvis);
     robot.pelvis_up = R.transpose() * Eigen::Vector3d::UnitZ();
   }

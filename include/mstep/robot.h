@@ -87,8 +87,10 @@ struct RobotModel {
   std::vector<int> upper_body_dofs;   // dof indices of the upper body joints
   // Those of them between the pelvis and the legs (a pelvis body above a
   // waist, as dm_control's humanoid's torso or the T1's trunk): turned with
-  // the pelvis held, they move the legs, not the upper body. Sorted.
+  // the pelvis held, they move the legs, not the upper body. Sorted; their
+  // joints' names in waist_joints.
   std::vector<int> waist_dofs;
+  std::vector<std::string> waist_joints;
   // The pelvis and every body above it: the robot's bodies outside the legs.
   std::vector<int> upper_bodies;
   // The pelvis frame's axis that points up in the standing pose (its z when
