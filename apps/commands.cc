@@ -121,6 +121,11 @@ std::string DescribeRobotModel(const RobotModel& robot) {
   }
   for (const std::string& j : robot.unactuated_joints)
     out += fmt::format("warning: joint {} has no actuator (on some dof): it stays passive\n", j);
+  for (const std::string& e : robot.equality_constraints)
+    out += fmt::format(
+        "warning: equality constraint {} acts on the robot: MuJoCo enforces it, the controller "
+        "plans without it (as a tree)\n",
+        e);
   return out;
 }
 

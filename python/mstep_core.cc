@@ -349,6 +349,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("converted_actuators", [](const RobotModel& r) { return r.converted_actuators; })
       .def_prop_ro("unactuated_joints", [](const RobotModel& r) { return r.unactuated_joints; })
       .def_prop_ro("waist_joints", [](const RobotModel& r) { return r.waist_joints; })
+      .def_prop_ro("equality_constraints",
+                   [](const RobotModel& r) { return r.equality_constraints; })
       .def_prop_ro("floor_added", [](const RobotModel& r) { return r.floor_added; })
       .def_prop_ro("pelvis", [](const RobotModel& r) {
         return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis));

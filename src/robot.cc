@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -120,6 +121,59 @@ std::string OneLine(std::string text) {
 std::string Name(const mjModel* m, int type, int id) {
   const char* n = mj_id2name(m, type, id);
   return n && *n ? std::string(n) : "#" + std::to_string(id);
+}
+
+// The equality constraints active in the model's initial state that act on
+// the robot (a body, joint or tendon of the tree under the pelvis), as
+// "NAME (TYPE: OBJECT, OBJECT)".
+std::vector<std::string> RobotEqualities(const mjModel* m, int pelvis) {
+  auto on_robot = [&](int body) { return body >= 0 && m->body_rootid[body] == pelvis; };
+  auto tendon_on_robot = [&](int t) {
+    for (int w = m->tendon_adr[t]; w < m->tendon_adr[t] + m->tendon_num[t]; ++w) {
+      const int id = m->wrap_objid[w];
+      if ((m->wrap_type[w] == mjWRAP_JOINT && on_robot(m->jnt_bodyid[id])) ||
+          (m->wrap_type[w] == mjWRAP_SITE && on_robot(m->site_bodyid[id])))
+        return true;
+    }
+    return false;
+  };
+  std::vector<std::string> out;
+  for (int e = 0; e < m->neq; ++e) {
+    if (!m->eq_active0[e]) continue;
+    const int ids[2] = {m->eq_obj1id[e], m->eq_obj2id[e]};
+    std::vector<std::string> names;
+    bool robot = false;
+    const char* type = "";
+    for (int id : ids) {
+      if (id < 0) continue;
+      switch (m->eq_type[e]) {
+        case mjEQ_CONNECT:
+        case mjEQ_WELD: {
+          type = m->eq_type[e] == mjEQ_CONNECT ? "connect" : "weld";
+          const bool site = m->eq_objtype[e] == mjOBJ_SITE;
+          robot |= on_robot(site ? m->site_bodyid[id] : id);
+          names.push_back(Name(m, site ? mjOBJ_SITE : mjOBJ_BODY, id));
+          break;
+        }
+        case mjEQ_JOINT:
+          type = "joint";
+          robot |= on_robot(m->jnt_bodyid[id]);
+          names.push_back(Name(m, mjOBJ_JOINT, id));
+          break;
+        case mjEQ_TENDON:
+          type = "tendon";
+          robot |= tendon_on_robot(id);
+          names.push_back(Name(m, mjOBJ_TENDON, id));
+          break;
+        default:
+          break;
+      }
+    }
+    if (robot)
+      out.push_back(
+          fmt::format("{} ({}: {})", Name(m, mjOBJ_EQUALITY, e), type, fmt::join(names, ", ")));
+  }
+  return out;
 }
 
 // What the loader changed in the MJCF, in memory.
@@ -1090,6 +1144,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     for (int k = 0; k < n; ++k) driven &= robot.torque_limit[dof + k] != 0;
     if (!driven) robot.unactuated_joints.push_back(Name(m, mjOBJ_JOINT, j));
   }
+  robot.equality_constraints = RobotEqualities(m, robot.pelvis);
   return robot;
 }
 

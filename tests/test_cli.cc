@@ -230,6 +230,48 @@ TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {
   EXPECT_EQ(r.out.find("warning: joint chest"), std::string::npos) << r.out;
 }
 
+TEST(Cli, CheckWarnsOfEqualityConstraintsOnTheRobot) {
+  // humanoid56 with its elbows coupled and its hands joined (closed loops the
+  // controller does not plan for), a weld switched off, and a box welded to
+  // the world beside it: only the two on the robot are reported.
+  const std::string dir = Temp("equality");
+  std::filesystem::create_directories(dir);
+  std::string xml = Read(MSTEP_SOURCE_DIR "/models/humanoid56.xml");
+  const std::size_t world_end = xml.rfind("</worldbody>");
+  ASSERT_NE(world_end, std::string::npos);
+  xml.insert(world_end,
+             "<body name=\"post\" pos=\"2 0 0.5\"><freejoint/>"
+             "<geom type=\"box\" size=\"0.1 0.1 0.1\" mass=\"1\"/></body>");
+  xml.insert(xml.rfind("</mujoco>"),
+             "<equality><joint name=\"elbows\" joint1=\"elbow_left\" joint2=\"elbow_right\"/>"
+             "<connect name=\"hands\" body1=\"hand_left\" body2=\"hand_right\" "
+             "anchor=\"0 0 0\"/>"
+             "<weld name=\"pinned\" body1=\"pelvis\" active=\"false\"/>"
+             "<weld name=\"post_fixed\" body1=\"post\"/></equality>");
+  std::ofstream(dir + "/robot.xml") << xml;
+  std::string desc = Read(MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
+  desc.replace(desc.find("humanoid56.xml"), 14, "robot.xml");
+  std::ofstream(dir + "/robot.yaml") << desc;
+  const mstep::test::CliResult r = RunCli("check " + dir + "/robot.yaml");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string tail =
+      " acts on the robot: MuJoCo enforces it, the controller plans without it (as a tree)\n";
+  EXPECT_NE(
+      r.out.find("warning: equality constraint elbows (joint: elbow_left, elbow_right)" + tail),
+      std::string::npos)
+      << r.out;
+  EXPECT_NE(
+      r.out.find("warning: equality constraint hands (connect: hand_left, hand_right)" + tail),
+      std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("pinned"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("post_fixed"), std::string::npos) << r.out;
+  // The shipped robot has none.
+  const mstep::test::CliResult plain = RunCli("check " MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_EQ(plain.out.find("equality"), std::string::npos) << plain.out;
+}
+
 TEST(Cli, StandPoseWritesAKeyframeOrAFileTheDescriptionNames) {
   const std::string h1 = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
   const mstep::test::CliResult xml = RunCli("stand-pose " + h1);

@@ -116,6 +116,10 @@ struct RobotModel {
   // Actuators replaced by torque motors, as "name: position servo -> motor, ±88 N m".
   std::vector<std::string> converted_actuators;
   std::vector<std::string> unactuated_joints;  // robot joints no actuator drives (passive)
+  // Equality constraints on the robot (closed loops, coupled joints), as
+  // "NAME (TYPE: OBJECTS)": MuJoCo enforces them; the controller plans the
+  // robot as a tree without them.
+  std::vector<std::string> equality_constraints;
   bool floor_added = false;                    // the MJCF had no ground plane; one was added
 
   const mjModel* m() const { return model.get(); }

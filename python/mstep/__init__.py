@@ -267,6 +267,12 @@ class Robot:
         return list(self._core.waist_joints)
 
     @property
+    def equality_constraints(self) -> list[str]:
+        """Equality constraints on the robot, as "NAME (TYPE: OBJECTS)": MuJoCo enforces them,
+        the controller plans without them."""
+        return list(self._core.equality_constraints)
+
+    @property
     def mass(self) -> float:
         return self._core.mass
 

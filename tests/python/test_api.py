@@ -440,6 +440,20 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert menagerie_robot("booster_t1").waist_joints == ["Waist"]
 
 
+def test_equality_constraints_on_the_robot_are_reported(tmp_path):
+    # humanoid56's elbows coupled: MuJoCo enforces it, the controller plans without it.
+    xml = (ROOT / "models" / "humanoid56.xml").read_text()
+    at = xml.rindex("</mujoco>")
+    xml = (xml[:at] + '<equality><joint name="elbows" joint1="elbow_left" joint2="elbow_right"/>'
+           '<weld name="pinned" body1="pelvis" active="false"/></equality>' + xml[at:])
+    (tmp_path / "robot.xml").write_text(xml)
+    desc = (ROOT / "models" / "humanoid56.yaml").read_text().replace("humanoid56.xml", "robot.xml")
+    (tmp_path / "robot.yaml").write_text(desc)
+    robot = mstep.load_robot(tmp_path / "robot.yaml")
+    assert robot.equality_constraints == ["elbows (joint: elbow_left, elbow_right)"]
+    assert mstep.load_robot().equality_constraints == []
+
+
 def test_a_menagerie_robot_in_a_users_loop_is_bit_for_bit_mstep_run():
     path = ROOT / "models" / "unitree_g1.yaml"
     model = menagerie_robot("unitree_g1").make_model()
