@@ -174,6 +174,18 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "left foot: l_ank_roll_link, sole 0.127 x 0.078 m",
         "sole from the lowest points of 2 geoms of l_ank_roll_link", "knee: l_knee",
         "converted to torque motors: 20", "time scale (paper.yaml): 0.559 (standing CoM 0.272 m"}},
+      // MuJoCo Playground's feet-only variants, from the same package.
+      {"playground_g1",
+       {"/mujoco_playground/_src/locomotion/g1/xmls/scene_mjx_feetonly_flat_terrain.xml\n",
+        "nv: 35  nu: 29", "left foot: left_ankle_roll_link, sole 0.180 x 0.060 m",
+        "sole from the lowest points of 1 geom of left_ankle_roll_link: left_foot\n",
+        "converted to torque motors: 29"}},
+      {"playground_h1",
+       {"/mujoco_playground/_src/locomotion/h1/xmls/scene_mjx_feetonly.xml\n", "timestep: 0.004 s",
+        "sole from the lowest points of 3 geoms of left_ankle_link: left_foot1, left_foot2, "
+        "left_foot3",
+        "converted to torque motors: 19",
+        "gain of its own (the description's controller:): tasks.momentum_weight 300"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =

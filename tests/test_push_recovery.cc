@@ -63,7 +63,9 @@ INSTANTIATE_TEST_SUITE_P(Menagerie, MenagerieStanding,
                                            MenagerieRobot{"t1", "booster_t1"},
                                            MenagerieRobot{"apollo", "apptronik_apollo"},
                                            MenagerieRobot{"berkeley", "berkeley_humanoid"},
-                                           MenagerieRobot{"op3", "robotis_op3"}),
+                                           MenagerieRobot{"op3", "robotis_op3"},
+                                           MenagerieRobot{"playground_g1", "playground_g1"},
+                                           MenagerieRobot{"playground_h1", "playground_h1"}),
                          [](const ::testing::TestParamInfo<MenagerieRobot>& info) {
                            return std::string(info.param.scenario);
                          });
