@@ -361,6 +361,21 @@ TEST(Stepping, PlaygroundG1RecoversAForwardPushThatPosturalBalanceCannot) {
   EXPECT_TRUE(without.fell);
 }
 
+TEST(Stepping, PlaygroundH1RecoversAForwardPushThatPosturalBalanceCannot) {
+  // The H1 as MuJoCo Playground trains it (feet-only collisions, a 4 ms step),
+  // with the H1's own gains in its description: 110 N for 0.5 s forward, Δv
+  // 1.07 m/s, is recovered with steps and not without them.
+  ASSERT_FALSE(PlaygroundDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("playground_h1", 110);
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  ASSERT_GE(with.steps.size(), 1u);
+  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.1);  // a step forward
+  s.options.stepping = false;
+  const RunSummary without = Simulation(s).Run();
+  EXPECT_TRUE(without.fell);
+}
+
 // The description at `path` without its `controller:` gains, written to a temporary file.
 std::string WithoutOwnGains(const std::string& path, const std::string& name) {
   const std::string plain = ::testing::TempDir() + "/" + name + "_plain.yaml";

@@ -438,6 +438,12 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert h1.feet[1].sole_source.startswith("from the lowest points of 3 geoms of right_ankle_link")
     # The T1's free joint carries its trunk, above the Waist the legs hang from.
     assert menagerie_robot("booster_t1").waist_joints == ["Waist"]
+    # MuJoCo Playground's G1, from the same package: its feet collide by one box each.
+    playground = mstep.load_robot(ROOT / "models" / "playground_g1.yaml")
+    assert "mujoco_playground" in str(playground.mjcf_path)
+    assert playground.feet[0].sole_source.startswith(
+        "from the lowest points of 1 geom of left_ankle_roll_link")
+    np.testing.assert_allclose(playground.feet[0].sole_size, [0.18, 0.06], atol=1e-12)
 
 
 def test_equality_constraints_on_the_robot_are_reported(tmp_path):
