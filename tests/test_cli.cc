@@ -218,6 +218,16 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
   EXPECT_EQ(std::count(own.out.begin(), own.out.end(), '\n'), 1) << own.out;
 }
 
+// humanoid56's description, naming `xml` (its MJCF, changed), written into dir;
+// returns the description's path.
+std::string WriteHumanoid56(const std::string& dir, const std::string& xml) {
+  std::ofstream(dir + "/robot.xml") << xml;
+  std::string desc = Read(MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
+  desc.replace(desc.find("humanoid56.xml"), 14, "robot.xml");
+  std::ofstream(dir + "/robot.yaml") << desc;
+  return dir + "/robot.yaml";
+}
+
 TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {
   // humanoid56 with the waist's three motors taken out: it loads, and the
   // waist is reported as passive.
@@ -229,11 +239,7 @@ TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {
     ASSERT_NE(at, std::string::npos);
     xml.erase(at, xml.find("/>", at) + 2 - at);
   }
-  std::ofstream(dir + "/robot.xml") << xml;
-  std::string desc = Read(MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
-  desc.replace(desc.find("humanoid56.xml"), 14, "robot.xml");
-  std::ofstream(dir + "/robot.yaml") << desc;
-  const mstep::test::CliResult r = RunCli("check " + dir + "/robot.yaml");
+  const mstep::test::CliResult r = RunCli("check " + WriteHumanoid56(dir, xml));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("nu: 30"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("warning: joint waist has no actuator (on some dof): it stays passive\n"),
@@ -260,11 +266,7 @@ TEST(Cli, CheckWarnsOfEqualityConstraintsOnTheRobot) {
              "anchor=\"0 0 0\"/>"
              "<weld name=\"pinned\" body1=\"pelvis\" active=\"false\"/>"
              "<weld name=\"post_fixed\" body1=\"post\"/></equality>");
-  std::ofstream(dir + "/robot.xml") << xml;
-  std::string desc = Read(MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
-  desc.replace(desc.find("humanoid56.xml"), 14, "robot.xml");
-  std::ofstream(dir + "/robot.yaml") << desc;
-  const mstep::test::CliResult r = RunCli("check " + dir + "/robot.yaml");
+  const mstep::test::CliResult r = RunCli("check " + WriteHumanoid56(dir, xml));
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string tail =
       " acts on the robot: MuJoCo enforces it, the controller plans without it (as a tree)\n";

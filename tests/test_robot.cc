@@ -780,6 +780,28 @@ TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
   }
 }
 
+// With `env` naming an empty folder, loading the description that names
+// PREFIX:FILE stops with one line: the file not found there, and why there.
+void ExpectNotFoundInEnvFolder(const std::string& desc, const char* env, const std::string& prefix,
+                               const std::string& file) {
+  const std::string empty = test::TempDir() + "/empty_" + env;
+  std::filesystem::create_directories(empty);
+  setenv(env, empty.c_str(), 1);
+  try {
+    LoadRobot(desc);
+    ADD_FAILURE() << "loaded";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(desc + ": mjcf: " + prefix + file + ": file not found: " +
+                        (std::filesystem::path(empty) / file).lexically_normal().string() +
+                        " (in " + env + ")"),
+              std::string::npos)
+        << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  unsetenv(env);
+}
+
 TEST(Menagerie, ModelsResolveBesideMujocoOrFromTheEnvironment) {
   const std::string dir = MenagerieDir();
   ASSERT_FALSE(dir.empty())
@@ -791,22 +813,7 @@ TEST(Menagerie, ModelsResolveBesideMujocoOrFromTheEnvironment) {
                          "feet: {left: {body: left_ankle_link}, right: {body: right_ankle_link}}\n";
   EXPECT_EQ(LoadRobot(desc).mjcf_path, dir + "/unitree_h1/h1.xml");
   // MSTEP_MENAGERIE_DIR first: a folder without the model is a one-line error.
-  const std::string empty = test::TempDir() + "/no_menagerie";
-  std::filesystem::create_directories(empty);
-  setenv("MSTEP_MENAGERIE_DIR", empty.c_str(), 1);
-  try {
-    LoadRobot(desc);
-    ADD_FAILURE() << "loaded";
-  } catch (const Error& e) {
-    const std::string path =
-        std::filesystem::path(empty + "/unitree_h1/h1.xml").lexically_normal().string();
-    EXPECT_NE(
-        std::string(e.what()).find(desc + ": mjcf: menagerie:unitree_h1/h1.xml: file not found: " +
-                                   path + " (in MSTEP_MENAGERIE_DIR)"),
-        std::string::npos)
-        << e.what();
-  }
-  unsetenv("MSTEP_MENAGERIE_DIR");
+  ExpectNotFoundInEnvFolder(desc, "MSTEP_MENAGERIE_DIR", "menagerie:", "unitree_h1/h1.xml");
 }
 
 TEST(Menagerie, PlaygroundVariantsResolveBesideMujocoOrFromTheEnvironment) {
@@ -830,22 +837,7 @@ TEST(Menagerie, PlaygroundVariantsResolveBesideMujocoOrFromTheEnvironment) {
   }
   EXPECT_EQ(robot.converted_actuators.size(), 29u);
   // MSTEP_PLAYGROUND_DIR first: a folder without the model is a one-line error.
-  const std::string empty = test::TempDir() + "/no_playground";
-  std::filesystem::create_directories(empty);
-  setenv("MSTEP_PLAYGROUND_DIR", empty.c_str(), 1);
-  try {
-    LoadRobot(desc);
-    ADD_FAILURE() << "loaded";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(desc + ": mjcf: playground:" + file + ": file not found: " +
-                        (std::filesystem::path(empty) / file).lexically_normal().string() +
-                        " (in MSTEP_PLAYGROUND_DIR)"),
-              std::string::npos)
-        << what;
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-  }
-  unsetenv("MSTEP_PLAYGROUND_DIR");
+  ExpectNotFoundInEnvFolder(desc, "MSTEP_PLAYGROUND_DIR", "playground:", file);
 }
 
 }  // namespace

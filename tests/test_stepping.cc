@@ -329,51 +329,37 @@ Scenario MenageriePush(const std::string& robot, double force) {
   return s;
 }
 
+// A forward push of `force` on the shipped robot: recovered with a step
+// forward, fallen without stepping. Returns the run with stepping.
+RunSummary ExpectStepsRecoverWhatPosturalBalanceCannot(const std::string& robot, double force) {
+  Scenario s = MenageriePush(robot, force);
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_TRUE(with.recovered) << robot << ": " << with.fall_reason;
+  EXPECT_GE(with.steps.size(), 1u) << robot;
+  if (!with.steps.empty())  // a step forward
+    EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.1) << robot;
+  s.options.stepping = false;
+  EXPECT_TRUE(Simulation(s).Run().fell) << robot;
+  return with;
+}
+
 TEST(Stepping, UnitreeG1RecoversAForwardPushThatPosturalBalanceCannot) {
   // Menagerie's G1 from its short description, with the same gains file: its
   // stepping lengths come from its own stance, legs and soles. 80 N for
   // 0.5 s on 33.3 kg is Δv ≤ 1.2 m/s; its limit forward is about 100 N.
   // It takes several steps and 8 s, as long as a sweep gives each push.
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("unitree_g1", 80);
-  const RunSummary with = Simulation(s).Run();
-  EXPECT_TRUE(with.recovered) << with.fall_reason;
-  ASSERT_GE(with.steps.size(), 1u);
-  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.1);  // a step forward
+  const RunSummary with = ExpectStepsRecoverWhatPosturalBalanceCannot("unitree_g1", 80);
   EXPECT_GT(with.final_com.x() - with.initial_com.x(), 0.2);
-  s.options.stepping = false;
-  const RunSummary without = Simulation(s).Run();
-  EXPECT_TRUE(without.fell);
 }
 
-TEST(Stepping, PlaygroundG1RecoversAForwardPushThatPosturalBalanceCannot) {
-  // The G1 as MuJoCo Playground trains it (feet-only collisions, box soles),
-  // from its short description and the gains file: 80 N for 0.5 s forward,
-  // Δv ≤ 1.2 m/s, is recovered with steps and not without them.
+TEST(Stepping, PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot) {
+  // The G1 and the H1 as MuJoCo Playground trains them (feet-only collisions;
+  // the G1's soles boxes, the H1 at a 4 ms step with its own gains in its
+  // description): 80 N on the G1 (Δv ≤ 1.2 m/s), 110 N on the H1 (1.07 m/s).
   ASSERT_FALSE(PlaygroundDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("playground_g1", 80);
-  const RunSummary with = Simulation(s).Run();
-  EXPECT_TRUE(with.recovered) << with.fall_reason;
-  ASSERT_GE(with.steps.size(), 1u);
-  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.1);  // a step forward
-  s.options.stepping = false;
-  const RunSummary without = Simulation(s).Run();
-  EXPECT_TRUE(without.fell);
-}
-
-TEST(Stepping, PlaygroundH1RecoversAForwardPushThatPosturalBalanceCannot) {
-  // The H1 as MuJoCo Playground trains it (feet-only collisions, a 4 ms step),
-  // with the H1's own gains in its description: 110 N for 0.5 s forward, Δv
-  // 1.07 m/s, is recovered with steps and not without them.
-  ASSERT_FALSE(PlaygroundDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("playground_h1", 110);
-  const RunSummary with = Simulation(s).Run();
-  EXPECT_TRUE(with.recovered) << with.fall_reason;
-  ASSERT_GE(with.steps.size(), 1u);
-  EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.1);  // a step forward
-  s.options.stepping = false;
-  const RunSummary without = Simulation(s).Run();
-  EXPECT_TRUE(without.fell);
+  ExpectStepsRecoverWhatPosturalBalanceCannot("playground_g1", 80);
+  ExpectStepsRecoverWhatPosturalBalanceCannot("playground_h1", 110);
 }
 
 // The description at `path` without its `controller:` gains, written to a temporary file.
