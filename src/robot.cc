@@ -164,50 +164,60 @@ std::string Name(const mjModel* m, int type, int id) {
 // "NAME (TYPE: OBJECT, OBJECT)".
 std::vector<std::string> RobotEqualities(const mjModel* m, int pelvis) {
   auto on_robot = [&](int body) { return body >= 0 && m->body_rootid[body] == pelvis; };
-  auto tendon_on_robot = [&](int t) {
-    for (int w = m->tendon_adr[t]; w < m->tendon_adr[t] + m->tendon_num[t]; ++w) {
-      const int id = m->wrap_objid[w];
-      if ((m->wrap_type[w] == mjWRAP_JOINT && on_robot(m->jnt_bodyid[id])) ||
-          (m->wrap_type[w] == mjWRAP_SITE && on_robot(m->site_bodyid[id])))
-        return true;
+  // Whether the object `id` of type `type` (a body, site, joint or tendon) is the robot's.
+  auto robot_object = [&](int type, int id) {
+    switch (type) {
+      case mjOBJ_BODY:
+        return on_robot(id);
+      case mjOBJ_SITE:
+        return on_robot(m->site_bodyid[id]);
+      case mjOBJ_JOINT:
+        return on_robot(m->jnt_bodyid[id]);
+      case mjOBJ_TENDON:
+        // Through a joint or a site of the robot.
+        for (int w = m->tendon_adr[id]; w < m->tendon_adr[id] + m->tendon_num[id]; ++w) {
+          const int o = m->wrap_objid[w];
+          if ((m->wrap_type[w] == mjWRAP_JOINT && on_robot(m->jnt_bodyid[o])) ||
+              (m->wrap_type[w] == mjWRAP_SITE && on_robot(m->site_bodyid[o])))
+            return true;
+        }
+        return false;
+      default:
+        return false;
     }
-    return false;
   };
   std::vector<std::string> out;
   for (int e = 0; e < m->neq; ++e) {
     if (!m->eq_active0[e]) continue;
-    const int ids[2] = {m->eq_obj1id[e], m->eq_obj2id[e]};
+    const char* kind;
+    int type;
+    switch (m->eq_type[e]) {
+      case mjEQ_CONNECT:
+      case mjEQ_WELD:
+        kind = m->eq_type[e] == mjEQ_CONNECT ? "connect" : "weld";
+        type = m->eq_objtype[e] == mjOBJ_SITE ? mjOBJ_SITE : mjOBJ_BODY;
+        break;
+      case mjEQ_JOINT:
+        kind = "joint";
+        type = mjOBJ_JOINT;
+        break;
+      case mjEQ_TENDON:
+        kind = "tendon";
+        type = mjOBJ_TENDON;
+        break;
+      default:
+        continue;
+    }
     std::vector<std::string> names;
     bool robot = false;
-    const char* type = "";
-    for (int id : ids) {
+    for (int id : {m->eq_obj1id[e], m->eq_obj2id[e]}) {
       if (id < 0) continue;
-      switch (m->eq_type[e]) {
-        case mjEQ_CONNECT:
-        case mjEQ_WELD: {
-          type = m->eq_type[e] == mjEQ_CONNECT ? "connect" : "weld";
-          const bool site = m->eq_objtype[e] == mjOBJ_SITE;
-          robot |= on_robot(site ? m->site_bodyid[id] : id);
-          names.push_back(Name(m, site ? mjOBJ_SITE : mjOBJ_BODY, id));
-          break;
-        }
-        case mjEQ_JOINT:
-          type = "joint";
-          robot |= on_robot(m->jnt_bodyid[id]);
-          names.push_back(Name(m, mjOBJ_JOINT, id));
-          break;
-        case mjEQ_TENDON:
-          type = "tendon";
-          robot |= tendon_on_robot(id);
-          names.push_back(Name(m, mjOBJ_TENDON, id));
-          break;
-        default:
-          break;
-      }
+      robot |= robot_object(type, id);
+      names.push_back(Name(m, type, id));
     }
     if (robot)
       out.push_back(
-          fmt::format("{} ({}: {})", Name(m, mjOBJ_EQUALITY, e), type, fmt::join(names, ", ")));
+          fmt::format("{} ({}: {})", Name(m, mjOBJ_EQUALITY, e), kind, fmt::join(names, ", ")));
   }
   return out;
 }
@@ -387,8 +397,9 @@ RobotDescription ReadDescription(const std::string& file) {
   return desc;
 }
 
-// The MJCF a description names: relative to the description, or
-// menagerie:FOLDER/FILE.xml in MenagerieDir().
+// The MJCF a description names: relative to the description, or PREFIX:PATH
+// in a collection's folder (menagerie: in MenagerieDir(), playground: in
+// PlaygroundDir()).
 std::string ResolveMjcf(const RobotDescription& desc, const std::string& file) {
   const ModelCollection* collection = CollectionOf(desc.mjcf);
   if (!collection) {
