@@ -69,6 +69,7 @@ stepping:                    # Sec. III-IV
   trigger: {d_l: 4, d_k: 4}    # paper: desired CoP for the control trigger
   lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
   target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
+  target_indicator: desired_cop  # paper: the target stepping point from the desired CoP above; capture_point: from the capture point r_G + ṙ_G/ω (Pratt et al., one of the other indicators the paper names; it has no gains). Measured (README, "Switches beyond the paper"): on humanoid56 686 of the 720 compass pushes against 647, but the Menagerie robots recover fewer (G1 153 / 264 against 176)
   lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
   lift_clearance: 0.047         # × the leg length (humanoid56: 0.038 m): the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor; searched (as 0.03748 m; was 0.035 m)
   alpha: 0.56                   # eq. (4) CoM shift toward the support foot, × half the stance width (humanoid56: 0.050 m); searched (as 0.05015 m; was 0.047 m)

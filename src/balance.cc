@@ -74,6 +74,11 @@ Eigen::Vector2d DesiredCop(const RobotState& s, double mass, double gravity, dou
   return CopOfMomentumRate(s.com, -gains.d_l * s.l, -gains.d_k * s.k, mass, gravity, ground_z);
 }
 
+Eigen::Vector2d CapturePoint(const RobotState& s, double gravity, double ground_z) {
+  const double h = std::max(s.com.z() - ground_z, 1e-3);
+  return s.com.head<2>() + std::sqrt(h / gravity) * s.com_vel.head<2>();
+}
+
 Eigen::Vector3d DesiredLinearMomentumRate(const MomentumGains& g, double mass,
                                           const Eigen::Vector3d& r_Gd, const RobotState& s,
                                           const Eigen::Vector3d& l_d) {

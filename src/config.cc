@@ -70,6 +70,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("trigger", &c->trigger);
   a->Visit("lift", &c->lift);
   a->Visit("target", &c->target);
+  a->Visit("target_indicator", &c->target_indicator);
   a->Visit("lift_polygon_scale", &c->lift_polygon_scale, Bound::kUnit);
   a->Visit("lift_clearance", &c->lift_clearance, Bound::kNonNegative);
   a->Visit("alpha", &c->alpha, Bound::kNonNegative);
@@ -171,6 +172,10 @@ Priority ParsePriority(const std::string& text, const std::string& where) {
 }
 
 const char* PriorityName(Priority p) { return p == Priority::kLinear ? "linear" : "angular"; }
+
+const char* StepIndicatorName(StepIndicator i) {
+  return i == StepIndicator::kDesiredCop ? "desired_cop" : "capture_point";
+}
 
 ControllerConfig LoadControllerConfig(const std::string& path) {
   return LoadControllerConfig(path, {});

@@ -319,7 +319,9 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   ControllerTelemetry& t = telemetry_;
   t.p_trigger = DesiredCop(s, m, gravity_, ground, c.trigger);
   t.p_lift = DesiredCop(s, m, gravity_, ground, c.lift);
-  t.p_target = DesiredCop(s, m, gravity_, ground, c.target);
+  t.p_target = c.target_indicator == StepIndicator::kCapturePoint
+                   ? CapturePoint(s, gravity_, ground)
+                   : DesiredCop(s, m, gravity_, ground, c.target);
 
   for (int side = 0; side < 2; ++side) {
     if (!FootLifted(s, side))

@@ -73,6 +73,14 @@ class YamlLoader {
       Fail(key, "expected linear or angular, got " + Text(n));
     *value = n.Scalar() == "linear" ? Priority::kLinear : Priority::kAngular;
   }
+  void Visit(const char* key, StepIndicator* value) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    const bool cop = n.IsScalar() && n.Scalar() == "desired_cop";
+    if (!cop && !(n.IsScalar() && n.Scalar() == "capture_point"))
+      Fail(key, "expected desired_cop or capture_point, got " + Text(n));
+    *value = cop ? StepIndicator::kDesiredCop : StepIndicator::kCapturePoint;
+  }
   template <int N>
   void Visit(const char* key, Eigen::Matrix<double, N, 1>* value, Bound bound = Bound::kAny) {
     YAML::Node n;
@@ -231,6 +239,7 @@ class YamlSaver {
   void Write(bool v) { *out_ << v; }
   void Write(const std::string& v) { *out_ << v; }
   void Write(Priority p) { *out_ << PriorityName(p); }
+  void Write(StepIndicator i) { *out_ << StepIndicatorName(i); }
   template <int N>
   void Write(const Eigen::Matrix<double, N, 1>& v) {
     *out_ << YAML::Flow << YAML::BeginSeq;

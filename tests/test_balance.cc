@@ -73,6 +73,41 @@ TEST(DesiredCop, IsTheCopOfTheWrenchThatMakesTheRate) {
   EXPECT_GT(DesiredCop(s, m, g, 0, {4, 4}).x(), DesiredCop(s, m, g, 0, {2, 2}).x());
 }
 
+TEST(CapturePoint, ALinearInvertedPendulumWithItsCopThereComesToRestOverIt) {
+  // ẍ = ω² (x - p), p held at the capture point of the start: the pendulum's
+  // divergent part is zero, and it comes to rest over p (Pratt et al. 2006).
+  const double g = 9.81, h = 0.87, w = std::sqrt(g / h);
+  RobotState s(6);
+  s.com = Eigen::Vector3d(0.02, -0.01, h + 0.05);  // ground at 0.05
+  s.com_vel = Eigen::Vector3d(0.6, -0.3, 0);
+  const Eigen::Vector2d xi = CapturePoint(s, g, 0.05);
+  EXPECT_NEAR((xi - (s.com.head<2>() + s.com_vel.head<2>() / w)).norm(), 0, 1e-12);
+  // 2 s of the pendulum (RK4), its CoP held at p: where it ends, how fast.
+  auto pendulum = [&](const Eigen::Vector2d& p, Eigen::Vector2d* x, Eigen::Vector2d* v) {
+    *x = s.com.head<2>();
+    *v = s.com_vel.head<2>();
+    const double dt = 1e-3;
+    auto acc = [&](const Eigen::Vector2d& at) -> Eigen::Vector2d { return w * w * (at - p); };
+    for (int i = 0; i < 2000; ++i) {
+      const Eigen::Vector2d k1x = *v, k1v = acc(*x);
+      const Eigen::Vector2d k2x = *v + 0.5 * dt * k1v, k2v = acc(*x + 0.5 * dt * k1x);
+      const Eigen::Vector2d k3x = *v + 0.5 * dt * k2v, k3v = acc(*x + 0.5 * dt * k2x);
+      const Eigen::Vector2d k4x = *v + dt * k3v, k4v = acc(*x + dt * k3x);
+      *x += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      *v += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    }
+  };
+  Eigen::Vector2d x, v;
+  pendulum(xi, &x, &v);
+  EXPECT_LT((x - xi).norm(), 1e-3);
+  EXPECT_LT(v.norm(), 5e-3);
+  // Held 1 cm short of it, the same pendulum falls on past it.
+  const Eigen::Vector2d along = s.com_vel.head<2>().normalized();
+  pendulum(xi - 0.01 * along, &x, &v);
+  EXPECT_GT((x - xi).dot(along), 0.1);
+  EXPECT_GT(v.dot(along), 0.3);
+}
+
 struct PushResponse {
   double max_trunk_pitch = 0;  // rad, either way
   double max_com_travel = 0;   // m, horizontal

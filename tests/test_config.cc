@@ -44,6 +44,7 @@ TEST(ControllerConfig, ShippedFileHoldsThePapersValues) {
   EXPECT_EQ(c.stepping.lift_length_scale, 0.8);
   EXPECT_EQ(c.stepping.landing_distance, 0.02);
   EXPECT_EQ(c.stepping_priority, Priority::kAngular);
+  EXPECT_EQ(c.stepping.target_indicator, StepIndicator::kDesiredCop);
   // The struct defaults and the file agree: an empty file gives the same.
   const ControllerConfig d = LoadControllerConfig(Write("empty.yaml", "{}\n"));
   EXPECT_EQ(ToYaml(c), ToYaml(d));
@@ -54,6 +55,7 @@ TEST(ControllerConfig, SavedYamlLoadsBackTheSame) {
   c.momentum.gamma_lp = Eigen::Vector3d(1, 2, 3);
   c.stepping.alpha = 0.123;
   c.balance_priority = Priority::kAngular;
+  c.stepping.target_indicator = StepIndicator::kCapturePoint;
   const std::string path = Write("roundtrip.yaml", ToYaml(c));
   EXPECT_EQ(ToYaml(LoadControllerConfig(path)), ToYaml(c));
 }
@@ -120,6 +122,8 @@ TEST(ControllerConfig, BadInputIsAnError) {
   ExpectError(load("balance_priority: sideways\n"), f,
               "balance_priority: expected linear or angular");
   ExpectError(load("stepping: {lift_polygon_scale: 1.5}\n"), f, "in [0, 1]");
+  ExpectError(load("stepping: {target_indicator: zmp}\n"), f,
+              "stepping.target_indicator: expected desired_cop or capture_point, got 'zmp'");
   ExpectError(load("reference_com_height: -0.9\n"), f,
               "reference_com_height: expected a number >= 0");
   ExpectError(load("stepping: [1, 2]\n"), f, "stepping: expected a mapping");

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mstep/balance.h"
 #include "mstep/envelope.h"
 #include "test_util.h"
 
@@ -315,6 +316,42 @@ TEST(Stepping, TheForwardDiagonalsHoldAHundredNewtons) {
   spec.workers = 2;
   for (const EnvelopeRun& r : RunEnvelope(spec))
     EXPECT_TRUE(r.recovered) << r.heading_deg << "° from " << r.start_time << " s";
+}
+
+TEST(Stepping, WithTheCapturePointAsItsTargetItStepsThereAndRecoversAllRound) {
+  // The paper leaves the target indicator open ("capture point or GFPE can
+  // be used as well"). With target_indicator: capture_point the target is
+  // r_G + ṙ_G / ω, which has no gains.
+  Scenario push = test::PushScenario(120, 0.5, 30, true, 3.0);
+  ControllerConfig config = LoadControllerConfig(push.controller);
+  config.stepping.target_indicator = StepIndicator::kCapturePoint;
+  Simulation sim(push, config);
+  const double g = -sim.m()->opt.gravity[2];
+  int swinging = 0;
+  while (sim.d()->time < push.sim_time) {
+    sim.Step();
+    const Phase p = sim.controller().phase();
+    if (p != Phase::kLifting && p != Phase::kLanding) continue;
+    ++swinging;
+    const RobotState& s = sim.state();
+    const double ground = 0.5 * (s.feet[0].position.z() + s.feet[1].position.z());
+    ASSERT_LT((sim.controller().telemetry().p_target - CapturePoint(s, g, ground)).norm(), 1e-9);
+  }
+  EXPECT_GT(swinging, 0);
+  // 8 headings 45° apart, off the 15° grid, from 1.1 s: 80 N and 110 N are
+  // recovered (Δv ≤ 0.98 m/s), every 110 N push with steps.
+  EnvelopeSpec spec;
+  spec.headings_deg.clear();
+  for (int i = 0; i < 8; ++i) spec.headings_deg.push_back(22.5 + 45.0 * i);
+  spec.forces = {80, 110};
+  spec.start_times = {1.1};
+  spec.stepping = {true};
+  spec.gains = {{"stepping.target_indicator", "capture_point"}};
+  spec.workers = 2;
+  for (const EnvelopeRun& r : RunEnvelope(spec)) {
+    EXPECT_TRUE(r.recovered) << r.heading_deg << "° " << r.force << " N";
+    if (r.force == 110) EXPECT_GE(r.steps, 1) << r.heading_deg << "°";
+  }
 }
 
 constexpr const char* kNoMenagerie =

@@ -33,6 +33,11 @@ Eigen::Vector2d CopOfMomentumRate(const Eigen::Vector3d& com, const Eigen::Vecto
 Eigen::Vector2d DesiredCop(const RobotState& s, double mass, double gravity, double ground_z,
                            const IndicatorGains& gains);
 
+// The (instantaneous) capture point of Pratt et al.: where the CoM, as a
+// linear inverted pendulum of its height above ground_z, comes to rest over a
+// point foot, ξ = r_G + ṙ_G / ω with ω = √(g / h); horizontal.
+Eigen::Vector2d CapturePoint(const RobotState& s, double gravity, double ground_z);
+
 // Eq. (1): l̇_d = Γ_lp m (r_Gd - r_G) + Γ_ld (l_d - l).
 Eigen::Vector3d DesiredLinearMomentumRate(const MomentumGains& g, double mass,
                                           const Eigen::Vector3d& r_Gd, const RobotState& s,

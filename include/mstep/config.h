@@ -48,6 +48,11 @@ class Error : public std::runtime_error {
 // is not admissible (the paper's Sec. II).
 enum class Priority { kLinear, kAngular };
 
+// What the target stepping point comes from (Sec. III-B): the paper's desired
+// CoP of eq. (9)-(10) with the target gains, or the capture point of Pratt et
+// al., one of the "other indicators" the paper names.
+enum class StepIndicator { kDesiredCop, kCapturePoint };
+
 // Range checks the loader applies to a number.
 enum class Bound { kAny, kNonNegative, kPositive, kUnit };
 
@@ -117,6 +122,7 @@ struct SteppingConfig {
   IndicatorGains trigger{4.0, 4.0};  // paper: control trigger
   IndicatorGains lift{2.0, 2.0};     // paper: foot lifting timing
   IndicatorGains target{4.0, 25.0};  // paper: target stepping point
+  StepIndicator target_indicator = StepIndicator::kDesiredCop;  // paper: the desired CoP
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
   // Lengths are in units of the robot's own (see StepLengths): the stance
   // width w (between the soles' centres, standing), the leg length L_leg (hip
@@ -262,6 +268,7 @@ Scenario LoadScenario(const std::string& path);
 void CheckScenarioValues(const Scenario& scenario, const std::string& name);
 Priority ParsePriority(const std::string& text, const std::string& where);
 const char* PriorityName(Priority p);
+const char* StepIndicatorName(StepIndicator i);
 
 // YAML text of a config or scenario (the same Serialize as loading).
 std::string ToYaml(const ControllerConfig& config);
