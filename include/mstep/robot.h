@@ -182,7 +182,6 @@ struct FootState {
   Vector6d bias;                           // J̇q̇: the foot's acceleration at q̈ = 0
   std::array<Eigen::Vector3d, 4> corners;  // sole corners, world
   bool contact = false;                    // any body of the foot touches the ground
-  double normal_force = 0.0;               // MuJoCo's contact normal force (N)
 };
 
 // What the controllers read each tick, computed once from mjData.
