@@ -1,6 +1,7 @@
 // Postural balance and its indicators: the support polygon, the CoP of a
-// momentum rate against the CoP of the forces that make it, and the priority's
-// effect on the trunk (hip strategy) during the same push.
+// momentum rate against the CoP of the forces that make it, the capture point
+// against a pendulum held there, and the priority's effect on the trunk (hip
+// strategy) during the same push.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
