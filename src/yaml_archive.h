@@ -67,19 +67,11 @@ class YamlLoader {
     *value = n.Scalar();
   }
   void Visit(const char* key, Priority* value) {
-    YAML::Node n;
-    if (!Take(key, &n)) return;
-    if (!n.IsScalar() || (n.Scalar() != "linear" && n.Scalar() != "angular"))
-      Fail(key, "expected linear or angular, got " + Text(n));
-    *value = n.Scalar() == "linear" ? Priority::kLinear : Priority::kAngular;
+    VisitChoice(key, value, Priority::kLinear, Priority::kAngular, PriorityName);
   }
   void Visit(const char* key, StepIndicator* value) {
-    YAML::Node n;
-    if (!Take(key, &n)) return;
-    const bool cop = n.IsScalar() && n.Scalar() == "desired_cop";
-    if (!cop && !(n.IsScalar() && n.Scalar() == "capture_point"))
-      Fail(key, "expected desired_cop or capture_point, got " + Text(n));
-    *value = cop ? StepIndicator::kDesiredCop : StepIndicator::kCapturePoint;
+    VisitChoice(key, value, StepIndicator::kDesiredCop, StepIndicator::kCapturePoint,
+                StepIndicatorName);
   }
   template <int N>
   void Visit(const char* key, Eigen::Matrix<double, N, 1>* value, Bound bound = Bound::kAny) {
@@ -152,6 +144,18 @@ class YamlLoader {
   }
 
  private:
+  // A setting that is one of two names, as `name` spells them.
+  template <class E>
+  void VisitChoice(const char* key, E* value, E a, E b, const char* (*name)(E)) {
+    YAML::Node n;
+    if (!Take(key, &n)) return;
+    if (n.IsScalar() && n.Scalar() == name(a))
+      *value = a;
+    else if (n.IsScalar() && n.Scalar() == name(b))
+      *value = b;
+    else
+      Fail(key, std::string("expected ") + name(a) + " or " + name(b) + ", got " + Text(n));
+  }
   // Marks key as known; false if it is absent or null (the default stays).
   bool Take(const char* key, YAML::Node* out) {
     seen_.insert(key);
