@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -226,10 +227,20 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   spec.workers = o.workers;
   MakeFolder(dir);
   const bool one_heading = spec.headings_deg.size() == 1;
+  // Progress: rewritten in place on a terminal; in a log, a line at every
+  // tenth of the sweep. The count is sampled, so a line is due once the count
+  // has crossed the next step.
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  int shown = 0;
   const std::vector<EnvelopeRun> runs = RunEnvelope(spec, [&](int done, int total) {
-    if (!o.quiet && !one_heading && (done % 20 == 0 || done == total))
-      fmt::print(stderr, "\rsweep: {}/{} pushes", done, total);
-    if (!o.quiet && !one_heading && done == total) fmt::print(stderr, "\n");
+    if (o.quiet || one_heading || done <= shown) return;
+    const int step = terminal ? 20 : std::max(1, total / 10);
+    if (done != total && done / step == shown / step) return;
+    shown = done;
+    if (terminal)
+      fmt::print(stderr, "\rsweep: {}/{} pushes{}", done, total, done == total ? "\n" : "");
+    else
+      fmt::print(stderr, "sweep: {}/{} pushes\n", done, total);
   });
   const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
   WriteEnvelopeCsv(runs, limits, dir);

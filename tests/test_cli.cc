@@ -71,6 +71,23 @@ TEST(Cli, SetGainsRunAndTheWrittenScenarioRunsThemAgain) {
   EXPECT_NE(Read(sweep + "/controller.yaml").find("alpha: 0.4"), std::string::npos);
 }
 
+TEST(Cli, SweepProgressInALogIsALineAtATime) {
+  // Not on a terminal (here, a pipe): no carriage returns, one line per step
+  // of the count (a tenth of the sweep, at least one push), the last once.
+  const std::string out = Temp("cli_sweep_progress");
+  const mstep::test::CliResult r = RunCli(
+      "sweep --headings 0:90:90 --forces 10:10:10 --times 0.5,0.6 --sim-time 1 --workers 1 "
+      "--out " +
+      out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find('\r'), std::string::npos) << r.out;
+  EXPECT_NE(
+      r.out.find("sweep: 1/4 pushes\nsweep: 2/4 pushes\nsweep: 3/4 pushes\nsweep: 4/4 pushes\n"),
+      std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("4/4 pushes"), r.out.rfind("4/4 pushes")) << r.out;
+}
+
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   auto expect_bad = [](const std::string& args, const std::string& needle) {
     const mstep::test::CliResult r = RunCli(args);
