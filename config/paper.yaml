@@ -70,6 +70,9 @@ stepping:                    # Sec. III-IV
   lift: {d_l: 2, d_k: 2}       # paper: desired CoP for the lifting time
   target: {d_l: 4, d_k: 25}    # paper: desired CoP for the target stepping point
   target_indicator: desired_cop  # paper: the target stepping point from the desired CoP above; capture_point: from the capture point r_G + ṙ_G/ω (Pratt et al., one of the other indicators the paper names; it has no gains). Measured (README, "Switches beyond the paper"): on humanoid56 686 of the 720 compass pushes against 647, but the Menagerie robots recover fewer (G1 153 / 264 against 176)
+  swing_timing: reactive       # paper: trajectory-free, the swing foot driven toward s_proj and landing when near it. timed: capture-point stepping's swing for comparison (README, "Capture-point stepping"): lift-off to touchdown in step_time on a planned time (across, guided to rest over s_des by 80 % of it; up, swing_height at mid-swing; no detour round the support foot), to the capture point predicted at the planned touchdown when target_indicator is capture_point
+  step_time: 0.2               # s, timed swing only: lift-off to touchdown (chosen on the tuning set, README "Capture-point stepping")
+  swing_height: 0.094          # × the leg length, timed swing only: the sole's rise at mid-swing (humanoid56: 0.076 m, twice lift_clearance)
   lift_polygon_scale: 0.7      # paper: lift when p_l leaves 70 % of the support polygon
   lift_clearance: 0.047         # × the leg length (humanoid56: 0.038 m): the sole rises straight up this far before it moves toward s_proj, or friction drags it along the floor; searched (as 0.03748 m; was 0.035 m)
   alpha: 0.56                   # eq. (4) CoM shift toward the support foot, × half the stance width (humanoid56: 0.050 m); searched (as 0.05015 m; was 0.047 m)

@@ -71,6 +71,9 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("lift", &c->lift);
   a->Visit("target", &c->target);
   a->Visit("target_indicator", &c->target_indicator);
+  a->Visit("swing_timing", &c->swing_timing);
+  a->Visit("step_time", &c->step_time, Bound::kPositive);
+  a->Visit("swing_height", &c->swing_height, Bound::kNonNegative);
   a->Visit("lift_polygon_scale", &c->lift_polygon_scale, Bound::kUnit);
   a->Visit("lift_clearance", &c->lift_clearance, Bound::kNonNegative);
   a->Visit("alpha", &c->alpha, Bound::kNonNegative);
@@ -175,6 +178,10 @@ const char* PriorityName(Priority p) { return p == Priority::kLinear ? "linear" 
 
 const char* StepIndicatorName(StepIndicator i) {
   return i == StepIndicator::kDesiredCop ? "desired_cop" : "capture_point";
+}
+
+const char* SwingTimingName(SwingTiming t) {
+  return t == SwingTiming::kReactive ? "reactive" : "timed";
 }
 
 ControllerConfig LoadControllerConfig(const std::string& path) {
@@ -324,7 +331,7 @@ ControllerConfig ScaleTimes(const ControllerConfig& config, double com_height) {
     g->d_k *= rate;
   }
   for (double* time : {&k.joint_limit_time, &s.max_lift_time, &s.max_landing_time,
-                       &s.loose_foot_time, &s.settle_time, &s.recovery_time})
+                       &s.loose_foot_time, &s.settle_time, &s.recovery_time, &s.step_time})
     *time *= t;
   return c;
 }

@@ -8,6 +8,8 @@ namespace mstep {
 
 namespace {
 constexpr double kLiftClearance = 0.01;  // m above the support sole: lifted off
+// A timed swing past its planned touchdown aims this far below the ground (m).
+constexpr double kTimedPressDepth = 0.02;
 
 // A foot on the ground: in contact, or level and low (contact chatters). A
 // foot clearly lifted or tipped carries no force.
@@ -81,6 +83,13 @@ void Controller::StepTarget(const RobotState& s) {
   const Side support = Other(swing_);
   const Eigen::Vector2d sup = s.foot(support).position.head<2>();
   Eigen::Vector2d s_des = telemetry_.p_target;
+  // A timed swing steps onto the capture point as it will be at the planned
+  // touchdown, the CoP meanwhile on the support sole.
+  if (config_.stepping.swing_timing == SwingTiming::kTimed &&
+      config_.stepping.target_indicator == StepIndicator::kCapturePoint) {
+    const double h = std::max(s.com.z() - s.foot(support).position.z(), 1e-3);
+    s_des = PredictedCapturePoint(s_des, sup, std::sqrt(gravity_ / h), TimeToTouchdown(s));
+  }
   const Eigen::Vector2d reach = s_des - sup;
   const double max_len = lengths_.max_step_length;
   if (reach.norm() > max_len) s_des = sup + max_len * reach.normalized();
@@ -188,6 +197,19 @@ void Controller::SteppingInputs(const RobotState& s) {
       in.swing_position_d =
           LandingAim(sw.position, telemetry_.s_proj.head<2>(), sup.position.z(), depth);
     }
+    in.swing_velocity_d.setZero();  // v_d and a_d: the paper's 0
+    in.swing_acceleration_d.setZero();
+    if (c.swing_timing == SwingTiming::kTimed) {
+      // Capture-point stepping's swing instead: down on s_des at the
+      // planned time, then pressed down there until the sole is down.
+      const SwingPoint p = TimedSwing(sw.position.head<2>(), sw.velocity.head<2>(),
+                                      telemetry_.s_des, sup.position.z(), lengths_.swing_height,
+                                      c.step_time, c.step_time - TimeToTouchdown(s));
+      in.swing_position_d = p.position;
+      in.swing_velocity_d.head<3>() = p.velocity;
+      in.swing_acceleration_d = p.acceleration;
+      if (TimeToTouchdown(s) <= 0) in.swing_position_d.z() -= kTimedPressDepth;
+    }
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.
     telemetry_.detour_active = false;
@@ -207,13 +229,13 @@ void Controller::SteppingInputs(const RobotState& s) {
         in.swing_position_d.z() = std::max(in.swing_position_d.z(), sup.position.z() + box.height);
     }
     // Lift-off first: a sole still on the ground would be dragged by friction.
-    if (phase_ == Phase::kLifting && sw.position.z() < sup.position.z() + lengths_.lift_clearance)
+    if (phase_ == Phase::kLifting && c.swing_timing == SwingTiming::kReactive &&
+        sw.position.z() < sup.position.z() + lengths_.lift_clearance)
       in.swing_position_d.head<2>() = sw.position.head<2>();
     // Level sole, heading as the support foot's.
     const Eigen::Vector3d fwd = sup.rotation.col(0);
     const double yaw = std::atan2(fwd.y(), fwd.x());
     in.swing_rotation_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    in.swing_velocity_d.setZero();  // v_d: the paper's 0
   }
   telemetry_.r_Gd = r_Gd;
   in.ldot_d = DesiredLinearMomentumRate(config_.momentum, robot_.mass, r_Gd, s, l_d);
@@ -241,7 +263,14 @@ void Controller::PlaceLooseFoot(const RobotState& s) {
   inputs_.swing_rotation_d =
       Eigen::AngleAxisd(std::atan2(fwd.y(), fwd.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   inputs_.swing_velocity_d.setZero();
+  inputs_.swing_acceleration_d.setZero();
   SetSwingGains(false, &inputs_);
+}
+
+double Controller::TimeToTouchdown(const RobotState& s) const {
+  const double step_time = config_.stepping.step_time;
+  if (phase_ != Phase::kLifting && phase_ != Phase::kLanding) return step_time;
+  return std::max(0.0, step_time - (s.time - steps_.back().lift_time));
 }
 
 int Controller::LiftedFoot(const RobotState& s) const {
@@ -361,6 +390,9 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
     sig.touchdown = sw.contact && (swing_lifted_ || phase_ == Phase::kLanding);
     sig.near_target = (sw.position - t.s_proj).norm() < c.landing_distance ||
                       (phase_ == Phase::kLifting && s.time - phase_start_ >= c.max_lift_time);
+    // A timed swing: the landing is its second half.
+    if (c.swing_timing == SwingTiming::kTimed)
+      sig.near_target = TimeToTouchdown(s) <= 0.5 * c.step_time;
   }
   EnterPhase(NextPhase(phase_, sig), s);
   t.phase = phase_;

@@ -310,13 +310,13 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
   }
   dH_.array() += t.regularization;
 
-  // Swing foot: a_s^d = K_p (T_d ⊖ T) + K_d (v_d - v); the task is
+  // Swing foot: a_s^d = a_d + K_p (T_d ⊖ T) + K_d (v_d - v); the task is
   // w_s ‖J_s q̈ + J̇_s q̇ - a_s^d‖².
   Vector6d a_s = Vector6d::Zero();
   if (in.has_swing) {
     const FootState& f = s.foot(in.swing);
     const Eigen::AngleAxisd rot_err(in.swing_rotation_d * f.rotation.transpose());
-    a_s.head<3>() = in.swing_kp * (in.swing_position_d - f.position) +
+    a_s.head<3>() = in.swing_acceleration_d + in.swing_kp * (in.swing_position_d - f.position) +
                     in.swing_kd * (in.swing_velocity_d.head<3>() - f.velocity.head<3>());
     a_s.tail<3>() = t.swing_rot_kp * rot_err.angle() * rot_err.axis() +
                     t.swing_rot_kd * (in.swing_velocity_d.tail<3>() - f.velocity.tail<3>());

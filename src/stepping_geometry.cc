@@ -19,6 +19,7 @@ StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& r) {
   s.alpha = c.alpha * 0.5 * r.stance_width;
   s.lift_clearance = c.lift_clearance * r.leg_length;
   s.landing_depth = c.landing_depth * r.leg_length;
+  s.swing_height = c.swing_height * r.leg_length;
   s.l0 = c.l0 * r.stance_width;
   s.ld = c.ld * r.leg_length;
   s.swing_clearance = c.swing_clearance * r.sole_length;
@@ -230,6 +231,28 @@ Eigen::Vector3d LandingAim(const Eigen::Vector3d& foot, const Eigen::Vector2d& s
     return Eigen::Vector3d(spot.x(), spot.y(), target_z);
   // On the line from the foot through the spot, at the target's depth.
   return foot + (foot.z() - target_z) / height * (on_ground - foot);
+}
+
+SwingPoint TimedSwing(const Eigen::Vector2d& foot, const Eigen::Vector2d& foot_velocity,
+                      const Eigen::Vector2d& target, double ground, double height, double duration,
+                      double elapsed) {
+  SwingPoint p;
+  const double tau = std::clamp(elapsed / duration, 0.0, 1.0);
+  const bool moving = elapsed > 0 && elapsed < duration;
+  // Up: 16 h u² of u = τ (1 - τ), at rest at both ends.
+  const double u = tau * (1 - tau), du = 1 - 2 * tau;
+  p.position << foot, ground + 16 * height * u * u;
+  p.velocity << foot_velocity, moving ? 32 * height * u * du / duration : 0.0;
+  // Across: to rest over the target by kArrival of the swing, along a cubic.
+  const double t = std::max(kArrival * duration - elapsed, kMinTimeToGo * duration);
+  p.acceleration << 6 * (target - foot) / (t * t) - 4 * foot_velocity / t,
+      moving ? 32 * height * (du * du - 2 * u) / (duration * duration) : 0.0;
+  return p;
+}
+
+Eigen::Vector2d PredictedCapturePoint(const Eigen::Vector2d& capture_point,
+                                      const Eigen::Vector2d& cop, double omega, double time) {
+  return cop + std::exp(omega * time) * (capture_point - cop);
 }
 
 }  // namespace mstep

@@ -73,6 +73,9 @@ class YamlLoader {
     VisitChoice(key, value, StepIndicator::kDesiredCop, StepIndicator::kCapturePoint,
                 StepIndicatorName);
   }
+  void Visit(const char* key, SwingTiming* value) {
+    VisitChoice(key, value, SwingTiming::kReactive, SwingTiming::kTimed, SwingTimingName);
+  }
   template <int N>
   void Visit(const char* key, Eigen::Matrix<double, N, 1>* value, Bound bound = Bound::kAny) {
     YAML::Node n;
@@ -244,6 +247,7 @@ class YamlSaver {
   void Write(const std::string& v) { *out_ << v; }
   void Write(Priority p) { *out_ << PriorityName(p); }
   void Write(StepIndicator i) { *out_ << StepIndicatorName(i); }
+  void Write(SwingTiming t) { *out_ << SwingTimingName(t); }
   template <int N>
   void Write(const Eigen::Matrix<double, N, 1>& v) {
     *out_ << YAML::Flow << YAML::BeginSeq;

@@ -45,6 +45,7 @@ TEST(ControllerConfig, ShippedFileHoldsThePapersValues) {
   EXPECT_EQ(c.stepping.landing_distance, 0.02);
   EXPECT_EQ(c.stepping_priority, Priority::kAngular);
   EXPECT_EQ(c.stepping.target_indicator, StepIndicator::kDesiredCop);
+  EXPECT_EQ(c.stepping.swing_timing, SwingTiming::kReactive);
   // The struct defaults and the file agree: an empty file gives the same.
   const ControllerConfig d = LoadControllerConfig(Write("empty.yaml", "{}\n"));
   EXPECT_EQ(ToYaml(c), ToYaml(d));
@@ -56,6 +57,8 @@ TEST(ControllerConfig, SavedYamlLoadsBackTheSame) {
   c.stepping.alpha = 0.123;
   c.balance_priority = Priority::kAngular;
   c.stepping.target_indicator = StepIndicator::kCapturePoint;
+  c.stepping.swing_timing = SwingTiming::kTimed;
+  c.stepping.step_time = 0.35;
   const std::string path = Write("roundtrip.yaml", ToYaml(c));
   EXPECT_EQ(ToYaml(LoadControllerConfig(path)), ToYaml(c));
 }
@@ -79,6 +82,7 @@ TEST(ControllerConfig, TimesScaleWithTheRobotsPendulum) {
       {s.settle_time, c.stepping.settle_time},
       {s.recovery_time, c.stepping.recovery_time},
       {s.loose_foot_time, c.stepping.loose_foot_time},
+      {s.step_time, c.stepping.step_time},
       {k.joint_limit_time, c.tasks.joint_limit_time}};
   const std::vector<std::pair<double, double>> rates = {
       {m.gamma_ld.x(), c.momentum.gamma_ld.x()}, {m.gamma_kd.z(), c.momentum.gamma_kd.z()},
@@ -124,6 +128,9 @@ TEST(ControllerConfig, BadInputIsAnError) {
   ExpectError(load("stepping: {lift_polygon_scale: 1.5}\n"), f, "in [0, 1]");
   ExpectError(load("stepping: {target_indicator: zmp}\n"), f,
               "stepping.target_indicator: expected desired_cop or capture_point, got 'zmp'");
+  ExpectError(load("stepping: {swing_timing: planned}\n"), f,
+              "stepping.swing_timing: expected reactive or timed, got 'planned'");
+  ExpectError(load("stepping: {step_time: 0}\n"), f, "stepping.step_time: expected a number > 0");
   ExpectError(load("reference_com_height: -0.9\n"), f,
               "reference_com_height: expected a number >= 0");
   ExpectError(load("stepping: [1, 2]\n"), f, "stepping: expected a mapping");

@@ -377,5 +377,83 @@ TEST(LandingAim, ATargetOnTheGroundOrAFootOnItIsAimedAtAsGiven) {
   EXPECT_TRUE(on.isApprox(Eigen::Vector3d(0.3, 0.2, -0.02)));
 }
 
+// Flies a point foot under TimedSwing's acceleration from `from`, at rest,
+// for the swing's time, toward a target at `to` moving at `drift`; returns
+// where it ends, and sets its last speed.
+Eigen::Vector2d FlyTimedSwing(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                              const Eigen::Vector2d& drift, double T, double* speed) {
+  const double dt = 1e-4;
+  Eigen::Vector2d x = from, v = Eigen::Vector2d::Zero();
+  for (double t = 0; t < T - 0.5 * dt; t += dt) {
+    const SwingPoint p = TimedSwing(x, v, to + t * drift, 0.0, 0.05, T, t);
+    v += dt * p.acceleration.head<2>();
+    x += dt * v;
+  }
+  *speed = v.norm();
+  return x;
+}
+
+TEST(TimedSwing, RisesToItsHeightAtMidSwingAndIsAtRestAtEitherEnd) {
+  const Eigen::Vector2d foot(0.1, -0.09), target(0.5, -0.12), zero(0, 0);
+  const double ground = 0.02, h = 0.07, T = 0.3;
+  const SwingPoint start = TimedSwing(foot, zero, target, ground, h, T, 0.0);
+  const SwingPoint mid = TimedSwing(foot, zero, target, ground, h, T, 0.5 * T);
+  const SwingPoint end = TimedSwing(foot, zero, target, ground, h, T, T);
+  EXPECT_NEAR(start.position.z(), ground, 1e-12);
+  EXPECT_NEAR(mid.position.z(), ground + h, 1e-12);
+  EXPECT_NEAR(end.position.z(), ground, 1e-12);
+  EXPECT_NEAR(start.velocity.z(), 0.0, 1e-12);
+  EXPECT_NEAR(mid.velocity.z(), 0.0, 1e-12);
+  EXPECT_NEAR(end.velocity.z(), 0.0, 1e-12);
+  // Across, the foot is where it is: only the acceleration steers it.
+  EXPECT_EQ(mid.position.head<2>(), foot);
+  // The height's velocity and acceleration are the rates of its position
+  // and velocity.
+  const double dt = 1e-6;
+  for (double t = 0.01; t < T; t += 0.01) {
+    const SwingPoint p = TimedSwing(foot, zero, target, ground, h, T, t);
+    const SwingPoint a = TimedSwing(foot, zero, target, ground, h, T, t - dt);
+    const SwingPoint b = TimedSwing(foot, zero, target, ground, h, T, t + dt);
+    EXPECT_NEAR(p.velocity.z(), (b.position.z() - a.position.z()) / (2 * dt), 1e-6) << "t " << t;
+    EXPECT_NEAR(p.acceleration.z(), (b.velocity.z() - a.velocity.z()) / (2 * dt), 1e-4)
+        << "t " << t;
+  }
+}
+
+TEST(TimedSwing, BringsTheFootToRestOnItsTargetWhenTheTimeIsUp) {
+  const Eigen::Vector2d from(0.0, 0.1), to(0.45, 0.02), still(0, 0);
+  const double T = 0.3;
+  double speed = 0;
+  // A still target: reached, at rest, on time.
+  EXPECT_LT((FlyTimedSwing(from, to, still, T, &speed) - to).norm(), 0.005);
+  EXPECT_LT(speed, 0.1);
+  // A target running ahead at 1 m/s, as it does while the push goes on: met
+  // where it is by then, but for the lag of a foot chasing it with the
+  // shortest time to go, 2/3 × kMinTimeToGo × T × 1 m/s = 2 cm (a plan
+  // fixed at lift-off would miss it by 0.3 m).
+  const Eigen::Vector2d drift(1.0, 0.0);
+  const double lag = 2.0 / 3.0 * kMinTimeToGo * T * drift.norm();
+  EXPECT_LT((FlyTimedSwing(from, to, drift, T, &speed) - (to + T * drift)).norm(), 1.1 * lag);
+}
+
+TEST(PredictedCapturePoint, IsWhereTheInvertedPendulumsCapturePointGoes) {
+  // ẍ = ω² (x - p): integrate the pendulum and compare its capture point.
+  const double omega = std::sqrt(9.81 / 0.8), T = 0.35, dt = 1e-5;
+  const Eigen::Vector2d cop(0.02, -0.09);
+  Eigen::Vector2d x(0.05, 0.0), v(0.6, 0.15);
+  const Eigen::Vector2d xi0 = x + v / omega;
+  for (double t = 0; t < T - 0.5 * dt; t += dt) {
+    const Eigen::Vector2d a = omega * omega * (x - cop);
+    v += 0.5 * dt * a;
+    x += dt * v;
+    v += 0.5 * dt * omega * omega * (x - cop);
+  }
+  const Eigen::Vector2d xi = x + v / omega;
+  EXPECT_LT((PredictedCapturePoint(xi0, cop, omega, T) - xi).norm(), 1e-6);
+  // A capture point on the CoP stays there; no time, no change.
+  EXPECT_LT((PredictedCapturePoint(cop, cop, omega, T) - cop).norm(), 1e-15);
+  EXPECT_LT((PredictedCapturePoint(xi0, cop, omega, 0.0) - xi0).norm(), 1e-15);
+}
+
 }  // namespace
 }  // namespace mstep

@@ -53,6 +53,15 @@ enum class Priority { kLinear, kAngular };
 // al., one of the "other indicators" the paper names.
 enum class StepIndicator { kDesiredCop, kCapturePoint };
 
+// How the swing foot gets to s_des: the paper's trajectory-free way (reactive:
+// toward s_proj, re-aimed every tick, landing when near it), or, for
+// comparison, capture-point stepping's timed swing (timed: touchdown
+// step_time after lift-off, the sole's height planned and the foot guided
+// across to s_des in that time, straight, with no detour round the support
+// foot; with the capture point as the target indicator, the target is the
+// capture point predicted at the planned touchdown). See TimedSwing.
+enum class SwingTiming { kReactive, kTimed };
+
 // Range checks the loader applies to a number.
 enum class Bound { kAny, kNonNegative, kPositive, kUnit };
 
@@ -123,6 +132,9 @@ struct SteppingConfig {
   IndicatorGains lift{2.0, 2.0};     // paper: foot lifting timing
   IndicatorGains target{4.0, 25.0};  // paper: target stepping point
   StepIndicator target_indicator = StepIndicator::kDesiredCop;  // paper: the desired CoP
+  SwingTiming swing_timing = SwingTiming::kReactive;            // paper: trajectory-free
+  double step_time = 0.2;            // timed swing: lift-off to touchdown (s)
+  double swing_height = 0.094;       // timed swing: the sole's rise at mid-swing (× L_leg)
   double lift_polygon_scale = 0.7;   // paper: 70 % of the support polygon
   // Lengths are in units of the robot's own (see StepLengths): the stance
   // width w (between the soles' centres, standing), the leg length L_leg (hip
@@ -269,6 +281,7 @@ void CheckScenarioValues(const Scenario& scenario, const std::string& name);
 Priority ParsePriority(const std::string& text, const std::string& where);
 const char* PriorityName(Priority p);
 const char* StepIndicatorName(StepIndicator i);
+const char* SwingTimingName(SwingTiming t);
 
 // YAML text of a config or scenario (the same Serialize as loading).
 std::string ToYaml(const ControllerConfig& config);

@@ -108,6 +108,8 @@ class Controller {
   // loose_foot_time, and not the foot of a step that has just landed (it may
   // bounce). -1: neither.
   int LiftedFoot(const RobotState& s) const;
+  // A timed swing's time left to its planned touchdown (step_time before the lift).
+  double TimeToTouchdown(const RobotState& s) const;
   void SetSwingGains(bool crossover, MomentumInputs* in) const;
 
   const RobotModel& robot_;

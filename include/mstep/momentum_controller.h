@@ -27,6 +27,9 @@ struct MomentumInputs {
   Eigen::Vector3d swing_position_d = Eigen::Vector3d::Zero();
   Eigen::Matrix3d swing_rotation_d = Eigen::Matrix3d::Identity();
   Vector6d swing_velocity_d = Vector6d::Zero();
+  // The swing foot's feedforward acceleration (the paper's 0; a timed swing's
+  // path has its own).
+  Eigen::Vector3d swing_acceleration_d = Eigen::Vector3d::Zero();
   // The swing foot's position gains and acceleration bound (0: unbounded);
   // the stepping controller fills them from the swing task's or a crossover's.
   double swing_kp = 0.0, swing_kd = 0.0, swing_max_acc = 0.0;

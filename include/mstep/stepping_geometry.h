@@ -25,6 +25,7 @@ struct StepLengths {
   double alpha = 0.0;            // × w/2 (eq. 4)
   double lift_clearance = 0.0;   // × L_leg
   double landing_depth = 0.0;    // × L_leg
+  double swing_height = 0.0;     // × L_leg
   double l0 = 0.0;               // × w (Sec. III-D)
   double ld = 0.0;               // × L_leg
   double swing_clearance = 0.0;  // × sole length
@@ -127,5 +128,34 @@ Eigen::Vector3d ProjectStepTarget(const Eigen::Vector3d& com, const Eigen::Vecto
 inline constexpr double kGroundContactHeight = 1e-3;  // m
 Eigen::Vector3d LandingAim(const Eigen::Vector3d& foot, const Eigen::Vector2d& spot, double ground,
                            double target_z);
+
+// Capture-point stepping's timed swing (swing_timing: timed), the comparison
+// to the paper's trajectory-free one: touchdown `duration` after lift-off, on
+// the ground at height `ground`. Up and down, the planned rise 16 h u² of
+// u = τ (1 - τ), τ = elapsed / duration: `height` at mid-swing, at rest at
+// either end. Across, time to go: the acceleration that brings the foot, at
+// `foot` moving at `foot_velocity`, to rest over `target` by kArrival of the
+// swing (it comes down the last few centimetres onto it), along a cubic,
+// a = 6 (target - x) / t² - 4 v / t with t the time left (at least
+// kMinTimeToGo of the swing), so that a target still moving with the push
+// is met on time. The position and velocity returned are the plan's height
+// over the foot where it is, moving as it does: across, only the acceleration
+// steers.
+inline constexpr double kArrival = 0.8;
+inline constexpr double kMinTimeToGo = 0.1;
+struct SwingPoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+};
+SwingPoint TimedSwing(const Eigen::Vector2d& foot, const Eigen::Vector2d& foot_velocity,
+                      const Eigen::Vector2d& target, double ground, double height, double duration,
+                      double elapsed);
+
+// Where the capture point ξ will be `time` from now, the CoM a linear
+// inverted pendulum of natural frequency ω = √(g / h) on a CoP held at `cop`:
+// ξ(t) = cop + (ξ - cop) e^{ω t} (it runs away from the CoP).
+Eigen::Vector2d PredictedCapturePoint(const Eigen::Vector2d& capture_point,
+                                      const Eigen::Vector2d& cop, double omega, double time);
 
 }  // namespace mstep
