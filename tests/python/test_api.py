@@ -204,8 +204,8 @@ def test_a_gain_changed_from_python_changes_the_run():
 
 
 def test_capture_point_stepping_for_comparison_takes_its_steps_in_the_time_set():
-    # Timed steps onto the predicted capture point, against the paper's
-    # reactive ones: each lands within 0.05 s of the step time asked for.
+    # Timed steps onto the predicted capture point: each lands within 0.05 s
+    # of the step time asked for.
     gains = {"stepping.swing_timing": "timed", "stepping.target_indicator": "capture_point"}
     for step_time in (0.25, 0.35):
         r = mstep.push(80, 0.5, 0, sim_time=3.0, gains={**gains, "stepping.step_time": step_time})
@@ -213,9 +213,11 @@ def test_capture_point_stepping_for_comparison_takes_its_steps_in_the_time_set()
         assert r.summary.steps
         for s in r.summary.steps:
             assert abs(s.land_time - s.lift_time - step_time) < 0.05
-    reactive = mstep.push(80, 0.5, 0, sim_time=3.0)
-    assert reactive.summary.recovered
-    assert all(s.land_time - s.lift_time < 0.2 for s in reactive.summary.steps)
+    # The paper's reactive swing has no step time: the key changes nothing.
+    a = mstep.push(80, 0.5, 0, sim_time=3.0, gains={"stepping.step_time": 0.25})
+    b = mstep.push(80, 0.5, 0, sim_time=3.0, gains={"stepping.step_time": 0.35})
+    assert a.summary.recovered
+    assert np.array_equal(a.log["swing_x"], b.log["swing_x"], equal_nan=True)
 
 
 def test_gains_set_by_key_run_as_the_same_config_and_over_the_robots_own():
