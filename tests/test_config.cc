@@ -207,6 +207,22 @@ TEST(Scenario, BadInputIsAnError) {
               "gains: stepping.alpha: expected a number, got 'far'");
 }
 
+// Every shipped scenario loads, and the capture-point one runs the timed swing.
+TEST(Config, ShippedScenariosLoad) {
+  namespace fs = std::filesystem;
+  int loaded = 0;
+  for (const auto& entry : fs::directory_iterator(MSTEP_SOURCE_DIR "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(LoadScenario(entry.path().string())) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 10);
+  const Scenario cp = LoadScenario(MSTEP_SOURCE_DIR "/scenarios/capture_point_150.yaml");
+  const ControllerConfig c = WithOverrides(LoadControllerConfig(cp.controller), cp.gains, "cp");
+  EXPECT_EQ(c.stepping.swing_timing, SwingTiming::kTimed);
+  EXPECT_EQ(c.stepping.target_indicator, StepIndicator::kCapturePoint);
+}
+
 // Inputs the fuzzers found (fuzz/regressions/KIND-NAME): each is refused with
 // an Error whose message is one line, or loads.
 TEST(Config, FuzzFindingsAreRefusedOnOneLine) {
