@@ -170,9 +170,6 @@ void Controller::SteppingInputs(const RobotState& s) {
     telemetry_.s_proj = ProjectStepTarget(s.com, s_des3, L);
     const FootState& sw = s.foot(swing_);
     in.swing_position_d = telemetry_.s_proj;
-    // A landing that cannot catch a target running ahead plants the foot where
-    // it is; the next step takes what momentum is left. Not on top of the
-    // support foot, though: a sole above it goes on round it first.
     const FootModel& fm = robot_.feet[Index(support)];
     const FootModel& fs = robot_.feet[Index(swing_)];
     const Eigen::Vector2d forward = sup.rotation.col(0).head<2>().normalized();
@@ -181,7 +178,23 @@ void Controller::SteppingInputs(const RobotState& s) {
     const bool above_support =
         !ClearOfSupportSole(sw.position.head<2>(), sup.position.head<2>(), forward, fm, fs,
                             lengths_.swing_clearance, &clear_spot);
-    if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
+    in.swing_velocity_d.setZero();  // v_d and a_d: the paper's 0
+    in.swing_acceleration_d.setZero();
+    if (c.swing_timing == SwingTiming::kTimed) {
+      // Capture-point stepping's swing instead: down on s_des at the
+      // planned time, then pressed down there until the sole is down.
+      const double left = TimeToTouchdown(s);
+      const SwingPoint p =
+          TimedSwing(sw.position.head<2>(), sw.velocity.head<2>(), telemetry_.s_des,
+                     sup.position.z(), lengths_.swing_height, c.step_time, c.step_time - left);
+      in.swing_position_d = p.position;
+      in.swing_velocity_d.head<3>() = p.velocity;
+      in.swing_acceleration_d = p.acceleration;
+      if (left <= 0) in.swing_position_d.z() -= kTimedPressDepth;
+    } else if (phase_ == Phase::kLanding && s.time - phase_start_ >= c.max_landing_time) {
+      // A landing that cannot catch a target running ahead plants the foot
+      // where it is; the next step takes what momentum is left. Not on top of
+      // the support foot, though: a sole above it goes on round it first.
       const Eigen::Vector2d plant = detour_on ? clear_spot : sw.position.head<2>();
       in.swing_position_d << plant, sup.position.z() - 0.05;
     } else if (phase_ == Phase::kLanding && c.land_on_ground) {
@@ -196,19 +209,6 @@ void Controller::SteppingInputs(const RobotState& s) {
               : telemetry_.s_proj.z();
       in.swing_position_d =
           LandingAim(sw.position, telemetry_.s_proj.head<2>(), sup.position.z(), depth);
-    }
-    in.swing_velocity_d.setZero();  // v_d and a_d: the paper's 0
-    in.swing_acceleration_d.setZero();
-    if (c.swing_timing == SwingTiming::kTimed) {
-      // Capture-point stepping's swing instead: down on s_des at the
-      // planned time, then pressed down there until the sole is down.
-      const SwingPoint p = TimedSwing(sw.position.head<2>(), sw.velocity.head<2>(),
-                                      telemetry_.s_des, sup.position.z(), lengths_.swing_height,
-                                      c.step_time, c.step_time - TimeToTouchdown(s));
-      in.swing_position_d = p.position;
-      in.swing_velocity_d.head<3>() = p.velocity;
-      in.swing_acceleration_d = p.acceleration;
-      if (TimeToTouchdown(s) <= 0) in.swing_position_d.z() -= kTimedPressDepth;
     }
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.
