@@ -5,6 +5,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include <cmath>
@@ -122,11 +123,12 @@ nb::tuple Run(const Scenario& scenario, const ControllerConfig& config, const st
 class LoopController {
  public:
   LoopController(nb::object model, nb::object data, const Scenario& scenario,
-                 const ControllerConfig& config, bool record_log)
+                 const ControllerConfig& config, bool record_log, bool drive)
       : model_(std::move(model)), data_(std::move(data)) {
     auto* m = reinterpret_cast<mjModel*>(nb::cast<std::uintptr_t>(model_.attr("_address")));
     auto* d = reinterpret_cast<mjData*>(nb::cast<std::uintptr_t>(data_.attr("_address")));
     sim_ = std::make_unique<Simulation>(scenario, config, m, d);
+    sim_->SetDrive(drive);
     if (record_log) sim_->RecordLog(static_cast<std::size_t>(10.0 / m->opt.timestep));
   }
   void Step() { sim_->Control(); }
@@ -334,6 +336,35 @@ NB_MODULE(_core, m) {
   m.def("sweep", &SweepEnvelope, "headings"_a, "forces"_a, "start_times"_a, "durations"_a,
         "stepping"_a, "robot"_a, "controller"_a, "gains"_a, "sim_time"_a, "workers"_a, "out"_a);
   m.def("parse_number_list", &ParseNumberList, "text"_a, "what"_a);
+  // The envelope's limits (as `sweep`'s) of pushes run elsewhere: for each
+  // heading, the largest force recovered with every weaker one at every start
+  // time and duration (-1: not even the weakest). runs: (heading_deg, force,
+  // start_time, duration, recovered).
+  m.def(
+      "envelope_limits",
+      [](const std::vector<double>& headings, const std::vector<double>& forces,
+         const std::vector<double>& start_times, const std::vector<double>& durations,
+         const std::vector<std::tuple<double, double, double, double, bool>>& runs) {
+        EnvelopeSpec spec;
+        spec.headings_deg = headings;
+        spec.forces = forces;
+        spec.start_times = start_times;
+        spec.durations = durations;
+        std::vector<EnvelopeRun> rs;
+        for (const auto& [heading, force, start, duration, recovered] : runs) {
+          EnvelopeRun r;
+          r.heading_deg = heading;
+          r.force = force;
+          r.start_time = start;
+          r.duration = duration;
+          r.recovered = recovered;
+          rs.push_back(r);
+        }
+        std::vector<double> limits;
+        for (const EnvelopeLimit& l : EnvelopeLimits(spec, rs)) limits.push_back(l.stepping);
+        return limits;
+      },
+      "headings"_a, "forces"_a, "start_times"_a, "durations"_a, "runs"_a);
 
   nb::class_<RobotModel>(m, "RobotModel")
       .def_prop_ro("description_path", [](const RobotModel& r) { return r.description_path; })
@@ -385,8 +416,8 @@ NB_MODULE(_core, m) {
       "path"_a);
 
   nb::class_<LoopController>(m, "LoopController")
-      .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool>(),
-           "model"_a, "data"_a, "scenario"_a, "config"_a, "record_log"_a)
+      .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool, bool>(),
+           "model"_a, "data"_a, "scenario"_a, "config"_a, "record_log"_a, "drive"_a = true)
       .def("step", &LoopController::Step)
       .def("reset", &LoopController::Reset)
       .def("summary", &LoopController::Summary)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <string_view>
 
 namespace mstep {
 
@@ -288,7 +289,7 @@ void Simulation::BeginStep() {
   ComputeRobotState(robot_, d, workspace_.get(), &state_);
   if (!started_) RecordStart();
   const std::size_t steps_before = controller_->steps().size();
-  controller_->Tick(d, state_, d->ctrl);
+  if (drive_) controller_->Tick(d, state_, d->ctrl);
   if (controller_->steps().size() > steps_before) {
     // A lift this tick: the CoPs the contacts of the last step measured, in
     // each foot's frame about its sole centre.
@@ -439,6 +440,26 @@ constexpr LogColumn kLogColumns[] = {
 constexpr int kNumLogColumns = sizeof(kLogColumns) / sizeof(kLogColumns[0]);
 constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
 
+// The columns of what mstep's controller decided (its indicators, targets and
+// plan), empty when it does not drive the robot; the rest is measured.
+const std::vector<int>& ControllerLogColumns() {
+  static const std::vector<int> columns = [] {
+    constexpr std::string_view kPrefixes[] = {
+        "p_trigger", "p_lift", "p_target",  "s_des",        "s_proj",    "root_residual",
+        "ok",        "plan_",  "ldot_",     "kdot_",        "saturated", "swing_target",
+        "avoidance", "detour", "crossover", "bounds_active"};
+    std::vector<int> c;
+    for (int i = 0; i < kNumLogColumns; ++i)
+      for (std::string_view p : kPrefixes)
+        if (std::string_view(kLogColumns[i].name).substr(0, p.size()) == p) {
+          c.push_back(i);
+          break;
+        }
+    return c;
+  }();
+  return columns;
+}
+
 }  // namespace
 
 std::vector<std::string> LogColumnNames() {
@@ -515,6 +536,8 @@ void Simulation::FillLogRow(double* row) const {
 void Simulation::WriteLogRow() {
   double row[kNumLogColumns];
   FillLogRow(row);
+  if (!drive_)
+    for (int i : ControllerLogColumns()) row[i] = kNone;
   if (record_log_) log_rows_.insert(log_rows_.end(), row, row + kNumLogColumns);
   if (!log_) return;
   fmt::memory_buffer line;

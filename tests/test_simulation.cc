@@ -2,11 +2,12 @@
 // refused at load, a caller's own loop gives the harness's results, resets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <regex>
 #include <sstream>
 
@@ -196,6 +197,41 @@ TEST(Simulation, AScenariosGainsRunAsAGainsFileWithThemAndOverTheRobotsOwn) {
   EXPECT_EQ(Simulation(h1).config().stepping.landing_depth, 0.094);
   h1.gains = {{"stepping.landing_depth", "0"}};
   EXPECT_EQ(Simulation(h1).config().stepping.landing_depth, 0.0);
+}
+
+// Without its controller driving, the harness leaves d->ctrl to the caller
+// and judges the run as ever: a robot given no torque falls, with the push
+// applied, no step taken and the controller's log columns empty.
+TEST(Simulation, WithoutItsControllerTheHarnessJudgesTheCallersTorques) {
+  Scenario s = test::PushScenario(50, 0.2, 0, true, 3.0);
+  s.pushes[0].time = 0.1;  // before the unpowered robot is down
+  Simulation sim(s);
+  sim.SetDrive(false);
+  sim.RecordLog(3000);
+  const RunSummary r = sim.Run();
+  EXPECT_TRUE(r.fell);
+  EXPECT_FALSE(r.recovered);
+  EXPECT_TRUE(r.steps.empty());
+  const std::vector<std::string> names = LogColumnNames();
+  const std::size_t columns = names.size();
+  auto column = [&](const std::string& name) {
+    return std::find(names.begin(), names.end(), name) - names.begin();
+  };
+  double max_push = 0;
+  for (std::size_t row = 0; row < sim.log_rows().size() / columns; ++row) {
+    const double* v = sim.log_rows().data() + row * columns;
+    for (const char* name : {"p_trigger_x", "plan_left_fz", "ldot_d_x", "kdot_a_z", "s_des_x"})
+      ASSERT_TRUE(std::isnan(v[column(name)])) << name << " at row " << row;
+    ASSERT_TRUE(std::isfinite(v[column("com_x")]));
+    for (int a = 0; a < sim.m()->nu; ++a) ASSERT_EQ(sim.d()->ctrl[a], 0.0);
+    max_push = std::max(max_push, v[column("push_x")]);
+  }
+  EXPECT_DOUBLE_EQ(max_push, 50.0);
+
+  // Driving (the default), the same push is recovered standing.
+  Simulation driven(s);
+  EXPECT_TRUE(driven.drive());
+  EXPECT_TRUE(driven.Run().recovered);
 }
 
 TEST(Simulation, LogRowsHaveOneValuePerColumn) {

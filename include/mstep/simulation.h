@@ -135,6 +135,11 @@ class Simulation {
   }
   // Runtime switches (viewer toggles).
   void SetOptions(const ControlOptions& o) { controller_->set_options(o); }
+  // Off: mstep's controller does not run and d->ctrl is the caller's (a
+  // controller of their own, judged as mstep's is: the same pushes, fall
+  // detection and summary; the log's controller columns are empty).
+  void SetDrive(bool on) { drive_ = on; }
+  bool drive() const { return drive_; }
 
  private:
   void Init();
@@ -173,6 +178,7 @@ class Simulation {
   bool external_ = false;        // the caller owns and steps the model and data
   bool pending_ = false;         // Control(): a physics step to end
   bool started_ = false;         // the run's start recorded
+  bool drive_ = true;            // mstep's controller writes d->ctrl
   bool record_log_ = false;
   bool unstable_ = false;
   std::array<int, mjNWARNING> warnings_seen_{};

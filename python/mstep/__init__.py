@@ -47,6 +47,7 @@ __all__ = [
     "ControllerConfig",
     "Log",
     "Push",
+    "Referee",
     "Result",
     "Robot",
     "Scenario",
@@ -62,6 +63,7 @@ __all__ = [
     "push",
     "run",
     "sweep",
+    "sweep_controller",
 ]
 
 __version__ = "0.2.0"
@@ -659,6 +661,8 @@ class Controller:
     (``{"stepping.leg_use": 1.0}``).
     """
 
+    _drive = True
+
     def __init__(self, model: _mujoco.MjModel, data: _mujoco.MjData,
                  robot: PathLike | None = None,
                  config: ControllerConfig | PathLike | None = None, *,
@@ -684,7 +688,7 @@ class Controller:
         self.data = data
         self.config = config
         self._core = _core.LoopController(model, data, scenario._to_core(), config._config,
-                                          record_log)
+                                          record_log, self._drive)
 
     def reset(self) -> None:
         """Puts ``data`` in the standing pose at time 0 and starts the controller anew."""
@@ -714,6 +718,46 @@ class Controller:
     def log(self) -> Log:
         """The run's log so far (if ``record_log``)."""
         return Log(self._core.log())
+
+
+class Referee(Controller):
+    """mstep's harness without its controller: for a controller of your own.
+
+    Your controller writes ``data.ctrl``; the referee applies the scheduled
+    ``pushes`` (added to ``data.xfrc_applied``), watches for a fall and sums
+    the run up as :func:`run` does, so your controller is judged as mstep's is
+    (recovered: on both feet, at rest and upright at the end)::
+
+        referee = mstep.Referee(model, data, pushes=[mstep.Push(60, 0.5, 0)])
+        referee.reset()                 # the standing pose, at time 0
+        while data.time < 8:
+            referee.step()              # before your controller, each mj_step
+            data.ctrl[:] = my_controller(model, data)
+            mujoco.mj_step(model, data)
+        referee.summary().recovered
+
+    ``robot`` is the robot description the model was made from (default:
+    humanoid56); for a Menagerie robot use ``load_robot(path).make_model()``.
+    The log's columns of what mstep's controller decides (indicators, targets,
+    the plan) are NaN; the measured ones (CoM, momentum, contact forces,
+    the feet, the push) are filled. :attr:`telemetry` has nothing to tell.
+    """
+
+    _drive = False
+
+    def __init__(self, model: _mujoco.MjModel, data: _mujoco.MjData,
+                 robot: PathLike | None = None, *, pushes: Sequence[Push] = (),
+                 record_log: bool = True) -> None:
+        super().__init__(model, data, robot, pushes=pushes, stepping=False,
+                         record_log=record_log)
+
+    def step(self) -> None:
+        """Applies the pushes and judges the last physics step (call before ``mj_step``)."""
+        self._core.step()
+
+    @property
+    def telemetry(self) -> Telemetry:
+        raise AttributeError("Referee: mstep's controller does not run, it has no telemetry")
 
 
 # ----------------------------------------------------------------- sweeps
@@ -778,3 +822,76 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     runs.flags.writeable = False
     table = {name: runs[:, i] for i, name in enumerate(columns)}
     return Envelope(table, limits[:, 0].copy(), limits[:, 1].copy(), limits[:, 2].copy(), line)
+
+
+def _controller_push(make_controller: Any, robot: str, heading: float, force: float,
+                     start_time: float, duration: float, sim_time: float) -> bool:
+    """One push of :func:`sweep_controller`: recovered or not."""
+    description = load_robot(robot or None)
+    model = description.make_model()
+    data = _mujoco.MjData(model)
+    referee = Referee(model, data, robot or None,
+                      pushes=[Push(force, duration, heading, start_time)], record_log=False)
+    referee.reset()
+    step = make_controller(model, data, description)
+    fall_time = None
+    while data.time < sim_time - 1e-9:
+        referee.step()
+        step()
+        _mujoco.mj_step(model, data)
+        if referee.fallen and fall_time is None:
+            fall_time = data.time
+        if fall_time is not None and data.time > fall_time + 0.5:
+            break
+    return referee.summary().recovered
+
+
+def sweep_controller(make_controller: Any, headings: float | Sequence[float] | str = 0.0,
+                     forces: Sequence[float] | str = "40:200:10", *,
+                     start_times: float | Sequence[float] | str = 1.0,
+                     durations: float | Sequence[float] | str = 0.5, sim_time: float = 8.0,
+                     robot: PathLike | None = None,
+                     workers: int | None = None) -> Envelope:
+    """A push-recovery envelope of a controller of your own, judged as :func:`sweep` judges.
+
+    ``make_controller(model, data, robot)`` is called once a push, after the
+    standing pose is set, and returns a function of no arguments that writes
+    ``data.ctrl`` (called before each ``mj_step``); ``robot`` is the
+    :class:`Robot`. It must be a module-level function (the pushes run in a
+    pool of ``workers`` processes, default the cores; the results do not depend
+    on how many). The envelope's ``stepping_limit`` holds the controller's
+    limits, ``postural_limit`` is NaN; ``runs`` has heading_deg, force,
+    start_time, duration and recovered.
+    """
+    import concurrent.futures
+    import multiprocessing
+
+    if not callable(make_controller):
+        raise TypeError(f"make_controller: expected a function, got {make_controller!r}")
+    hs = _numbers(headings, "sweep_controller: headings")
+    fs = _numbers(forces, "sweep_controller: forces")
+    ts = _numbers(start_times, "sweep_controller: start_times")
+    ds = _numbers(durations, "sweep_controller: durations")
+    path = _path(robot)
+    load_robot(path or None)  # a bad description fails here, once
+    pushes = [(h, f, t, d) for h in hs for f in fs for t in ts for d in ds]
+    n = int(workers if workers is not None else (os.cpu_count() or 1))
+    if n <= 1:
+        recovered = [_controller_push(make_controller, path, *p, sim_time) for p in pushes]
+    else:
+        with concurrent.futures.ProcessPoolExecutor(
+                n, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(_controller_push, make_controller, path, *p, sim_time)
+                       for p in pushes]
+            recovered = [f.result() for f in futures]
+    limits = np.array(_core.envelope_limits(hs, fs, ts, ds, [
+        (*p, r) for p, r in zip(pushes, recovered)]), dtype=float)
+    limits[limits < 0] = np.nan
+    table = {name: np.array([p[i] for p in pushes], dtype=float)
+             for i, name in enumerate(("heading_deg", "force", "start_time", "duration"))}
+    table["recovered"] = np.array(recovered, dtype=float)
+    for column in table.values():
+        column.flags.writeable = False
+    line = (f"envelope: stepping_min_N={np.nanmin(limits) if np.isfinite(limits).any() else -1:g} "
+            f"stepping_recovered={int(sum(recovered))} stepping_runs={len(pushes)}")
+    return Envelope(table, np.array(hs), limits, np.full(len(hs), np.nan), line)

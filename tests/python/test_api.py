@@ -538,3 +538,85 @@ def test_a_menagerie_file_loaded_as_it_is_is_refused_with_the_way_to_load_it():
     model = spec.compile()
     with pytest.raises(ValueError, match=r"expected a torque motor.*make_model\(\)"):
         mstep.Controller(model, mujoco.MjData(model), robot=g1.description_path)
+
+
+def test_the_referee_judges_a_loop_with_mstep_driving_as_mstep_push_does(forward_120):
+    # mstep's controller writes ctrl (pushed by no one); the referee pushes and judges.
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    controller = mstep.Controller(model, data, record_log=False)
+    referee = mstep.Referee(model, data, pushes=[mstep.Push(120, 0.5, 0, 1.0)])
+    controller.reset()
+    referee.reset()
+    while data.time < 5.0 - 1e-9:
+        referee.step()  # first: it measures the contacts of the last physics step
+        controller.step()
+        mujoco.mj_step(model, data)
+    mine, api = referee.summary(), forward_120.summary
+    assert mine.recovered and api.recovered
+    assert np.array_equal(mine.final_com, api.final_com)
+    assert mine.max_com_speed == api.max_com_speed
+    assert mine.steps == ()  # the referee's own controller never ran
+    log = referee.log()
+    for name in ("com_x", "comvel_x", "left_fz", "right_fz", "push_x", "trunk_pitch"):
+        assert np.array_equal(log[name], forward_120.log[name], equal_nan=True), name
+    for name in ("p_trigger_x", "s_des_x", "plan_left_fz", "ldot_d_x", "kdot_a_z", "crossover"):
+        assert np.isnan(log[name]).all(), name
+    with pytest.raises(AttributeError, match="no telemetry"):
+        referee.telemetry
+
+
+def test_the_referee_sees_an_unpowered_robot_fall_and_a_held_one_stand():
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    referee = mstep.Referee(model, data)
+    referee.reset()
+    while data.time < 3.0 and not referee.fallen:
+        referee.step()  # ctrl stays 0
+        mujoco.mj_step(model, data)
+    assert referee.fallen and not referee.summary().recovered
+    assert "touched the ground" in referee.summary().fall_reason or "pelvis" in (
+        referee.summary().fall_reason)
+
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        from compare_my_controller import joint_pd
+    finally:
+        sys.path.pop(0)
+    referee.reset()
+    step = joint_pd(model, data, robot)
+    while data.time < 3.0:
+        referee.step()
+        step()
+        mujoco.mj_step(model, data)
+    summary = referee.summary()
+    assert summary.recovered and not summary.fell
+    assert np.linalg.norm(summary.final_com - summary.initial_com) < 0.05  # servos sag a little
+
+
+def held_by_joint_pd(model, data, robot):
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        from compare_my_controller import joint_pd
+    finally:
+        sys.path.pop(0)
+    return joint_pd(model, data, robot)
+
+
+def test_sweep_controller_judges_a_users_controller_the_same_on_any_number_of_workers():
+    grid = dict(headings="0,90", forces="20:60:20", start_times=1.0, sim_time=3.0)
+    one = mstep.sweep_controller(held_by_joint_pd, workers=1, **grid)
+    two = mstep.sweep_controller(held_by_joint_pd, workers=2, **grid)
+    assert np.array_equal(one.runs["recovered"], two.runs["recovered"])
+    assert np.array_equal(one.stepping_limit, two.stepping_limit, equal_nan=True)
+    assert list(one.headings) == [0.0, 90.0] and len(one.runs["force"]) == 6
+    # Joint PD with no balance: the weakest push stands, the strongest falls, at each heading.
+    rec = one.runs["recovered"].reshape(2, 3)
+    assert rec[:, 0].all() and not rec[:, -1].any()
+    assert one.stepping_limit[0] == 20.0 * (np.argmin(rec[0]))  # recovered with every weaker
+    with pytest.raises(TypeError, match="make_controller"):
+        mstep.sweep_controller(None, **grid)
+    with pytest.raises(ValueError, match="forces"):
+        mstep.sweep_controller(held_by_joint_pd, headings=0, forces="a:b", workers=1)
