@@ -620,3 +620,23 @@ def test_sweep_controller_judges_a_users_controller_the_same_on_any_number_of_wo
         mstep.sweep_controller(None, **grid)
     with pytest.raises(ValueError, match="forces"):
         mstep.sweep_controller(held_by_joint_pd, headings=0, forces="a:b", workers=1)
+
+
+def test_the_controller_comparison_example_sweeps_the_baseline_and_mstep(tmp_path):
+    figure = tmp_path / "compare.png"
+    done = subprocess.run([sys.executable, str(ROOT / "examples" / "compare_my_controller.py"),
+                           "--headings", "0,90", "--forces", "20:100:40", "--times", "1.0",
+                           "--sim-time", "4", "--out", str(figure)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0].split()[:3] == ["heading", "joint", "PD"]
+    forward = lines[1].split()
+    assert forward[0] == "0"
+    # Forward, the servos hold 20 N and mstep stepping holds 100 N, which they do not.
+    assert forward[1] == "20" and forward[-2] == "100"
+    assert lines[3].startswith("recovered: joint PD") and "of 6 pushes each" in lines[3]
+    assert figure.stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, str(ROOT / "examples" / "compare_my_controller.py"),
+                          "--forces", "x"], capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "forces" in bad.stderr
