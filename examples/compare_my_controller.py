@@ -8,10 +8,14 @@ cores, and `mstep.sweep` sweeps mstep's controller over the same pushes:
 
     examples/compare_my_controller.py --headings 0:315:45 --forces 10:200:10 --out compare.png
 
-The baseline, `joint_pd`, is what a robot of stiff position servos does: each actuated joint
-held to the standing pose by PD, plus MuJoCo's bias forces (gravity and Coriolis, as computed
-for the floating body), with no notion of balance. Replace it with yours: a function of
-(model, data, robot) that returns the step writing data.ctrl.
+Two baselines come with it (`--baseline`):
+- `joint-pd`: what a robot of stiff position servos does: each actuated joint held to the
+  standing pose by PD, plus MuJoCo's bias forces (gravity and Coriolis, as computed for the
+  floating body), with no notion of balance;
+- `tsid`: TSID's balance QP (`mstep.baselines`, the `baselines` extra), the whole-body
+  inverse dynamics most balance controllers are built on; it never steps.
+Replace them with yours: a function of (model, data, robot) that returns the step writing
+data.ctrl.
 """
 
 from __future__ import annotations
@@ -55,9 +59,20 @@ def joint_pd(model: mujoco.MjModel, data: mujoco.MjData, robot: mstep.Robot, kp:
     return step
 
 
+def tsid(model: mujoco.MjModel, data: mujoco.MjData, robot: mstep.Robot):
+    """TSID's balance QP, with the gains mstep.baselines.TsidGains defaults to."""
+    from mstep.baselines import TaskSpaceInverseDynamics
+
+    return TaskSpaceInverseDynamics(model, data, robot).step
+
+
+BASELINES = {"joint-pd": (joint_pd, "joint PD"), "tsid": (tsid, "TSID QP")}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default=None, help="robot description (default humanoid56)")
+    parser.add_argument("--baseline", choices=sorted(BASELINES), default="joint-pd")
     parser.add_argument("--headings", default="0:315:45", help="deg, FROM:TO:STEP or A,B,C")
     parser.add_argument("--forces", default="10:200:10", help="N")
     parser.add_argument("--times", default="1.0,1.17,1.27", help="push start times (s)")
@@ -70,21 +85,22 @@ def main(argv: list[str] | None = None) -> int:
         grid = dict(headings=args.headings, forces=args.forces, start_times=args.times,
                     durations=args.duration, sim_time=args.sim_time, robot=args.robot,
                     workers=args.workers)
-        mine = mstep.sweep_controller(joint_pd, **grid)
+        make, label = BASELINES[args.baseline]
+        mine = mstep.sweep_controller(make, **grid)
         ours = mstep.sweep(**grid)
-    except (ValueError, FileNotFoundError, TypeError) as e:
+    except (ValueError, FileNotFoundError, TypeError, ImportError) as e:
         print(f"compare_my_controller: {e}", file=sys.stderr)
         return 2
 
     def n(x: float) -> str:
         return "-" if np.isnan(x) else f"{x:g} N"
 
-    print(f"{'heading':>8} {'joint PD':>10} {'mstep, standing':>16} {'mstep, stepping':>16}")
+    print(f"{'heading':>8} {label:>10} {'mstep, standing':>16} {'mstep, stepping':>16}")
     for h, a, b, c in zip(mine.headings, mine.stepping_limit, ours.postural_limit,
                           ours.stepping_limit):
         print(f"{h:8g} {n(a):>10} {n(b):>16} {n(c):>16}")
     recovered = int(mine.runs["recovered"].sum())
-    print(f"recovered: joint PD {recovered}, mstep standing "
+    print(f"recovered: {label} {recovered}, mstep standing "
           f"{int(ours.runs['recovered'][ours.runs['stepping'] == 0].sum())}, mstep stepping "
           f"{int(ours.runs['recovered'][ours.runs['stepping'] == 1].sum())} "
           f"of {len(mine.runs['force'])} pushes each")
@@ -96,11 +112,11 @@ def main(argv: list[str] | None = None) -> int:
 
         theta = np.radians(np.append(mine.headings, mine.headings[0]))
         ax = plt.figure(figsize=(6, 6)).add_subplot(projection="polar")
-        for limits, label in ((mine.stepping_limit, "joint PD"),
-                              (ours.postural_limit, "mstep, standing"),
-                              (ours.stepping_limit, "mstep, stepping")):
+        for limits, name in ((mine.stepping_limit, label),
+                             (ours.postural_limit, "mstep, standing"),
+                             (ours.stepping_limit, "mstep, stepping")):
             r = np.nan_to_num(np.append(limits, limits[0]))
-            ax.plot(theta, r, marker="o", label=label)
+            ax.plot(theta, r, marker="o", label=name)
         ax.set_title("largest push recovered (N), by heading (0: forward, 90: left)")
         ax.legend(loc="lower left", bbox_to_anchor=(0.0, -0.15), ncol=3)
         plt.savefig(args.out, dpi=100, bbox_inches="tight")
