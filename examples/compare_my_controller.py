@@ -27,24 +27,14 @@ import mujoco
 import numpy as np
 
 import mstep
-
-
-def torque_to_ctrl(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    """The matrix that turns joint torques (nv) into ctrl (nu), from the actuators' moments."""
-    mujoco.mj_forward(model, data)
-    moment = np.zeros((model.nu, model.nv))
-    for i in range(model.nu):
-        a = data.moment_rowadr[i]
-        for k in range(data.moment_rownnz[i]):
-            moment[i, data.moment_colind[a + k]] = data.actuator_moment[a + k]
-    return np.linalg.pinv(moment.T)
+from mstep.baselines import actuator_moments  # needs no more than mstep itself
 
 
 def joint_pd(model: mujoco.MjModel, data: mujoco.MjData, robot: mstep.Robot, kp: float = 800.0,
              kd: float = 40.0):
     """Joint PD (N m/rad, N m s/rad) to the standing pose, plus the bias forces."""
     q0 = robot.default_qpos.copy()
-    to_ctrl = torque_to_ctrl(model, data)
+    to_ctrl = np.linalg.pinv(actuator_moments(model, data).T)  # joint torques to ctrl
     error = np.zeros(model.nv)
     limited = model.actuator_ctrllimited.astype(bool)
     low = np.where(limited, model.actuator_ctrlrange[:, 0], -np.inf)

@@ -25,7 +25,8 @@ import numpy as np
 
 import mujoco
 
-__all__ = ["TsidGains", "TaskSpaceInverseDynamics", "pinocchio_model", "pinocchio_state"]
+__all__ = ["TsidGains", "TaskSpaceInverseDynamics", "actuator_moments", "pinocchio_model",
+           "pinocchio_state", "tsid_balance"]
 
 
 def _imports() -> tuple[Any, Any]:
@@ -57,6 +58,18 @@ class TsidGains:
     f_min: float = 5.0  # N, normal force at each corner
     f_max: float = 1000.0
     regularisation: float = 1e-8  # on every variable: keeps the QP's Hessian positive definite
+
+
+def actuator_moments(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The actuators' moment arms as a dense (nu, nv) matrix: qfrc_actuator = moments.T @ ctrl
+    for motors (for the robots mstep runs, whose actuators are all motors, at this state)."""
+    mujoco.mj_forward(model, data)
+    moments = np.zeros((model.nu, model.nv))
+    for i in range(model.nu):
+        a = data.moment_rowadr[i]
+        for k in range(data.moment_rownnz[i]):
+            moments[i, data.moment_colind[a + k]] = data.actuator_moment[a + k]
+    return moments
 
 
 def pinocchio_model(robot: Any, model: mujoco.MjModel) -> Any:
@@ -108,12 +121,7 @@ class TaskSpaceInverseDynamics:
         self.pm = pinocchio_model(robot, model)
         self.pd = self.pm.createData()
         nv = model.nv
-        mujoco.mj_forward(model, data)
-        moment = np.zeros((model.nu, nv))
-        for i in range(model.nu):
-            a = data.moment_rowadr[i]
-            for k in range(data.moment_rownnz[i]):
-                moment[i, data.moment_colind[a + k]] = data.actuator_moment[a + k]
+        moment = actuator_moments(model, data)
         passive = [j for j in range(6, nv) if not moment[:, j].any()]
         if passive:
             raise ValueError(f"{robot.description_path}: TSID actuates every joint; dofs "
