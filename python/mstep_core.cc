@@ -183,6 +183,18 @@ class LoopController {
   std::unique_ptr<Simulation> sim_;
 };
 
+// The pushes of an envelope: every heading x force x start time x duration.
+EnvelopeSpec PushGrid(const std::vector<double>& headings, const std::vector<double>& forces,
+                      const std::vector<double>& start_times,
+                      const std::vector<double>& durations) {
+  EnvelopeSpec spec;
+  spec.headings_deg = headings;
+  spec.forces = forces;
+  spec.start_times = start_times;
+  spec.durations = durations;
+  return spec;
+}
+
 // An envelope sweep: (run columns, runs array, limits array, summary line).
 nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<double>& forces,
                         const std::vector<double>& start_times,
@@ -190,11 +202,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
                         const std::string& robot, const std::string& controller,
                         const std::vector<std::pair<std::string, std::string>>& gains,
                         double sim_time, int workers, const std::string& out) {
-  EnvelopeSpec spec;
-  spec.headings_deg = headings;
-  spec.forces = forces;
-  spec.start_times = start_times;
-  spec.durations = durations;
+  EnvelopeSpec spec = PushGrid(headings, forces, start_times, durations);
   spec.stepping = stepping;
   spec.robot = robot;
   spec.controller = controller;
@@ -345,11 +353,7 @@ NB_MODULE(_core, m) {
       [](const std::vector<double>& headings, const std::vector<double>& forces,
          const std::vector<double>& start_times, const std::vector<double>& durations,
          const std::vector<std::tuple<double, double, double, double, bool>>& runs) {
-        EnvelopeSpec spec;
-        spec.headings_deg = headings;
-        spec.forces = forces;
-        spec.start_times = start_times;
-        spec.durations = durations;
+        const EnvelopeSpec spec = PushGrid(headings, forces, start_times, durations);
         std::vector<EnvelopeRun> rs;
         for (const auto& [heading, force, start, duration, recovered] : runs) {
           EnvelopeRun r;
