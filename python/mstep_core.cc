@@ -142,6 +142,7 @@ class LoopController {
     return LogArray(*sim_);
   }
   bool Fallen() const { return sim_->fallen(); }
+  bool RunOver() const { return sim_->RunOver(); }
   nb::dict Telemetry() const {
     const Controller& c = sim_->controller();
     const ControllerTelemetry& t = c.telemetry();
@@ -428,5 +429,6 @@ NB_MODULE(_core, m) {
       .def("log", &LoopController::Log)
       .def("telemetry", &LoopController::Telemetry)
       .def_prop_ro("fallen", &LoopController::Fallen)
+      .def_prop_ro("run_over", &LoopController::RunOver)
       .def_prop_ro("solver_failures", &LoopController::SolverFailures);
 }

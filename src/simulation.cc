@@ -369,7 +369,7 @@ RunSummary Simulation::Run() {
   };
   for (long tick = 0; data_->time < scenario_.sim_time - 1e-9; ++tick) {
     Step();
-    if (unstable_ || (summary_.fell && data_->time > summary_.fall_time + kAfterFall)) break;
+    if (RunOver()) break;
     if (tick % 256 == 0 && elapsed() > scenario_.options.max_wall_time) {
       summary_.timed_out = true;
       break;
@@ -378,6 +378,10 @@ RunSummary Simulation::Run() {
   RunSummary s = Summary();
   s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
+}
+
+bool Simulation::RunOver() const {
+  return unstable_ || (summary_.fell && data_->time > summary_.fall_time + kAfterFall);
 }
 
 RunSummary Simulation::Summary() const {

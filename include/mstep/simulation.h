@@ -120,6 +120,9 @@ class Simulation {
   const MeasuredFoot& measured(Side s) const { return measured_[Index(s)]; }
   const Eigen::Vector3d& push_force() const { return push_force_; }
   bool fallen() const { return summary_.fell; }
+  // Nothing more to judge: the simulation went unstable, or the robot fell
+  // a while ago (Run() stops here).
+  bool RunOver() const;
   // The run cannot go on: fallen, or the simulation went unstable.
   bool unstable() const { return unstable_; }
   // Trunk pitch (forward +) from the vertical, and roll (leftward +) out of

@@ -711,6 +711,12 @@ class Controller:
         """A body other than the feet touched the ground, or the pelvis sank below 60 %."""
         return self._core.fallen
 
+    @property
+    def run_over(self) -> bool:
+        """Nothing more to judge: the simulation went unstable, or the robot fell 0.5 s ago
+        (where ``mstep run`` stops)."""
+        return self._core.run_over
+
     def summary(self) -> Summary:
         """The run so far, as :func:`run` reports it."""
         return Summary._from_core(self._core.summary())
@@ -834,15 +840,12 @@ def _controller_push(make_controller: Any, robot: str, heading: float, force: fl
                       pushes=[Push(force, duration, heading, start_time)], record_log=False)
     referee.reset()
     step = make_controller(model, data, description)
-    fall_time = None
     while data.time < sim_time - 1e-9:
         referee.step()
+        if referee.run_over:
+            break
         step()
         _mujoco.mj_step(model, data)
-        if referee.fallen and fall_time is None:
-            fall_time = data.time
-        if fall_time is not None and data.time > fall_time + 0.5:
-            break
     return referee.summary().recovered
 
 
