@@ -13,9 +13,12 @@ timestep: 0.002
 # straight legs reaching across the stride (the paper holds the current height), not lowered to
 # 0.85 of the leg's length; and its joints' friction (frictionloss up to 21 N m) compensated in the
 # torques, without which a joint the plan moves slowly stays stuck; and the H1's and T1's landing
-# depth, with which a landing on its straight support leg comes down at once instead of hovering
-# (README, "Bring your own humanoid").
+# depth, with which a landing on its straight support leg comes down at once instead of hovering;
+# and, as the T1, the lift's time-out counted from the sole's clearance: its heavy legs lift a
+# sole slowly, and a lift timed from lift-off ended with the sole 1.7 cm up, to be landed from
+# there along the floor (forward 165 N against 150 N) (README, "Bring your own humanoid").
 controller:
   stepping.leg_use: 1.0
   tasks.friction_velocity: 0.05
   stepping.landing_depth: 0.094
+  stepping.lift_time_from_clearance: true

@@ -9,6 +9,9 @@ feet:
   left: {body: left_foot_link}
   right: {body: right_foot_link}
 # Gains of its own, on top of any gains file: the H1's deeper landing, which the T1 also
-# needs (README, "Bring your own humanoid"). Measured with it, not tuned for it.
+# needs (README, "Bring your own humanoid"), measured with it, not tuned for it; and the lift's
+# time-out counted from the sole's clearance, since its weak knees lift a sole slowly off the
+# floor (forward 100 N against 70 N).
 controller:
   stepping.landing_depth: 0.094
+  stepping.lift_time_from_clearance: true

@@ -80,6 +80,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("lift_length_scale", &c->lift_length_scale, Bound::kPositive);
   a->Visit("landing_distance", &c->landing_distance, Bound::kPositive);
   a->Visit("max_lift_time", &c->max_lift_time, Bound::kPositive);
+  a->Visit("lift_time_from_clearance", &c->lift_time_from_clearance);
   a->Visit("max_landing_time", &c->max_landing_time, Bound::kPositive);
   a->Visit("landing_depth", &c->landing_depth, Bound::kNonNegative);
   a->Visit("land_on_ground", &c->land_on_ground);

@@ -10,6 +10,9 @@ namespace {
 constexpr double kLiftClearance = 0.01;  // m above the support sole: lifted off
 // A timed swing past its planned touchdown aims this far below the ground (m).
 constexpr double kTimedPressDepth = 0.02;
+// With lift_time_from_clearance, a sole that has not cleared after this many
+// max_lift_times lands anyway (measured on the T1: 2 cuts its lifts short).
+constexpr double kMaxLiftTimesUncleared = 3.0;
 
 // A foot on the ground: in contact, or level and low (contact chatters). A
 // foot clearly lifted or tipped carries no force.
@@ -313,6 +316,7 @@ void Controller::EnterPhase(Phase next, const RobotState& s) {
     // the only foot that stands would leave nothing to stand on.
     if (const int lifted = LiftedFoot(s); lifted >= 0) swing_ = static_cast<Side>(lifted);
     swing_lifted_ = false;
+    clear_since_ = -1.0;
     crossover_ = false;
   }
   if (next == Phase::kLifting) {
@@ -382,14 +386,26 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
   if (single) {
     const FootState& sw = s.foot(swing_);
+    const Side support_side = Other(swing_);
     // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.
     if (FootLifted(s, Index(swing_))) swing_lifted_ = true;
     // In the landing phase any contact is a touchdown: a sole that never rose
     // clear (a slow lift on a heavy robot) and is down again ends its step,
     // rather than hold the robot in single support until it falls.
     sig.touchdown = sw.contact && (swing_lifted_ || phase_ == Phase::kLanding);
+    // The lift's time-out: from lift-off (the default), or from the moment
+    // the sole clears lift_clearance, so that a heavy robot's slow lift-off
+    // is not cut short into a landing aimed from a sole a few mm up.
+    if (clear_since_ < 0 &&
+        sw.position.z() >= s.foot(support_side).position.z() + lengths_.lift_clearance)
+      clear_since_ = s.time;
+    const double lifting_for = s.time - phase_start_;
+    const bool lift_over = c.lift_time_from_clearance
+                               ? (clear_since_ >= 0 && s.time - clear_since_ >= c.max_lift_time) ||
+                                     lifting_for >= kMaxLiftTimesUncleared * c.max_lift_time
+                               : lifting_for >= c.max_lift_time;
     sig.near_target = (sw.position - t.s_proj).norm() < c.landing_distance ||
-                      (phase_ == Phase::kLifting && s.time - phase_start_ >= c.max_lift_time);
+                      (phase_ == Phase::kLifting && lift_over);
     // A timed swing: the landing is its second half.
     if (c.swing_timing == SwingTiming::kTimed)
       sig.near_target = TimeToTouchdown(s) <= 0.5 * c.step_time;

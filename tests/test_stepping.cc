@@ -568,24 +568,34 @@ TEST(Stepping, BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding) {
 TEST(Stepping, BoosterT1sFirstStepRisesWhenItsSupportLegStaysLoaded) {
   // 80 N forward for 0.5 s on 31.6 kg (Δv 1.27 m/s). As the step begins, the
   // CoM height for the stride is asked for at once: the planned support force
-  // falls to under half the weight, the sole lifting from a falling hip rises
-  // 9 mm before the lift times out, and the first step is 1 cm long; the
-  // steps after it stay short and the robot falls. With lift_unloading 0.1
-  // (off in the shipped gains and the T1's own) the support leg carries at
-  // least 0.9 m g until the landing: the first step is a real one, and the
-  // push is recovered.
+  // falls to under half the weight, and the sole lifting from a falling hip
+  // rises a few mm in max_lift_time. With the lift timed from lift-off (the
+  // shipped gains), the lift times out there and the first step is 1 cm
+  // long; the steps after it stay short and the robot falls. Two ways out:
+  // - lift_unloading 0.1 (off in the shipped gains and the T1's own): the
+  //   support leg carries at least 0.9 m g until the landing;
+  // - the T1's own lift_time_from_clearance: max_lift_time counts once the
+  //   sole is lift_clearance up, so the slow lift-off is not cut short.
+  // Either way the first step is a real one, and the push is recovered.
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
   Scenario s = MenageriePush("booster_t1", 80);
-  EXPECT_EQ(Simulation(s).config().stepping.lift_unloading, 1.0);
+  const SteppingConfig own = Simulation(s).config().stepping;
+  EXPECT_EQ(own.lift_unloading, 1.0);
+  EXPECT_TRUE(own.lift_time_from_clearance);
+  const auto expect_a_real_first_step = [](const RunSummary& r, const char* what) {
+    EXPECT_TRUE(r.recovered) << what << ": " << r.fall_reason;
+    ASSERT_GE(r.steps.size(), 1u) << what;
+    EXPECT_GT(r.steps[0].land_pos.x(), r.steps[0].lift_pos.x() + 0.2) << what;
+  };
+  expect_a_real_first_step(Simulation(s).Run(), "timed from the clearance");
+
+  s.gains = {{"stepping.lift_time_from_clearance", "false"}};
   const RunSummary unloaded = Simulation(s).Run();
   EXPECT_TRUE(unloaded.fell);
   ASSERT_GE(unloaded.steps.size(), 1u);
   EXPECT_LT(unloaded.steps[0].length, 0.03);
-  s.gains = {{"stepping.lift_unloading", "0.1"}};
-  const RunSummary loaded = Simulation(s).Run();
-  EXPECT_TRUE(loaded.recovered) << loaded.fall_reason;
-  ASSERT_GE(loaded.steps.size(), 1u);
-  EXPECT_GT(loaded.steps[0].land_pos.x(), loaded.steps[0].lift_pos.x() + 0.2);
+  s.gains.emplace_back("stepping.lift_unloading", "0.1");
+  expect_a_real_first_step(Simulation(s).Run(), "lift_unloading 0.1");
 }
 
 TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
@@ -615,26 +625,43 @@ TEST(Stepping, ASoleThatNeverRoseClearEndsItsStepWhenItIsDownAgain) {
 TEST(Stepping, ApptronikApolloStepsForwardWithItsOwnGains) {
   // Its description holds the CoM, while stepping, at the height straight
   // legs reach across the stride (leg_use 1, as the paper holds the current
-  // height), compensates its joints' friction, and aims its landings below
-  // the support sole (landing_depth, as the H1 and the T1): 150 N for 0.5 s
-  // on 80.9 kg (Δv 0.93 m/s) is then recovered with steps forward. Without
-  // the landing depth the first landing, on a straight support leg, comes
-  // down too slowly and the robot falls; so it does without any of its
-  // gains, or without stepping. (Postural balance alone recovers 90 N.)
+  // height), compensates its joints' friction, aims its landings below the
+  // support sole (landing_depth, as the H1 and the T1) and times its lifts
+  // from the sole's clearance. 165 N for 0.5 s on 80.9 kg (Δv 1.02 m/s) is
+  // then recovered with a step forward. Timed from lift-off, the lift ends
+  // with the sole a centimetre or two up, the foot skims the floor after a
+  // target that runs ahead, and the robot falls; so it does without any of
+  // its gains, or without stepping. (Postural balance alone recovers 90 N.)
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
-  Scenario s = MenageriePush("apptronik_apollo", 150);
+  Scenario s = MenageriePush("apptronik_apollo", 165);
+  EXPECT_GE(165 * 0.5 / Simulation(s).robot().mass, 1.0);
   const RunSummary with = Simulation(s).Run();
   EXPECT_TRUE(with.recovered) << with.fall_reason;
   ASSERT_GE(with.steps.size(), 1u);
   EXPECT_GT(with.steps[0].land_pos.x(), with.steps[0].lift_pos.x() + 0.3);
-  Scenario shallow = s;
-  shallow.gains = {{"stepping.landing_depth", "0"}};
-  EXPECT_TRUE(Simulation(shallow).Run().fell);
+  Scenario from_lift_off = s;
+  from_lift_off.gains = {{"stepping.lift_time_from_clearance", "false"}};
+  EXPECT_TRUE(Simulation(from_lift_off).Run().fell);
   Scenario plain = s;
   plain.robot = WithoutOwnGains(s.robot, "apollo_plain");
   EXPECT_TRUE(Simulation(plain).Run().fell);
   s.options.stepping = false;
   EXPECT_TRUE(Simulation(s).Run().fell);
+}
+
+TEST(Stepping, ApptronikApolloLandsAtOnceWithItsLandingDepth) {
+  // 100 N forward for 0.5 s (Δv 0.62 m/s). Without the landing depth, a
+  // landing on its straight support leg comes down to s_proj, on the ground,
+  // ever more slowly, and the robot walks on for seven steps or more until
+  // it falls; with it, it is recovered.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("apptronik_apollo", 100);
+  const RunSummary with = Simulation(s).Run();
+  EXPECT_TRUE(with.recovered) << with.fall_reason;
+  s.gains = {{"stepping.landing_depth", "0"}};
+  const RunSummary hovering = Simulation(s).Run();
+  EXPECT_FALSE(hovering.recovered);
+  EXPECT_GE(hovering.steps.size(), 6u);
 }
 
 TEST(Stepping, ApptronikApolloStraightensUpAfterABackwardStep) {
@@ -698,7 +725,7 @@ TEST_P(OwnTimeScale, AForwardPushOfOneMetreASecondIsRecoveredWithSteps) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Menagerie, OwnTimeScale,
-                         ::testing::Values(OwnTimeScalePush{"booster_t1", 70, 1.17, 0.831},
+                         ::testing::Values(OwnTimeScalePush{"booster_t1", 100, 1.17, 0.831},
                                            OwnTimeScalePush{"berkeley_humanoid", 35, 1.17, 0.733}),
                          [](const auto& info) { return std::string(info.param.robot); });
 

@@ -144,6 +144,7 @@ struct SteppingConfig {
   double lift_length_scale = 0.8;     // paper: L = 80 % while lifting
   double landing_distance = 0.02;     // paper: 2 cm to s_proj
   double max_lift_time = 0.07;        // or this long in the lifting phase (s)
+  bool lift_time_from_clearance = false;  // max_lift_time counts from lift_clearance reached
   double max_landing_time = 0.45;     // then the foot is planted where it is (s)
   double landing_depth = 0.0;         // the landing aims at least this far below the sole (× L_leg)
   // Landing: L at least reaches s_des, and the foot meets the ground under s_proj.

@@ -127,6 +127,7 @@ class Controller {
   double phase_start_ = 0.0;
   Side swing_ = Side::kRight;
   bool swing_lifted_ = false;
+  double clear_since_ = -1.0;  // the swing sole at lift_clearance since (-1: not yet)
   bool crossover_ = false;  // the swing foot lands across the support foot
   double last_touchdown_ = -1e9;
   std::array<double, 2> lifted_since_{-1.0, -1.0};  // each foot off the ground since (-1: down)
