@@ -75,6 +75,7 @@ add_library(mstep STATIC
   src/robot.cc
   src/simulation.cc
   src/stepping_geometry.cc
+  src/tune.cc
 )
 target_include_directories(mstep PUBLIC include PRIVATE src)
 find_package(Threads REQUIRED)
@@ -130,7 +131,7 @@ if(MSTEP_TESTS)
   find_package(benchmark QUIET)
   enable_testing()
   include(GoogleTest)
-  set(MSTEP_TESTS model nnls robot momentum_controller balance config controller stepping_geometry envelope simulation push_recovery stepping cli figures viewer)
+  set(MSTEP_TESTS model nnls robot momentum_controller balance config controller stepping_geometry envelope tune simulation push_recovery stepping cli figures viewer)
   foreach(name ${MSTEP_TESTS})
     if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
       add_executable(test_${name} tests/test_${name}.cc)

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "bench.h"
@@ -14,6 +15,7 @@
 #include "mstep/config.h"
 #include "mstep/simulation.h"
 #include "mstep/stepping_geometry.h"
+#include "mstep/tune.h"
 #include "mstep/viewer.h"
 #include "paper_command.h"
 #include "render_command.h"
@@ -131,6 +133,30 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   sweep->add_option("--set", sweep_options.set,
                     "A gain for every push, KEY=VALUE (e.g. stepping.leg_use=1.0); repeatable");
   sweep->add_option("--out", out_dir, "Output folder")->required();
+
+  TuneSpec tune_spec;
+  tune_spec.workers = sweep_options.workers;
+  std::string tune_candidates, tune_speeds, tune_times;
+  auto* tune = app.add_subcommand(
+      "tune", "Choose a robot's own gains on tuning pushes and judge them on held-out ones");
+  tune->add_option("--robot", tune_spec.robot, "Robot description YAML")->required();
+  tune->add_option("--controller", tune_spec.controller, "Controller gains YAML");
+  std::string candidate_names;
+  for (const GainCandidate& c : RobotGainCandidates())
+    candidate_names += (candidate_names.empty() ? "" : ", ") + c.name;
+  tune->add_option("--candidates", tune_candidates,
+                   "Candidates tried, A,B,... (default: all: " + candidate_names + ")");
+  tune->add_option("--speeds", tune_speeds,
+                   "Tuning pushes' Δv = F·T/m (m/s), FROM:TO:STEP or A,B,... (default 0.2:2.0:0.2; "
+                   "held out: half the first, halfway between, half a step beyond the last)");
+  tune->add_option("--times", tune_times,
+                   "Tuning pushes' start times (s) (default 1.0,1.17; held out 1.08,1.22)");
+  tune->add_option(
+      "--min-gain", tune_spec.min_gain,
+      "A candidate is kept if it adds this fraction of the tuning pushes (default 0.02)");
+  tune->add_option("--workers", tune_spec.workers,
+                   "Pushes run at once (default: the cores); the results do not depend on it");
+  tune->add_option("--out", out_dir, "Output folder: tune.md, gains.yaml, trials.csv")->required();
 
   BenchOptions bench_options;
   std::string check_robot;
@@ -274,6 +300,31 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
         Require(path.empty() || fs::exists(path),
                 std::string("sweep: ") + flag + ": file not found: " + path);
       Sweep(sweep_options, out_dir);
+      return 0;
+    }
+    if (*tune) {
+      Require(fs::is_regular_file(tune_spec.robot),
+              "tune: --robot: file not found: " + tune_spec.robot);
+      Require(tune_spec.controller.empty() || fs::is_regular_file(tune_spec.controller),
+              "tune: --controller: file not found: " + tune_spec.controller);
+      if (!tune_candidates.empty()) {
+        tune_spec.candidates.clear();
+        std::stringstream list(tune_candidates);
+        for (std::string name; std::getline(list, name, ',');) tune_spec.candidates.push_back(name);
+      }
+      if (!tune_speeds.empty()) {
+        tune_spec.speeds = ParseNumberList(tune_speeds, "tune: --speeds");
+        tune_spec.held_out_speeds = HeldOutSpeeds(tune_spec.speeds);
+      }
+      if (!tune_times.empty()) tune_spec.start_times = ParseNumberList(tune_times, "tune: --times");
+      MakeFolder(out_dir);
+      const TuneResult result = Tune(tune_spec, [](const std::string& line) {
+        fmt::print("{}\n", line);
+        std::fflush(stdout);
+      });
+      WriteTuneFiles(result, out_dir);
+      fmt::print("{}", TunedGainsYaml(result));
+      fmt::print("report in {}/tune.md, gains in {}/gains.yaml\n", out_dir, out_dir);
       return 0;
     }
     if (*render) {

@@ -117,6 +117,14 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "push: --set: stepping.nope: unknown key");
   expect_bad("sweep --forces 60:70:10 --set stepping.alpha" + out,
              "sweep: --set: expected KEY=VALUE (e.g. stepping.leg_use=1.0), got 'stepping.alpha'");
+  expect_bad("tune --robot /no/robot.yaml" + out, "tune: --robot: file not found: /no/robot.yaml");
+  const std::string h56 = " --robot " MSTEP_SOURCE_DIR "/models/humanoid56.yaml";
+  expect_bad("tune" + h56 + " --candidates landing_depth,stiffer" + out,
+             "tune: --candidates: unknown candidate 'stiffer' (expected landing_depth, ");
+  expect_bad("tune" + h56 + " --speeds 1.0,0.5" + out,
+             "tune: --speeds: expected ascending speeds > 0 (m/s)");
+  expect_bad("tune" + h56 + " --min-gain 1.5" + out,
+             "tune: --min-gain: expected a fraction from 0 to below 1");
   expect_bad("fly", "mstep: error:");
 }
 

@@ -1,0 +1,99 @@
+// A robot's own gains, chosen as the porting guide says: the switches the
+// shipped robots take, each the cure of a symptom seen on some robot, are
+// tried on a tuning set of pushes and kept while they add recoveries (greedy
+// forward selection); the choice is then judged on pushes it never saw (other
+// headings and start times, the other forces of the same speed grid).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mstep/envelope.h"
+
+namespace mstep {
+
+// One switch a robot may need: a name, the symptom it mends and its gains
+// (the gains file's dotted keys, YAML values).
+struct GainCandidate {
+  std::string name;
+  std::string symptom;
+  std::vector<std::pair<std::string, std::string>> gains;
+};
+
+// The shipped robots' own gains (README, "Bring your own humanoid").
+const std::vector<GainCandidate>& RobotGainCandidates();
+
+// Forces (N, whole newtons, ascending, no repeats) whose pushes of `duration`
+// give a robot of `mass` the speeds Δv = F·T/m in `speeds` (m/s).
+std::vector<double> ForcesForSpeeds(double mass, double duration,
+                                    const std::vector<double>& speeds);
+
+// Held-out speeds for a tuning grid: half the first, halfway between each two,
+// and half a step beyond the last (one speed: 1.25 times it).
+std::vector<double> HeldOutSpeeds(const std::vector<double>& speeds);
+
+// One set of candidates scored on the tuning pushes.
+struct TuneTrial {
+  std::vector<int> set;  // candidate indices, in the order chosen
+  int recovered = 0;
+};
+
+// Greedy forward selection over n candidates. `recovered` scores a set; from
+// the empty set, the candidate whose addition scores best is added while it
+// adds at least min_gain; ties go to the earlier candidate. Every set scored
+// is appended to trials. Returns the set chosen.
+std::vector<int> SelectForward(int n, int min_gain,
+                               const std::function<int(const std::vector<int>&)>& recovered,
+                               std::vector<TuneTrial>* trials);
+
+struct TuneSpec {
+  std::string robot, controller;        // files; empty: the defaults
+  std::vector<std::string> candidates;  // names of RobotGainCandidates(); empty: all
+  // The tuning pushes: speeds (m/s) at headings and start times.
+  std::vector<double> speeds{0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0};
+  std::vector<double> headings_deg{0, 45, 90, 135, 180, 225, 270, 315};
+  std::vector<double> start_times{1.0, 1.17};
+  // The held-out pushes: between the tuning set's speeds, headings and times.
+  std::vector<double> held_out_speeds{0.1, 0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.5, 1.7, 1.9, 2.1};
+  std::vector<double> held_out_headings_deg{22.5, 67.5, 112.5, 157.5, 202.5, 247.5, 292.5, 337.5};
+  std::vector<double> held_out_start_times{1.08, 1.22};
+  double duration = 0.5;   // s
+  double min_gain = 0.02;  // a candidate must add this fraction of the tuning pushes (at least 1)
+  double sim_time = kEnvelopeSimTime;
+  int workers = 1;
+};
+
+struct TuneResult {
+  std::vector<GainCandidate> candidates;  // those tried, in order
+  std::vector<std::string> skipped;       // candidates the robot's gains already set
+  std::vector<int> chosen;                // indices into candidates
+  std::vector<std::pair<std::string, std::string>> gains;      // of the chosen, in order
+  std::vector<std::pair<std::string, std::string>> own_gains;  // the description's, before
+  std::vector<TuneTrial> trials;
+  EnvelopeSpec tuning, held_out;  // the robot's own gains only (before)
+  std::vector<EnvelopeRun> tuning_before, tuning_after, held_out_before, held_out_after;
+  double mass = 0;
+};
+
+// Checks the spec (bad input throws Error naming the option), then runs the
+// selection and the held-out sets. progress, if given, gets one line a stage.
+TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress = {});
+
+int RecoveredCount(const std::vector<EnvelopeRun>& runs);
+
+// A Markdown report: the trials, the choice, before and after on both sets,
+// the largest push recovered at each heading as F and Δv.
+std::string TuneReport(const TuneResult& result);
+
+// The choice as a robot description's `controller:` block: the robot's own
+// gains with the chosen ones over them.
+std::string TunedGainsYaml(const TuneResult& result);
+
+// dir/tune.md (TuneReport), dir/gains.yaml (TunedGainsYaml), dir/trials.csv
+// (each set scored) and the runs before and after: dir/tuning_{before,after}
+// and dir/held_out_{before,after}, each a sweep's runs.csv and envelope.csv.
+void WriteTuneFiles(const TuneResult& result, const std::string& dir);
+
+}  // namespace mstep

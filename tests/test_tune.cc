@@ -1,0 +1,178 @@
+// Choosing a robot's own gains: the selection rule, the push grids, and a
+// real choice, the H1's deeper landing found from its description without it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "mstep/config.h"
+#include "mstep/robot.h"
+#include "mstep/tune.h"
+#include "test_util.h"
+
+namespace mstep {
+namespace {
+
+TEST(SelectForward, AddsTheBestCandidateWhileItAddsEnough) {
+  // Additive scores: candidate 2 adds 8, then 0 adds 5; 3 adds 1, below the
+  // minimum gain of 2, and 1 adds nothing: the choice is {2, 0}.
+  const int adds[] = {5, 0, 8, 1};
+  int calls = 0;
+  auto score = [&](const std::vector<int>& set) {
+    ++calls;
+    int s = 10;
+    for (int i : set) s += adds[i];
+    return s;
+  };
+  std::vector<TuneTrial> trials;
+  EXPECT_EQ(SelectForward(4, 2, score, &trials), (std::vector<int>{2, 0}));
+  // The empty set, then 4, 3 and 2 candidates tried in the three rounds.
+  EXPECT_EQ(calls, 1 + 4 + 3 + 2);
+  ASSERT_EQ(trials.size(), 10u);
+  EXPECT_TRUE(trials[0].set.empty());
+  EXPECT_EQ(trials[0].recovered, 10);
+  EXPECT_EQ(trials[3].set, (std::vector<int>{2}));
+  EXPECT_EQ(trials[3].recovered, 18);
+}
+
+TEST(SelectForward, TiesGoToTheEarlierCandidateAndNothingIsAddedThatDoesNotHelp) {
+  std::vector<TuneTrial> trials;
+  EXPECT_EQ(SelectForward(
+                3, 1, [](const std::vector<int>& set) { return set.empty() ? 0 : 4; }, &trials),
+            (std::vector<int>{0}));
+  trials.clear();
+  EXPECT_TRUE(SelectForward(3, 1, [](const std::vector<int>&) { return 7; }, &trials).empty());
+  EXPECT_EQ(trials.size(), 4u);
+  trials.clear();
+  EXPECT_TRUE(SelectForward(0, 1, [](const std::vector<int>&) { return 7; }, &trials).empty());
+}
+
+TEST(ForcesForSpeeds, WholeNewtonsOfTheSpeedsAskedWithoutRepeats) {
+  const std::vector<double> speeds{0.2, 0.4, 0.6, 1.0, 2.0};
+  const std::vector<double> f = ForcesForSpeeds(33.3, 0.5, speeds);
+  ASSERT_EQ(f.size(), speeds.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    EXPECT_EQ(f[i], std::round(f[i]));
+    EXPECT_NEAR(f[i] * 0.5 / 33.3, speeds[i], 0.5 * 0.5 / 33.3);  // within half a newton
+  }
+  // A light robot: 0.05 m/s and 0.06 m/s are both 1 N; kept once, ascending.
+  const std::vector<double> light = ForcesForSpeeds(3.15, 0.5, {0.05, 0.06, 0.4, 0.8});
+  EXPECT_EQ(light, (std::vector<double>{1, 3, 5}));
+}
+
+TEST(HeldOutSpeeds, BetweenAndBeyondTheTuningSpeeds) {
+  const std::vector<double> h = HeldOutSpeeds({0.2, 0.4, 0.6, 0.8});
+  const std::vector<double> expected{0.1, 0.3, 0.5, 0.7, 0.9};
+  ASSERT_EQ(h.size(), expected.size());
+  for (std::size_t i = 0; i < h.size(); ++i) EXPECT_NEAR(h[i], expected[i], 1e-12);
+  EXPECT_EQ(HeldOutSpeeds({1.0}), (std::vector<double>{1.25}));
+  // The defaults hold out what the tuning grid does not contain.
+  const TuneSpec spec;
+  for (double dv : spec.held_out_speeds)
+    for (double tuned : spec.speeds) EXPECT_GT(std::abs(dv - tuned), 0.05);
+}
+
+TEST(Tune, BadInputNamesTheOption) {
+  auto expect_error = [](TuneSpec spec, const std::string& needle) {
+    try {
+      Tune(spec);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  TuneSpec spec;
+  spec.candidates = {"landing_depth", "softer_knees"};
+  expect_error(spec, "tune: --candidates: unknown candidate 'softer_knees'");
+  spec = TuneSpec();
+  spec.speeds = {};
+  expect_error(spec, "tune: --speeds");
+  spec = TuneSpec();
+  spec.start_times = {-1};
+  expect_error(spec, "tune: --times");
+  spec = TuneSpec();
+  spec.min_gain = NAN;
+  expect_error(spec, "tune: --min-gain");
+}
+
+// The H1's description without its `controller:` gains, in a temporary file.
+std::string PlainH1() {
+  const std::string plain = ::testing::TempDir() + "/tune_h1_plain.yaml";
+  std::ifstream in(MSTEP_SOURCE_DIR "/models/unitree_h1.yaml");
+  std::ofstream out(plain);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("controller:", 0) == 0) break;
+    out << line << "\n";
+  }
+  return plain;
+}
+
+TEST(Tune, FindsTheH1sDeeperLandingFromItsDescriptionWithoutIt) {
+  // Forward pushes of 0.8, 1.2 and 1.6 m/s on the H1 without its own gains:
+  // its landings hover over a straight support leg and it falls from all
+  // three. Of two candidates, the deeper landing recovers them and is chosen
+  // (the H1's description has it); the momentum objective alone does not
+  // help forward, and with the landing depth adds nothing more.
+  ASSERT_FALSE(MenagerieDir().empty()) << "MuJoCo Menagerie's models are not installed";
+  TuneSpec spec;
+  spec.robot = PlainH1();
+  spec.candidates = {"momentum_objective", "landing_depth"};
+  spec.headings_deg = {0};
+  spec.speeds = {0.8, 1.2, 1.6};
+  spec.start_times = {1.0};
+  spec.held_out_headings_deg = {10};
+  spec.held_out_speeds = {1.0, 1.4};
+  spec.held_out_start_times = {1.08};
+  spec.workers = 2;
+  std::vector<std::string> lines;
+  const TuneResult r = Tune(spec, [&](const std::string& line) { lines.push_back(line); });
+  ASSERT_EQ(r.candidates.size(), 2u);
+  ASSERT_EQ(r.chosen, (std::vector<int>{1}));
+  EXPECT_EQ(r.candidates[1].name, "landing_depth");
+  EXPECT_EQ(
+      r.gains,
+      (std::vector<std::pair<std::string, std::string>>{{"stepping.landing_depth", "0.094"}}));
+  ASSERT_EQ(r.tuning_before.size(), 3u);
+  EXPECT_EQ(RecoveredCount(r.tuning_before), 0);
+  EXPECT_EQ(RecoveredCount(r.tuning_after), 3);
+  // Both sets' runs are the forces of their speeds on this robot's mass.
+  EXPECT_EQ(r.tuning.forces, ForcesForSpeeds(r.mass, 0.5, spec.speeds));
+  EXPECT_EQ(r.held_out_before.size(), 2u);
+  EXPECT_EQ(r.held_out_after.size(), 2u);
+  EXPECT_GE(RecoveredCount(r.held_out_after), RecoveredCount(r.held_out_before));
+  // The trials: the robot alone, each candidate, then the other one added.
+  ASSERT_EQ(r.trials.size(), 4u);
+  EXPECT_EQ(r.trials[3].set, (std::vector<int>{1, 0}));
+  EXPECT_EQ(lines.size(), 4u + 2u);
+
+  // The choice, as a description's controller: block, loads with the plain
+  // description and sets the landing depth.
+  const std::string dir = ::testing::TempDir() + "/tune_h1";
+  std::filesystem::create_directories(dir);
+  WriteTuneFiles(r, dir);
+  for (const char* f : {"tune.md", "gains.yaml", "trials.csv", "tuning_before/runs.csv",
+                        "held_out_after/envelope.csv"})
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/" + f)) << f;
+  std::stringstream description;
+  description << std::ifstream(spec.robot).rdbuf() << std::ifstream(dir + "/gains.yaml").rdbuf();
+  const std::string tuned = ::testing::TempDir() + "/tune_h1_tuned.yaml";
+  std::ofstream(tuned) << description.str();
+  const RobotModel robot = LoadRobot(tuned);
+  EXPECT_EQ(robot.controller_overrides, r.gains);
+
+  // On the shipped H1, which has it, the landing depth is not tried again.
+  spec.robot = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
+  spec.candidates = {"landing_depth"};
+  const TuneResult shipped = Tune(spec);
+  EXPECT_TRUE(shipped.candidates.empty());
+  EXPECT_EQ(shipped.skipped, (std::vector<std::string>{"landing_depth"}));
+  EXPECT_TRUE(shipped.chosen.empty());
+  EXPECT_EQ(RecoveredCount(shipped.tuning_before), 3);
+}
+
+}  // namespace
+}  // namespace mstep
