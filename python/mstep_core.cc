@@ -20,6 +20,7 @@
 #include "mstep/controller.h"
 #include "mstep/envelope.h"
 #include "mstep/simulation.h"
+#include "mstep/tune.h"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -345,6 +346,65 @@ NB_MODULE(_core, m) {
   m.def("sweep", &SweepEnvelope, "headings"_a, "forces"_a, "start_times"_a, "durations"_a,
         "stepping"_a, "robot"_a, "controller"_a, "gains"_a, "sim_time"_a, "workers"_a, "out"_a);
   m.def("parse_number_list", &ParseNumberList, "text"_a, "what"_a);
+  // mstep tune: the choice, its trials and both sets' counts, the report and
+  // the gains as a description's controller: block; files in out if given.
+  m.def(
+      "tune",
+      [](const std::string& robot, const std::string& controller,
+         const std::vector<std::string>& candidates, const std::vector<double>& speeds,
+         const std::vector<double>& start_times, double min_gain, int workers,
+         const std::string& out) {
+        TuneSpec spec;
+        spec.robot = robot;
+        spec.controller = controller;
+        spec.candidates = candidates;
+        if (!speeds.empty()) {
+          spec.speeds = speeds;
+          spec.held_out_speeds = HeldOutSpeeds(speeds);
+        }
+        if (!start_times.empty()) spec.start_times = start_times;
+        spec.min_gain = min_gain;
+        spec.workers = workers;
+        TuneResult r;
+        std::string report, yaml;
+        {
+          nb::gil_scoped_release release;
+          r = Tune(spec);
+          report = TuneReport(r);
+          yaml = TunedGainsYaml(r);
+          if (!out.empty()) {
+            MakeFolder(out);
+            WriteTuneFiles(r, out);
+          }
+        }
+        nb::dict d;
+        nb::list chosen, trials;
+        for (int i : r.chosen) chosen.append(r.candidates[i].name);
+        for (const TuneTrial& t : r.trials) {
+          nb::list names;
+          for (int i : t.set) names.append(r.candidates[i].name);
+          trials.append(nb::make_tuple(names, t.recovered));
+        }
+        d["chosen"] = chosen;
+        d["skipped"] = r.skipped;
+        d["gains"] = r.gains;
+        d["trials"] = trials;
+        d["tuning"] = nb::make_tuple(RecoveredCount(r.tuning_before),
+                                     RecoveredCount(r.tuning_after), r.tuning_before.size());
+        d["held_out"] = nb::make_tuple(RecoveredCount(r.held_out_before),
+                                       RecoveredCount(r.held_out_after), r.held_out_before.size());
+        d["report"] = report;
+        d["gains_yaml"] = yaml;
+        return d;
+      },
+      "robot"_a, "controller"_a, "candidates"_a, "speeds"_a, "start_times"_a, "min_gain"_a,
+      "workers"_a, "out"_a);
+  m.def("gain_candidates", [] {
+    nb::list out;
+    for (const GainCandidate& c : RobotGainCandidates())
+      out.append(nb::make_tuple(c.name, c.symptom, c.gains));
+    return out;
+  });
   // The envelope's limits (as `sweep`'s) of pushes run elsewhere: for each
   // heading, the largest force recovered with every weaker one at every start
   // time and duration (-1: not even the weakest). runs: (heading_deg, force,

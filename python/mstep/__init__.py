@@ -55,6 +55,8 @@ __all__ = [
     "Summary",
     "Telemetry",
     "Envelope",
+    "Tuning",
+    "gain_candidates",
     "data_dir",
     "load_config",
     "load_robot",
@@ -64,6 +66,7 @@ __all__ = [
     "run",
     "sweep",
     "sweep_controller",
+    "tune",
 ]
 
 __version__ = "0.2.0"
@@ -828,6 +831,61 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     runs.flags.writeable = False
     table = {name: runs[:, i] for i, name in enumerate(columns)}
     return Envelope(table, limits[:, 0].copy(), limits[:, 1].copy(), limits[:, 2].copy(), line)
+
+
+@dataclasses.dataclass(frozen=True)
+class Tuning:
+    """What :func:`tune` chose, and how the tuning and held-out pushes went.
+
+    ``gains`` maps the chosen dotted keys to their YAML values (apply them
+    with ``gains=`` or put ``gains_yaml`` in the robot's description);
+    ``trials`` lists each set of candidates scored, with the tuning pushes it
+    recovered; ``tuning`` and ``held_out`` are (recovered before, recovered
+    after, pushes); ``report`` is the Markdown report ``mstep tune`` writes.
+    """
+
+    chosen: list[str]
+    skipped: list[str]
+    gains: dict[str, str]
+    trials: list[tuple[list[str], int]]
+    tuning: tuple[int, int, int]
+    held_out: tuple[int, int, int]
+    report: str
+    gains_yaml: str
+
+
+def gain_candidates() -> dict[str, tuple[str, dict[str, str]]]:
+    """The switches :func:`tune` tries: name -> (the symptom it mends, its gains)."""
+    return {name: (symptom, dict(gains)) for name, symptom, gains in _core.gain_candidates()}
+
+
+def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
+         speeds: Sequence[float] | str | None = None,
+         start_times: Sequence[float] | str | None = None, min_gain: float = 0.02,
+         controller: PathLike | None = None, workers: int | None = None,
+         out: PathLike | None = None) -> Tuning:
+    """A robot's own gains, as ``mstep tune``: chosen on tuning pushes, judged on held-out ones.
+
+    From the robot's own gains, each round adds the candidate (of
+    :func:`gain_candidates`, or those named) that recovers the most tuning
+    pushes, while it adds at least ``min_gain`` of them. The tuning pushes are
+    0.5 s at 8 headings from each of ``start_times`` (default 1.0 s, 1.17 s),
+    of Δv = F·T/m in ``speeds`` (m/s, default 0.2 to 2.0 by 0.2); the held-out
+    ones lie between them (headings 22.5° + k·45°, from 1.08 s and 1.22 s,
+    speeds halfway between and beyond). With ``out``, the report, the gains,
+    the trials and every run are written there.
+    """
+    result = _core.tune(
+        _path(robot), _path(controller), list(candidates or []),
+        _numbers(speeds, "tune: speeds") if speeds is not None else [],
+        _numbers(start_times, "tune: start_times") if start_times is not None else [],
+        float(min_gain), int(workers if workers is not None else (os.cpu_count() or 1)),
+        _path(out))
+    return Tuning(chosen=list(result["chosen"]), skipped=list(result["skipped"]),
+                  gains=dict(result["gains"]),
+                  trials=[(list(names), int(n)) for names, n in result["trials"]],
+                  tuning=tuple(result["tuning"]), held_out=tuple(result["held_out"]),
+                  report=result["report"], gains_yaml=result["gains_yaml"])
 
 
 def _controller_push(make_controller: Any, robot: str, heading: float, force: float,

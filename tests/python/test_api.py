@@ -640,3 +640,33 @@ def test_the_controller_comparison_example_sweeps_the_baseline_and_mstep(tmp_pat
     bad = subprocess.run([sys.executable, str(ROOT / "examples" / "compare_my_controller.py"),
                           "--forces", "x"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "forces" in bad.stderr
+
+
+def test_tune_from_python_chooses_as_the_command_line_does(tmp_path):
+    """mstep.tune and mstep tune: the same trials, counts and gains, bit for bit."""
+    candidates = mstep.gain_candidates()
+    assert candidates["landing_depth"][1] == {"stepping.landing_depth": "0.094"}
+    assert "lift_time_from_clearance" in candidates
+    robot = ROOT / "models" / "humanoid56.yaml"
+    args = dict(candidates=["loose_foot_steps", "landing_depth"], speeds=[1.2], start_times=[1.0])
+    tuning = mstep.tune(robot, workers=2, out=tmp_path / "py", **args)
+    # 8 headings x 1 speed x 1 start time; held out 8 x 1 (1.5 m/s) x 2.
+    assert tuning.tuning[2] == 8 and tuning.held_out[2] == 16
+    assert len(tuning.trials) >= 3 and tuning.trials[0] == ([], tuning.tuning[0])
+    assert set(tuning.chosen) <= {"loose_foot_steps", "landing_depth"}
+    assert tuning.tuning[1] >= tuning.tuning[0]
+    for name in tuning.chosen:
+        assert set(candidates[name][1].items()) <= set(tuning.gains.items())
+    assert "| tuning set | recovered |" in tuning.report
+    done = run_cli("tune", "--robot", str(robot), "--candidates", "loose_foot_steps,landing_depth",
+                   "--speeds", "1.2", "--times", "1.0", "--workers", "1",
+                   "--out", str(tmp_path / "cli"))
+    assert done.returncode == 0, done.stderr
+    for name in ("trials.csv", "gains.yaml", "tune.md", "tuning_after/runs.csv",
+                 "held_out_after/runs.csv"):
+        assert (tmp_path / "cli" / name).read_text() == (tmp_path / "py" / name).read_text(), name
+    assert (tmp_path / "py" / "gains.yaml").read_text() == tuning.gains_yaml
+    with pytest.raises(ValueError, match="tune: --candidates: unknown candidate 'stiffer'"):
+        mstep.tune(robot, candidates=["stiffer"])
+    with pytest.raises(FileNotFoundError, match="no/robot.yaml"):
+        mstep.tune("/no/robot.yaml")
