@@ -324,6 +324,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       });
       WriteTuneFiles(result, out_dir);
       fmt::print("{}", TunedGainsYaml(result));
+      if (!HoldsOut(result))
+        fmt::print("the choice does not hold out: it fits the tuning pushes, not the robot\n");
       fmt::print("report in {}/tune.md, gains in {}/gains.yaml\n", out_dir, out_dir);
       return 0;
     }

@@ -394,6 +394,7 @@ NB_MODULE(_core, m) {
         d["held_out"] = nb::make_tuple(RecoveredCount(r.held_out_before),
                                        RecoveredCount(r.held_out_after), r.held_out_before.size());
         d["report"] = report;
+        d["holds_out"] = HoldsOut(r);
         d["gains_yaml"] = yaml;
         return d;
       },

@@ -19,6 +19,11 @@ void Check(bool ok, const std::string& what) {
   if (!ok) throw Error(what);
 }
 
+// A gain of `fraction` of `pushes`, at least one push.
+int MinGain(double fraction, std::size_t pushes) {
+  return std::max(1, static_cast<int>(std::ceil(fraction * static_cast<double>(pushes))));
+}
+
 bool AscendingPositive(const std::vector<double>& v) {
   return !v.empty() && std::is_sorted(v.begin(), v.end()) &&
          std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x) && x > 0; });
@@ -178,6 +183,7 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
   const RobotModel robot = LoadRobot(robot_path);
   result.mass = robot.mass;
   result.own_gains = robot.controller_overrides;
+  result.min_gain = spec.min_gain;
   const ControllerConfig own =
       WithOverrides(LoadControllerConfig(controller_path), robot.controller_overrides,
                     robot_path + ": controller");
@@ -236,8 +242,7 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
   };
   const std::size_t pushes = result.tuning.headings_deg.size() * result.tuning.forces.size() *
                              result.tuning.start_times.size();
-  const int min_gain =
-      std::max(1, static_cast<int>(std::ceil(spec.min_gain * static_cast<double>(pushes))));
+  const int min_gain = MinGain(spec.min_gain, pushes);
   result.chosen = SelectForward(static_cast<int>(result.candidates.size()), min_gain, recovered,
                                 &result.trials);
   for (int i : result.chosen)
@@ -254,6 +259,12 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
     result.held_out_after = RunEnvelope(with_gains(result.held_out, result.chosen));
   }
   return result;
+}
+
+bool HoldsOut(const TuneResult& r) {
+  if (r.chosen.empty()) return true;
+  return RecoveredCount(r.held_out_after) - RecoveredCount(r.held_out_before) >=
+         MinGain(r.min_gain, r.held_out_before.size());
 }
 
 std::string TuneReport(const TuneResult& r) {
@@ -287,6 +298,16 @@ std::string TuneReport(const TuneResult& r) {
       "(m/s):\n\n";
   out += LimitTable("tuning set", r.tuning, r.tuning_before, r.tuning_after, r.mass) + "\n";
   out += LimitTable("held out", r.held_out, r.held_out_before, r.held_out_after, r.mass);
+  if (!r.chosen.empty()) {
+    const int gain = RecoveredCount(r.held_out_after) - RecoveredCount(r.held_out_before);
+    out += HoldsOut(r)
+               ? fmt::format("\nThe choice holds out: {:+d} of the held-out pushes.\n", gain)
+               : fmt::format(
+                     "\nThe choice does not hold out: {:+d} of the held-out pushes, under the "
+                     "minimum gain of {}. It fits the tuning pushes, not the robot; keep the "
+                     "robot's own gains, or look at the limits per heading above.\n",
+                     gain, MinGain(r.min_gain, r.held_out_before.size()));
+  }
   return out;
 }
 
@@ -302,9 +323,10 @@ std::string TunedGainsYaml(const TuneResult& r) {
   }
   std::string out = fmt::format(
       "# The robot's own gains after mstep tune: {} of {} tuning pushes recovered against {}, {} "
-      "of {} held out against {}.\n",
+      "of {} held out against {}{}.\n",
       RecoveredCount(r.tuning_after), r.tuning_after.size(), RecoveredCount(r.tuning_before),
-      RecoveredCount(r.held_out_after), r.held_out_after.size(), RecoveredCount(r.held_out_before));
+      RecoveredCount(r.held_out_after), r.held_out_after.size(), RecoveredCount(r.held_out_before),
+      HoldsOut(r) ? "" : " (the choice does not hold out)");
   if (gains.empty()) return out + "controller: {}\n";
   out += "controller:\n";
   for (const auto& g : gains) out += "  " + g.first + ": " + g.second + "\n";

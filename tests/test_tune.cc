@@ -76,6 +76,22 @@ TEST(HeldOutSpeeds, BetweenAndBeyondTheTuningSpeeds) {
     for (double tuned : spec.speeds) EXPECT_GT(std::abs(dv - tuned), 0.05);
 }
 
+TEST(HoldsOut, TheChoiceMustAddTheMinimumGainOfTheHeldOutPushesToo) {
+  TuneResult r;
+  r.min_gain = 0.02;  // of 100 pushes: 2
+  r.held_out_before.resize(100);
+  for (int i = 0; i < 10; ++i) r.held_out_before[i].recovered = true;
+  r.held_out_after = r.held_out_before;
+  EXPECT_TRUE(HoldsOut(r));  // nothing chosen
+  r.chosen = {0};
+  r.held_out_after[10].recovered = true;
+  EXPECT_FALSE(HoldsOut(r));  // +1
+  r.held_out_after[11].recovered = true;
+  EXPECT_TRUE(HoldsOut(r));  // +2
+  r.held_out_after[0].recovered = r.held_out_after[1].recovered = false;
+  EXPECT_FALSE(HoldsOut(r));  // lost two of those recovered before
+}
+
 TEST(Tune, BadInputNamesTheOption) {
   auto expect_error = [](TuneSpec spec, const std::string& needle) {
     try {
@@ -144,6 +160,7 @@ TEST(Tune, FindsTheH1sDeeperLandingFromItsDescriptionWithoutIt) {
   EXPECT_EQ(r.held_out_before.size(), 2u);
   EXPECT_EQ(r.held_out_after.size(), 2u);
   EXPECT_GE(RecoveredCount(r.held_out_after), RecoveredCount(r.held_out_before));
+  EXPECT_EQ(HoldsOut(r), RecoveredCount(r.held_out_after) > RecoveredCount(r.held_out_before));
   // The trials: the robot alone, each candidate, then the other one added.
   ASSERT_EQ(r.trials.size(), 4u);
   EXPECT_EQ(r.trials[3].set, (std::vector<int>{1, 0}));

@@ -75,7 +75,12 @@ struct TuneResult {
   EnvelopeSpec tuning, held_out;  // the robot's own gains only (before)
   std::vector<EnvelopeRun> tuning_before, tuning_after, held_out_before, held_out_after;
   double mass = 0;
+  double min_gain = 0.02;  // as in the spec
 };
+
+// Whether the choice holds out: it adds at least min_gain of the held-out
+// pushes (and at least one). No choice holds out trivially.
+bool HoldsOut(const TuneResult& result);
 
 // Checks the spec (bad input throws Error naming the option), then runs the
 // selection and the held-out sets. progress, if given, gets one line a stage.

@@ -841,7 +841,10 @@ class Tuning:
     with ``gains=`` or put ``gains_yaml`` in the robot's description);
     ``trials`` lists each set of candidates scored, with the tuning pushes it
     recovered; ``tuning`` and ``held_out`` are (recovered before, recovered
-    after, pushes); ``report`` is the Markdown report ``mstep tune`` writes.
+    after, pushes); ``holds_out`` says whether the choice adds at least
+    ``min_gain`` of the held-out pushes too (a choice that does not fits the
+    tuning pushes, not the robot); ``report`` is the Markdown report
+    ``mstep tune`` writes.
     """
 
     chosen: list[str]
@@ -850,6 +853,7 @@ class Tuning:
     trials: list[tuple[list[str], int]]
     tuning: tuple[int, int, int]
     held_out: tuple[int, int, int]
+    holds_out: bool
     report: str
     gains_yaml: str
 
@@ -885,7 +889,7 @@ def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
                   gains=dict(result["gains"]),
                   trials=[(list(names), int(n)) for names, n in result["trials"]],
                   tuning=tuple(result["tuning"]), held_out=tuple(result["held_out"]),
-                  report=result["report"], gains_yaml=result["gains_yaml"])
+                  holds_out=bool(result["holds_out"]), report=result["report"], gains_yaml=result["gains_yaml"])
 
 
 def _controller_push(make_controller: Any, robot: str, heading: float, force: float,

@@ -658,6 +658,8 @@ def test_tune_from_python_chooses_as_the_command_line_does(tmp_path):
     for name in tuning.chosen:
         assert set(candidates[name][1].items()) <= set(tuning.gains.items())
     assert "| tuning set | recovered |" in tuning.report
+    gain = tuning.held_out[1] - tuning.held_out[0]
+    assert tuning.holds_out == (not tuning.chosen or gain >= 1)  # 2 % of 16, at least one
     done = run_cli("tune", "--robot", str(robot), "--candidates", "loose_foot_steps,landing_depth",
                    "--speeds", "1.2", "--times", "1.0", "--workers", "1",
                    "--out", str(tmp_path / "cli"))
