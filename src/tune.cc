@@ -165,7 +165,7 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
         "tune: held-out speeds: expected ascending speeds > 0 (m/s)");
   Check(FiniteNonNegative(spec.start_times), "tune: --times: expected start times >= 0 (s)");
   Check(FiniteNonNegative(spec.held_out_start_times),
-        "tune: --held-out-times: expected start times >= 0 (s)");
+        "tune: held-out start times: expected start times >= 0 (s)");
   Check(!spec.headings_deg.empty() && !spec.held_out_headings_deg.empty(),
         "tune: headings: expected at least one");
   Check(std::isfinite(spec.duration) && spec.duration > 0, "tune: duration: expected a time > 0");
