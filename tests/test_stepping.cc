@@ -15,6 +15,8 @@
 namespace mstep {
 namespace {
 
+using test::WithoutOwnGains;
+
 struct SteppingRun {
   RunSummary summary;
   double s_des_travel = 0;  // how far s_des moved during the first swing (m)
@@ -452,18 +454,6 @@ TEST(Stepping, PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot) {
   ASSERT_FALSE(PlaygroundDir().empty()) << kNoMenagerie;
   ExpectStepsRecoverWhatPosturalBalanceCannot("playground_g1", 80);
   ExpectStepsRecoverWhatPosturalBalanceCannot("playground_h1", 110);
-}
-
-// The description at `path` without its `controller:` gains, written to a temporary file.
-std::string WithoutOwnGains(const std::string& path, const std::string& name) {
-  const std::string plain = ::testing::TempDir() + "/" + name + "_plain.yaml";
-  std::ifstream in(path);
-  std::ofstream out(plain);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("controller:", 0) == 0) break;
-    out << line << "\n";
-  }
-  return plain;
 }
 
 TEST(Stepping, UnitreeH1RecoversAForwardPushWithADeeperLanding) {

@@ -115,18 +115,6 @@ TEST(Tune, BadInputNamesTheOption) {
   expect_error(spec, "tune: --min-gain");
 }
 
-// The H1's description without its `controller:` gains, in a temporary file.
-std::string PlainH1() {
-  const std::string plain = ::testing::TempDir() + "/tune_h1_plain.yaml";
-  std::ifstream in(MSTEP_SOURCE_DIR "/models/unitree_h1.yaml");
-  std::ofstream out(plain);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("controller:", 0) == 0) break;
-    out << line << "\n";
-  }
-  return plain;
-}
-
 TEST(Tune, FindsTheH1sDeeperLandingFromItsDescriptionWithoutIt) {
   // Forward pushes of 0.8, 1.2 and 1.6 m/s on the H1 without its own gains:
   // its landings hover over a straight support leg and it falls from all
@@ -135,7 +123,7 @@ TEST(Tune, FindsTheH1sDeeperLandingFromItsDescriptionWithoutIt) {
   // help forward, and with the landing depth adds nothing more.
   ASSERT_FALSE(MenagerieDir().empty()) << "MuJoCo Menagerie's models are not installed";
   TuneSpec spec;
-  spec.robot = PlainH1();
+  spec.robot = test::WithoutOwnGains(MSTEP_SOURCE_DIR "/models/unitree_h1.yaml", "tune_h1");
   spec.candidates = {"momentum_objective", "landing_depth"};
   spec.headings_deg = {0};
   spec.speeds = {0.8, 1.2, 1.6};

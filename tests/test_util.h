@@ -2,10 +2,10 @@
 #pragma once
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "mstep/config.h"
@@ -66,6 +66,19 @@ inline int JointQpos(const RobotModel& robot, const char* joint) {
 // Fails the current test on any MuJoCo warning.
 inline void ExpectNoMujocoWarnings(const mjData* d) {
   for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(d->warning[i].number, 0) << "MuJoCo warning " << i;
+}
+
+// The robot description at `path` without its `controller:` gains, written to
+// a temporary file named after `name`.
+inline std::string WithoutOwnGains(const std::string& path, const std::string& name) {
+  const std::string plain = ::testing::TempDir() + "/" + name + "_plain.yaml";
+  std::ifstream in(path);
+  std::ofstream out(plain);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("controller:", 0) == 0) break;
+    out << line << "\n";
+  }
+  return plain;
 }
 
 }  // namespace mstep::test
