@@ -156,7 +156,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       "A candidate is kept if it adds this fraction of the tuning pushes (default 0.02)");
   tune->add_option("--workers", tune_spec.workers,
                    "Pushes run at once (default: the cores); the results do not depend on it");
-  tune->add_option("--out", out_dir, "Output folder: tune.md, gains.yaml, trials.csv")->required();
+  tune->add_option("--out", out_dir, "Output folder: tune.md, gains.yaml, trials.csv, tune.png")
+      ->required();
 
   BenchOptions bench_options;
   std::string check_robot;
@@ -323,6 +324,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
         std::fflush(stdout);
       });
       WriteTuneFiles(result, out_dir);
+      Gnuplot("tune", out_dir);
       fmt::print("{}", TunedGainsYaml(result));
       if (!HoldsOut(result))
         fmt::print("the choice does not hold out: it fits the tuning pushes, not the robot\n");

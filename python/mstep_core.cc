@@ -375,6 +375,7 @@ NB_MODULE(_core, m) {
           if (!out.empty()) {
             MakeFolder(out);
             WriteTuneFiles(r, out);
+            Gnuplot("tune", out);
           }
         }
         nb::dict d;

@@ -668,6 +668,9 @@ def test_tune_from_python_chooses_as_the_command_line_does(tmp_path):
                  "held_out_after/runs.csv"):
         assert (tmp_path / "cli" / name).read_text() == (tmp_path / "py" / name).read_text(), name
     assert (tmp_path / "py" / "gains.yaml").read_text() == tuning.gains_yaml
+    for folder in ("py", "cli"):  # before and after, both sets, as polar plots
+        assert (tmp_path / folder / "tune.png").stat().st_size > 10000
+        assert (tmp_path / folder / "tune.svg").is_file()
     with pytest.raises(ValueError, match="tune: --candidates: unknown candidate 'stiffer'"):
         mstep.tune(robot, candidates=["stiffer"])
     with pytest.raises(FileNotFoundError, match="no/robot.yaml"):
