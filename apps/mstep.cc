@@ -313,10 +313,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
         std::stringstream list(tune_candidates);
         for (std::string name; std::getline(list, name, ',');) tune_spec.candidates.push_back(name);
       }
-      if (!tune_speeds.empty()) {
-        tune_spec.speeds = ParseNumberList(tune_speeds, "tune: --speeds");
-        tune_spec.held_out_speeds = HeldOutSpeeds(tune_spec.speeds);
-      }
+      if (!tune_speeds.empty()) tune_spec.speeds = ParseNumberList(tune_speeds, "tune: --speeds");
       if (!tune_times.empty()) tune_spec.start_times = ParseNumberList(tune_times, "tune: --times");
       MakeFolder(out_dir);
       const TuneResult result = Tune(tune_spec, [](const std::string& line) {

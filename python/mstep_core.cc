@@ -358,10 +358,7 @@ NB_MODULE(_core, m) {
         spec.robot = robot;
         spec.controller = controller;
         spec.candidates = candidates;
-        if (!speeds.empty()) {
-          spec.speeds = speeds;
-          spec.held_out_speeds = HeldOutSpeeds(speeds);
-        }
+        if (!speeds.empty()) spec.speeds = speeds;
         if (!start_times.empty()) spec.start_times = start_times;
         spec.min_gain = min_gain;
         spec.workers = workers;

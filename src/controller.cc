@@ -386,7 +386,6 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
   sig.recovered = phase_ == Phase::kPreparatory && !sig.trigger_outside;
   if (single) {
     const FootState& sw = s.foot(swing_);
-    const Side support_side = Other(swing_);
     // Lifted once clear of the ground, so contact chatter at lift-off is no touchdown.
     if (FootLifted(s, Index(swing_))) swing_lifted_ = true;
     // In the landing phase any contact is a touchdown: a sole that never rose
@@ -397,7 +396,7 @@ void Controller::Tick(const mjData* d, const RobotState& s, double* ctrl) {
     // the sole clears lift_clearance, so that a heavy robot's slow lift-off
     // is not cut short into a landing aimed from a sole a few mm up.
     if (clear_since_ < 0 &&
-        sw.position.z() >= s.foot(support_side).position.z() + lengths_.lift_clearance)
+        sw.position.z() >= s.foot(Other(swing_)).position.z() + lengths_.lift_clearance)
       clear_since_ = s.time;
     const double lifting_for = s.time - phase_start_;
     const bool lift_over = c.lift_time_from_clearance

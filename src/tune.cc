@@ -161,7 +161,10 @@ std::vector<int> SelectForward(int n, int min_gain,
 
 TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress) {
   Check(AscendingPositive(spec.speeds), "tune: --speeds: expected ascending speeds > 0 (m/s)");
-  Check(AscendingPositive(spec.held_out_speeds),
+  const std::vector<double> held_out_speeds = spec.held_out_speeds.empty() && !spec.speeds.empty()
+                                                  ? HeldOutSpeeds(spec.speeds)
+                                                  : spec.held_out_speeds;
+  Check(AscendingPositive(held_out_speeds),
         "tune: held-out speeds: expected ascending speeds > 0 (m/s)");
   Check(FiniteNonNegative(spec.start_times), "tune: --times: expected start times >= 0 (s)");
   Check(FiniteNonNegative(spec.held_out_start_times),
@@ -224,7 +227,7 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
   };
   result.tuning = make_spec(spec.speeds, spec.headings_deg, spec.start_times);
   result.held_out =
-      make_spec(spec.held_out_speeds, spec.held_out_headings_deg, spec.held_out_start_times);
+      make_spec(held_out_speeds, spec.held_out_headings_deg, spec.held_out_start_times);
   auto with_gains = [&](EnvelopeSpec e, const std::vector<int>& set) {
     for (int i : set)
       for (const auto& g : result.candidates[i].gains) e.gains.push_back(g);

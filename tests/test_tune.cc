@@ -72,7 +72,8 @@ TEST(HeldOutSpeeds, BetweenAndBeyondTheTuningSpeeds) {
   EXPECT_EQ(HeldOutSpeeds({1.0}), (std::vector<double>{1.25}));
   // The defaults hold out what the tuning grid does not contain.
   const TuneSpec spec;
-  for (double dv : spec.held_out_speeds)
+  ASSERT_TRUE(spec.held_out_speeds.empty());  // derived from the tuning speeds
+  for (double dv : HeldOutSpeeds(spec.speeds))
     for (double tuned : spec.speeds) EXPECT_GT(std::abs(dv - tuned), 0.05);
 }
 

@@ -56,7 +56,7 @@ struct TuneSpec {
   std::vector<double> headings_deg{0, 45, 90, 135, 180, 225, 270, 315};
   std::vector<double> start_times{1.0, 1.17};
   // The held-out pushes: between the tuning set's speeds, headings and times.
-  std::vector<double> held_out_speeds{0.1, 0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.5, 1.7, 1.9, 2.1};
+  std::vector<double> held_out_speeds;  // empty: HeldOutSpeeds(speeds), 0.1 to 2.1 by 0.2
   std::vector<double> held_out_headings_deg{22.5, 67.5, 112.5, 157.5, 202.5, 247.5, 292.5, 337.5};
   std::vector<double> held_out_start_times{1.08, 1.22};
   double duration = 0.5;   // s

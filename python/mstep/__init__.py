@@ -889,7 +889,8 @@ def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
                   gains=dict(result["gains"]),
                   trials=[(list(names), int(n)) for names, n in result["trials"]],
                   tuning=tuple(result["tuning"]), held_out=tuple(result["held_out"]),
-                  holds_out=bool(result["holds_out"]), report=result["report"], gains_yaml=result["gains_yaml"])
+                  holds_out=bool(result["holds_out"]), report=result["report"],
+                  gains_yaml=result["gains_yaml"])
 
 
 def _controller_push(make_controller: Any, robot: str, heading: float, force: float,
