@@ -92,6 +92,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("max_step_length", &c->max_step_length, Bound::kPositive);
   a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
   a->Visit("crossover_depth", &c->crossover_depth, Bound::kNonNegative);
+  a->Visit("crossover_hold", &c->crossover_hold);
   a->Visit("crossover_swing_kp", &c->crossover_swing_kp, Bound::kNonNegative);
   a->Visit("crossover_swing_kd", &c->crossover_swing_kd, Bound::kNonNegative);
   a->Visit("crossover_behind", &c->crossover_behind);

@@ -103,6 +103,9 @@ const std::vector<GainCandidate>& RobotGainCandidates() {
       {"lift_time_from_clearance",
        "a first step 1 cm long: the lift timed out with the sole a few mm up",
        {{"stepping.lift_time_from_clearance", "true"}}},
+      {"crossover_hold",
+       "a sideways step flips between a crossover and a step to its own side in mid-air",
+       {{"stepping.crossover_hold", "true"}}},
   };
   return candidates;
 }

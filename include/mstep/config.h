@@ -161,6 +161,10 @@ struct SteppingConfig {
   double min_step_width = 1.2;   // s_des kept this far to the swing foot's side (× w)
   // s_des this far across the support foot makes a crossover step (× w).
   double crossover_depth = 0.53;
+  // A step that has become a crossover stays one until s_des is back on the
+  // swing foot's side of the support foot's centre (off: it is decided anew
+  // each tick at crossover_depth, both ways).
+  bool crossover_hold = false;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.0;
