@@ -7,3 +7,7 @@ trunk: torso_link
 feet:
   left: {body: left_ankle_roll_link}
   right: {body: right_ankle_roll_link}
+controller:
+  # A sideways step that has become a crossover stays one (the compass: 213 of 384 against 203;
+  # to the right 60 N against 50 N).
+  stepping.crossover_hold: true

@@ -447,6 +447,60 @@ TEST(Stepping, UnitreeG1RecoversAForwardPushThatPosturalBalanceCannot) {
   EXPECT_GT(with.final_com.x() - with.initial_com.x(), 0.2);
 }
 
+// How often a step that was a crossover at one tick was not one at a later
+// tick of the same swing.
+struct CrossoverFlips {
+  RunSummary summary;
+  int flips = 0;
+};
+
+CrossoverFlips CountCrossoverFlips(const Scenario& s) {
+  Simulation sim(s);
+  CrossoverFlips r;
+  bool was_crossover = false;
+  while (sim.d()->time < s.sim_time - 1e-9 &&
+         !(sim.fallen() && sim.d()->time > sim.Summary().fall_time + 0.5)) {
+    sim.Step();
+    const Phase p = sim.controller().phase();
+    const bool swinging = p == Phase::kLifting || p == Phase::kLanding;
+    const bool crossover = swinging && sim.controller().telemetry().crossover;
+    if (swinging && was_crossover && !crossover) ++r.flips;
+    was_crossover = crossover;
+  }
+  r.summary = sim.Summary();
+  return r;
+}
+
+TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
+  // 60 N for 0.5 s to the G1's right (Δv 0.9 m/s). The step is the paper's
+  // crossover, the left foot round the right heel; its target lies close to
+  // crossover_depth across the right foot, and the swing's own motion moves
+  // the target indicator back and forth across that line. Decided anew each
+  // tick, s_des flips from one side of the support foot to the other in
+  // mid-air: the foot comes down 0.1 m from where it lifted, and the robot
+  // ends crossed and crouched. With crossover_hold (the G1's description) the
+  // step stays a crossover until its target is back on the swing foot's own
+  // side of the support foot: it lands across the right foot, the right
+  // foot steps out beyond it, and the push is recovered.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = test::PushScenario(60, 0.5, 270, true, kEnvelopeSimTime);
+  s.robot = MSTEP_SOURCE_DIR "/models/unitree_g1.yaml";
+  ASSERT_TRUE(Simulation(s).config().stepping.crossover_hold);
+  const CrossoverFlips held = CountCrossoverFlips(s);
+  EXPECT_TRUE(held.summary.recovered) << held.summary.fall_reason;
+  EXPECT_EQ(held.flips, 0);
+  ASSERT_GE(held.summary.steps.size(), 2u);
+  const Eigen::Vector2d right = held.summary.initial_feet[Index(Side::kRight)];
+  EXPECT_EQ(held.summary.steps[0].foot, Side::kLeft);
+  EXPECT_TRUE(held.summary.steps[0].crossover);
+  EXPECT_LT(held.summary.steps[0].land_pos.y(), right.y() - 0.05);  // across the right foot
+
+  s.gains = {{"stepping.crossover_hold", "false"}};
+  const CrossoverFlips anew = CountCrossoverFlips(s);
+  EXPECT_GE(anew.flips, 1);
+  EXPECT_FALSE(anew.summary.recovered);
+}
+
 TEST(Stepping, PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot) {
   // The G1 and the H1 as MuJoCo Playground trains them (feet-only collisions;
   // the G1's soles boxes, the H1 at a 4 ms step with its own gains in its
