@@ -105,8 +105,8 @@ void Controller::StepTarget(const RobotState& s) {
   if (support == Side::kLeft) lateral = -lateral;  // toward the swing side
   if (w > 0) {
     const double d = (s_des - sup).dot(lateral);
-    crossover_ =
-        crossover_ && config_.stepping.crossover_hold ? d < 0.0 : d < -lengths_.crossover_depth;
+    const bool held = crossover_ && config_.stepping.crossover_hold;
+    crossover_ = held ? d < 0.0 : d < -lengths_.crossover_depth;
     if (!crossover_ && d < w) s_des += (w - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;

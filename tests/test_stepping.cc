@@ -23,21 +23,28 @@ struct SteppingRun {
   Eigen::Vector2d s_des_at_touchdown = Eigen::Vector2d::Zero();
   double first_swing_kp = 0;           // the largest swing-foot gain of the first swing
   bool first_swing_crossover = false;  // marked a crossover at some tick of it
+  // How often a step that was a crossover at one tick was not one at a later
+  // tick of the same swing.
+  int crossover_flips = 0;
   ControllerConfig config;
 };
 
-// Runs a push of `force` N for 0.5 s at `heading` and records s_des.
-SteppingRun Push(double force, double heading, bool stepping = true, double sim_time = 5.0) {
-  Simulation sim(test::PushScenario(force, 0.5, heading, stepping, sim_time));
+// Runs scenario `s` and records s_des and the crossover choice.
+SteppingRun RunRecording(const Scenario& s) {
+  Simulation sim(s);
   SteppingRun r;
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   bool first_swing_done = false;
-  while (sim.d()->time < sim_time - 1e-9 &&
+  bool was_crossover = false;
+  while (sim.d()->time < s.sim_time - 1e-9 &&
          !(sim.fallen() && sim.d()->time > sim.Summary().fall_time + 0.5)) {
     const ControllerTelemetry before = sim.controller().telemetry();
     sim.Step();
     const Phase p = sim.controller().phase();
     const bool swinging = p == Phase::kLifting || p == Phase::kLanding;
+    const bool crossover = swinging && sim.controller().telemetry().crossover;
+    if (swinging && was_crossover && !crossover) ++r.crossover_flips;
+    was_crossover = crossover;
     if (!first_swing_done && swinging) {
       r.first_swing_kp = std::max(r.first_swing_kp, sim.controller().inputs().swing_kp);
       r.first_swing_crossover |= sim.controller().telemetry().crossover;
@@ -55,6 +62,11 @@ SteppingRun Push(double force, double heading, bool stepping = true, double sim_
   if (first_swing_done) r.s_des_travel = (hi - lo).norm();
   test::ExpectNoMujocoWarnings(sim.d());
   return r;
+}
+
+// A push of `force` N for 0.5 s at `heading` on humanoid56.
+SteppingRun Push(double force, double heading, bool stepping = true, double sim_time = 5.0) {
+  return RunRecording(test::PushScenario(force, 0.5, heading, stepping, sim_time));
 }
 
 // A 0.5 s push of `force` N at `heading` with the shipped gains but for the
@@ -447,30 +459,6 @@ TEST(Stepping, UnitreeG1RecoversAForwardPushThatPosturalBalanceCannot) {
   EXPECT_GT(with.final_com.x() - with.initial_com.x(), 0.2);
 }
 
-// How often a step that was a crossover at one tick was not one at a later
-// tick of the same swing.
-struct CrossoverFlips {
-  RunSummary summary;
-  int flips = 0;
-};
-
-CrossoverFlips CountCrossoverFlips(const Scenario& s) {
-  Simulation sim(s);
-  CrossoverFlips r;
-  bool was_crossover = false;
-  while (sim.d()->time < s.sim_time - 1e-9 &&
-         !(sim.fallen() && sim.d()->time > sim.Summary().fall_time + 0.5)) {
-    sim.Step();
-    const Phase p = sim.controller().phase();
-    const bool swinging = p == Phase::kLifting || p == Phase::kLanding;
-    const bool crossover = swinging && sim.controller().telemetry().crossover;
-    if (swinging && was_crossover && !crossover) ++r.flips;
-    was_crossover = crossover;
-  }
-  r.summary = sim.Summary();
-  return r;
-}
-
 TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
   // 60 N for 0.5 s to the G1's right (Δv 0.9 m/s). The step is the paper's
   // crossover, the left foot round the right heel; its target lies close to
@@ -486,9 +474,9 @@ TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
   Scenario s = test::PushScenario(60, 0.5, 270, true, kEnvelopeSimTime);
   s.robot = MSTEP_SOURCE_DIR "/models/unitree_g1.yaml";
   ASSERT_TRUE(Simulation(s).config().stepping.crossover_hold);
-  const CrossoverFlips held = CountCrossoverFlips(s);
+  const SteppingRun held = RunRecording(s);
   EXPECT_TRUE(held.summary.recovered) << held.summary.fall_reason;
-  EXPECT_EQ(held.flips, 0);
+  EXPECT_EQ(held.crossover_flips, 0);
   ASSERT_GE(held.summary.steps.size(), 2u);
   const Eigen::Vector2d right = held.summary.initial_feet[Index(Side::kRight)];
   EXPECT_EQ(held.summary.steps[0].foot, Side::kLeft);
@@ -496,8 +484,8 @@ TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
   EXPECT_LT(held.summary.steps[0].land_pos.y(), right.y() - 0.05);  // across the right foot
 
   s.gains = {{"stepping.crossover_hold", "false"}};
-  const CrossoverFlips anew = CountCrossoverFlips(s);
-  EXPECT_GE(anew.flips, 1);
+  const SteppingRun anew = RunRecording(s);
+  EXPECT_GE(anew.crossover_flips, 1);
   EXPECT_FALSE(anew.summary.recovered);
 }
 
