@@ -18,10 +18,13 @@ if(MSTEP_FUZZ)
   # The whole of mstep instrumented for the fuzzers' coverage, with the sanitizers.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(MSTEP_SANITIZED)
 endif()
 if(MSTEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # The sanitizers own malloc: the tests that count allocations skip.
+  add_compile_definitions(MSTEP_SANITIZED)
 endif()
 
 # One MuJoCo for C++ and Python: the libmujoco and headers that the `mujoco`

@@ -8,20 +8,27 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "mstep/config.h"
 
 namespace mstep::fuzz {
 
-// A folder of this process's own for the input files.
+// A folder of this process's own for the input files, removed when it ends.
 inline const std::string& Dir() {
-  static const std::string dir = [] {
-    const std::string d = std::filesystem::temp_directory_path().string() + "/mstep-fuzz-" +
-                          std::to_string(::getpid());
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct OwnDir {
+    std::string path;
+    explicit OwnDir(std::string p) : path(std::move(p)) {
+      std::filesystem::create_directories(path);
+    }
+    ~OwnDir() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const OwnDir dir(std::filesystem::temp_directory_path().string() + "/mstep-fuzz-" +
+                          std::to_string(::getpid()));
+  return dir.path;
 }
 
 inline std::string WriteInput(const std::string& name, const uint8_t* data, size_t size) {

@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # Builds the C++ core, the command line and the tests with AddressSanitizer
-# and UndefinedBehaviorSanitizer in build-asan/, and runs the C++ tests there.
-# Any sanitizer report fails the test it happens in. Needs scripts/setup.sh first.
+# and UndefinedBehaviorSanitizer in build-asan/ (scripts/sanitized_build.sh),
+# and runs the C++ tests there. Any sanitizer report fails the test it happens
+# in. Needs scripts/setup.sh first.
+#   scripts/sanitize.sh         every test but the sweeps (below)
+#   scripts/sanitize.sh --all   the sweeps too (about 20 minutes more on 2 cores)
+# The sweeps run many pushes through the code single pushes run, 10 to 30
+# times slower under the sanitizers than without; scripts/test.sh runs them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# The virtual environment's tools (ninja, cmake if pip brought one) come first.
-export PATH="$PWD/.venv/bin:$PATH"
-JOBS=${JOBS:-$(nproc)}
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMSTEP_SANITIZE=ON \
-  -DMSTEP_PYTHON=OFF -DPython_EXECUTABLE="$PWD/.venv/bin/python" >/dev/null
+source scripts/sanitized_build.sh
+configure_sanitized_build
 cmake --build build-asan -j "$JOBS"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+SWEEPS='^(Tune\.FindsTheH1sDeeperLanding|Envelope\.WorkersDoNotChangeTheResults|Stepping\.(TheForwardDiagonalsHoldAHundredNewtons|AReducedEnvelopeIsRecoveredAllRound|WithTheCapturePointAsItsTargetItStepsThereAndRecoversAllRound))'
+exclude=(-E "$SWEEPS")
+[ "${1:-}" = --all ] && exclude=()
 cd build-asan
-ctest --output-on-failure -j "$JOBS"
+ctest --output-on-failure -j "$JOBS" "${exclude[@]}"

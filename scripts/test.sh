@@ -6,5 +6,5 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 status=0
 (cd build && ctest --output-on-failure -j "${JOBS:-$(nproc)}") || status=$?
-.venv/bin/python -m pytest -q tests/python || status=$?
+.venv/bin/python -m pytest -q -n "${JOBS:-$(nproc)}" tests/python || status=$?
 exit $status

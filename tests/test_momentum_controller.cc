@@ -17,8 +17,9 @@
 
 // Counts heap allocations while armed. Eigen allocates through malloc (and
 // libstdc++'s operator new calls it too), so malloc itself is wrapped through
-// glibc's __libc_malloc; elsewhere, or under a sanitizer, the test is skipped.
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+// glibc's __libc_malloc; elsewhere, or under a sanitizer (the build defines
+// MSTEP_SANITIZED), the test is skipped.
+#if defined(__GLIBC__) && !defined(MSTEP_SANITIZED)
 #define MSTEP_COUNT_MALLOC 1
 #endif
 static std::atomic<bool> g_count_allocations{false};

@@ -15,16 +15,9 @@
 // before and after Solve(). Eigen allocates through malloc (not operator new)
 // and libstdc++'s operator new calls malloc too, so malloc itself is wrapped;
 // glibc exports __libc_malloc, which makes forwarding trivial. Elsewhere (or
-// under a sanitizer, which owns malloc) the test is skipped.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-#define MSTEP_NNLS_SANITIZED 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define MSTEP_NNLS_SANITIZED 1
-#endif
-#if defined(__GLIBC__) && !defined(MSTEP_NNLS_SANITIZED)
+// under a sanitizer, which owns malloc: the build defines MSTEP_SANITIZED)
+// the test is skipped.
+#if defined(__GLIBC__) && !defined(MSTEP_SANITIZED)
 #define MSTEP_NNLS_COUNT_MALLOC 1
 #endif
 

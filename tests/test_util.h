@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "mstep/config.h"
 #include "mstep/robot.h"
@@ -15,14 +16,20 @@
 namespace mstep::test {
 
 // A temporary folder of this test process's own, so that test runs side by
-// side (two builds, ctest -j) never share files.
+// side (two builds, ctest -j) never share files; removed when the process ends.
 inline std::string TempDir() {
-  static const std::string dir = [] {
-    const std::string d = ::testing::TempDir() + "/mstep-test-" + std::to_string(::getpid());
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct OwnDir {
+    std::string path;
+    explicit OwnDir(std::string p) : path(std::move(p)) {
+      std::filesystem::create_directories(path);
+    }
+    ~OwnDir() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const OwnDir dir(::testing::TempDir() + "/mstep-test-" + std::to_string(::getpid()));
+  return dir.path;
 }
 
 inline std::string RobotPath() { return MSTEP_SOURCE_DIR "/models/humanoid56.yaml"; }
