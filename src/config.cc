@@ -93,6 +93,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("min_step_width", &c->min_step_width, Bound::kNonNegative);
   a->Visit("crossover_depth", &c->crossover_depth, Bound::kNonNegative);
   a->Visit("crossover_hold", &c->crossover_hold);
+  a->Visit("crossover_reach", &c->crossover_reach, Bound::kNonNegative);
   a->Visit("crossover_swing_kp", &c->crossover_swing_kp, Bound::kNonNegative);
   a->Visit("crossover_swing_kd", &c->crossover_swing_kd, Bound::kNonNegative);
   a->Visit("crossover_behind", &c->crossover_behind);

@@ -108,6 +108,8 @@ void Controller::StepTarget(const RobotState& s) {
     const bool held = crossover_ && config_.stepping.crossover_hold;
     crossover_ = held ? d < 0.0 : d < -lengths_.crossover_depth;
     if (!crossover_ && d < w) s_des += (w - d) * lateral;
+    const double reach = lengths_.crossover_reach;
+    if (crossover_ && reach > 0 && d < -reach) s_des += (-reach - d) * lateral;
   }
   telemetry_.s_des_raw = s_des;
   // A crossover lands behind the support foot, not in front: the swing foot

@@ -26,6 +26,7 @@ StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& r) {
   s.max_step_length = c.max_step_length * r.leg_length;
   s.min_step_width = c.min_step_width * r.stance_width;
   s.crossover_depth = c.crossover_depth * r.stance_width;
+  s.crossover_reach = c.crossover_reach * r.stance_width;
   s.foot_margin = 0.5 * r.sole_length;
   return s;
 }

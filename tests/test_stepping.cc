@@ -10,6 +10,7 @@
 
 #include "mstep/balance.h"
 #include "mstep/envelope.h"
+#include "mstep/stepping_geometry.h"
 #include "test_util.h"
 
 namespace mstep {
@@ -469,11 +470,12 @@ TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
   // ends crossed and crouched. With crossover_hold (the G1's description) the
   // step stays a crossover until its target is back on the swing foot's own
   // side of the support foot: it lands across the right foot, the right
-  // foot steps out beyond it, and the push is recovered.
+  // foot steps out beyond it, and the push is recovered. Both runs without
+  // the description's crossover_reach, which recovers this push too.
   ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
   Scenario s = test::PushScenario(60, 0.5, 270, true, kEnvelopeSimTime);
   s.robot = MSTEP_SOURCE_DIR "/models/unitree_g1.yaml";
-  ASSERT_TRUE(Simulation(s).config().stepping.crossover_hold);
+  s.gains = {{"stepping.crossover_hold", "true"}, {"stepping.crossover_reach", "0"}};
   const SteppingRun held = RunRecording(s);
   EXPECT_TRUE(held.summary.recovered) << held.summary.fall_reason;
   EXPECT_EQ(held.crossover_flips, 0);
@@ -483,10 +485,46 @@ TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
   EXPECT_TRUE(held.summary.steps[0].crossover);
   EXPECT_LT(held.summary.steps[0].land_pos.y(), right.y() - 0.05);  // across the right foot
 
-  s.gains = {{"stepping.crossover_hold", "false"}};
+  s.gains = {{"stepping.crossover_hold", "false"}, {"stepping.crossover_reach", "0"}};
   const SteppingRun anew = RunRecording(s);
   EXPECT_GE(anew.crossover_flips, 1);
   EXPECT_FALSE(anew.summary.recovered);
+}
+
+TEST(Stepping, UnitreeG1sCrossoverLandsWithinItsReach) {
+  // 70 N for 0.5 s to the G1's left (Δv 1.0 m/s). The step is the right
+  // foot's crossover, decided as the CoM, tipping over the left sole's outer
+  // edge, speeds up; its target runs on ahead of the swing foot. Unbounded,
+  // the foot follows it to land 0.45 m or more across the left foot, the
+  // legs crossed wider than the step that would uncross them can reach, and
+  // the robot falls. With the description's crossover_reach (one stance
+  // width) it lands within a stance width across, the left foot steps out
+  // beyond it, and the push is recovered.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = test::PushScenario(70, 0.5, 90, true, kEnvelopeSimTime);
+  s.robot = MSTEP_SOURCE_DIR "/models/unitree_g1.yaml";
+  const Simulation sim(s);
+  const double w = LengthsOf(sim.robot()).stance_width;
+  ASSERT_GT(sim.config().stepping.crossover_reach, 0.0);
+  const double reach = sim.config().stepping.crossover_reach * w;
+  const RunSummary within = Simulation(s).Run();
+  EXPECT_TRUE(within.recovered) << within.fall_reason;
+  ASSERT_GE(within.steps.size(), 2u);
+  const double left_y = within.initial_feet[Index(Side::kLeft)].y();
+  EXPECT_EQ(within.steps[0].foot, Side::kRight);
+  EXPECT_TRUE(within.steps[0].crossover);
+  const double across = within.steps[0].land_pos.y() - left_y;
+  EXPECT_GT(across, 0.05);          // across the left foot
+  EXPECT_LT(across, reach + 0.02);  // and within reach, to the sole's landing error
+  EXPECT_EQ(within.steps[1].foot, Side::kLeft);
+  EXPECT_GT(within.steps[1].land_pos.y(), within.steps[0].land_pos.y() + 0.1);  // uncrossed
+
+  s.gains = {{"stepping.crossover_reach", "0"}};
+  const RunSummary unbounded = Simulation(s).Run();
+  ASSERT_GE(unbounded.steps.size(), 1u);
+  EXPECT_TRUE(unbounded.steps[0].crossover);
+  EXPECT_GT(unbounded.steps[0].land_pos.y() - left_y, 0.4);
+  EXPECT_FALSE(unbounded.recovered);
 }
 
 TEST(Stepping, PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot) {

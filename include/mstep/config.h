@@ -165,6 +165,10 @@ struct SteppingConfig {
   // swing foot's side of the support foot's centre (off: it is decided anew
   // each tick at crossover_depth, both ways).
   bool crossover_hold = false;
+  // A crossover's s_des is kept at most this far across the support foot's
+  // centre (× w; 0: no bound): the crossed legs land within reach of the
+  // step that uncrosses them, rather than chasing a target that runs ahead.
+  double crossover_reach = 0.0;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.0;

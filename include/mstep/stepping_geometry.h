@@ -32,6 +32,7 @@ struct StepLengths {
   double max_step_length = 0.0;  // × L_leg
   double min_step_width = 0.0;   // × w
   double crossover_depth = 0.0;  // × w
+  double crossover_reach = 0.0;  // × w
   // Half the sole length: feet closer than this along the CoM's motion are
   // level (TrailingFoot).
   double foot_margin = 0.0;
