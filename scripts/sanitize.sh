@@ -4,9 +4,10 @@
 # and runs the C++ tests there. Any sanitizer report fails the test it happens
 # in. Needs scripts/setup.sh first.
 #   scripts/sanitize.sh         every test but the sweeps (below)
-#   scripts/sanitize.sh --all   the sweeps too (about 20 minutes more on 2 cores)
-# The sweeps run many pushes through the code single pushes run, 10 to 30
-# times slower under the sanitizers than without; scripts/test.sh runs them.
+#   scripts/sanitize.sh --all   the sweeps too
+# The sweeps run many pushes through the code single pushes run, each many
+# times slower under the sanitizers (15 to 30 times at -O1) than without;
+# scripts/test.sh runs them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitized_build.sh

@@ -2,8 +2,9 @@
 # build-asan/, that both use. clang, with AddressSanitizer and
 # UndefinedBehaviorSanitizer everywhere and libFuzzer's coverage
 # instrumentation, so that the C++ tests and the fuzz targets share every
-# object file. -O1 with line tables only: sanitizer reports keep file and line,
-# and the build takes about a third of -O2 -g's time.
+# object file. Line tables only: sanitizer reports keep file and line,
+# without the compile time of full debug information. -O2 rather than -O1:
+# on 2 cores the build took 343 s against 318 s, the tests 458 s against 590 s.
 # Needs scripts/setup.sh first (the virtual environment's MuJoCo and ninja).
 
 export PATH="$PWD/.venv/bin:$PATH"
@@ -25,8 +26,8 @@ configure_sanitized_build() {
   ensure_clang
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
     -DMSTEP_SANITIZE=ON -DMSTEP_FUZZ=ON -DMSTEP_TESTS=ON -DMSTEP_PYTHON=OFF \
     -DPython_EXECUTABLE="$PWD/.venv/bin/python" >/dev/null
 }
