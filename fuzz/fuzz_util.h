@@ -8,27 +8,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <utility>
 
+#include "../tests/temp_dir.h"
 #include "mstep/config.h"
 
 namespace mstep::fuzz {
 
 // A folder of this process's own for the input files, removed when it ends.
 inline const std::string& Dir() {
-  struct OwnDir {
-    std::string path;
-    explicit OwnDir(std::string p) : path(std::move(p)) {
-      std::filesystem::create_directories(path);
-    }
-    ~OwnDir() {
-      std::error_code ignored;
-      std::filesystem::remove_all(path, ignored);
-    }
-  };
-  static const OwnDir dir(std::filesystem::temp_directory_path().string() + "/mstep-fuzz-" +
-                          std::to_string(::getpid()));
-  return dir.path;
+  return test::OwnTempDir(std::filesystem::temp_directory_path().string(), "mstep-fuzz-");
 }
 
 inline std::string WriteInput(const std::string& name, const uint8_t* data, size_t size) {

@@ -7,30 +7,16 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <utility>
 
 #include "mstep/config.h"
 #include "mstep/robot.h"
 #include "mstep/simulation.h"
+#include "temp_dir.h"
 
 namespace mstep::test {
 
-// A temporary folder of this test process's own, so that test runs side by
-// side (two builds, ctest -j) never share files; removed when the process ends.
-inline std::string TempDir() {
-  struct OwnDir {
-    std::string path;
-    explicit OwnDir(std::string p) : path(std::move(p)) {
-      std::filesystem::create_directories(path);
-    }
-    ~OwnDir() {
-      std::error_code ignored;
-      std::filesystem::remove_all(path, ignored);
-    }
-  };
-  static const OwnDir dir(::testing::TempDir() + "/mstep-test-" + std::to_string(::getpid()));
-  return dir.path;
-}
+// A temporary folder of this test process's own, removed when it ends.
+inline std::string TempDir() { return OwnTempDir(::testing::TempDir(), "mstep-test-"); }
 
 inline std::string RobotPath() { return MSTEP_SOURCE_DIR "/models/humanoid56.yaml"; }
 inline std::string ConfigPath() { return MSTEP_SOURCE_DIR "/config/paper.yaml"; }
