@@ -245,6 +245,8 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
   WriteEnvelopeCsv(runs, limits, dir);
   WriteEnvelopeConfig(spec, dir);
+  const std::string table = LimitsTable(spec, runs, limits);
+  WriteLimitsTable(table, dir);
 
   const bool primary = spec.stepping.front();
   const double best = primary ? limits.front().stepping : limits.front().postural;
@@ -275,10 +277,11 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
     if (one_heading)
       fmt::print("largest force recovered from {} N up without a failure: {}\n",
                  spec.forces.front(), best >= 0 ? fmt::format("{} N", best) : "none");
+    if (!one_heading) fmt::print("\n{}\n", table);
     fmt::print("{}\n", EnvelopeSummaryLine(runs, limits));
-    fmt::print("results in {}/runs.csv and {}/envelope.csv{}\n", dir, dir,
-               one_heading ? fmt::format(", {}/sweep.png", dir)
-                           : fmt::format(", {}/envelope.png", dir));
+    fmt::print(
+        "results in {}/runs.csv, {}/envelope.csv, {}/limits.md{}\n", dir, dir, dir,
+        one_heading ? fmt::format(", {}/sweep.png", dir) : fmt::format(", {}/envelope.png", dir));
   }
   return best;
 }

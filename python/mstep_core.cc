@@ -221,6 +221,7 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
       MakeFolder(out);
       WriteEnvelopeCsv(runs, limits, out);
       WriteEnvelopeConfig(spec, out);
+      WriteLimitsTable(LimitsTable(spec, runs, limits), out);
       if (headings.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
     }
   }

@@ -60,6 +60,7 @@ EnvelopeRun RunOne(const EnvelopeSpec& spec, const ControllerConfig& config, dou
   e.max_trunk_tilt = r.max_trunk_tilt;
   e.min_com_height = r.min_com_height;
   e.standing_com_height = sim.robot().standing_com_height;
+  e.mass = sim.robot().mass;
   return e;
 }
 
@@ -221,6 +222,70 @@ void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
   auto text = [](double v) { return v >= 0 ? fmt::format("{}", v) : std::string(); };
   for (const EnvelopeLimit& l : limits)
     env << fmt::format("{},{},{}\n", l.heading_deg, text(l.stepping), text(l.postural));
+}
+
+std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& runs,
+                        const std::vector<EnvelopeLimit>& limits) {
+  auto ran = [&](bool stepping) {
+    return std::any_of(runs.begin(), runs.end(),
+                       [&](const EnvelopeRun& r) { return r.stepping == stepping; });
+  };
+  const bool with = ran(true), without = ran(false);
+  const double mass = runs.empty() ? 0.0 : runs.front().mass;
+  // Δv is F·T/m for one push duration; over several, the limit holds for all.
+  const bool dv = spec.durations.size() == 1 && mass > 0;
+  const double per_newton = dv ? spec.durations.front() / mass : 0.0;
+  // A limit at the largest force swept is a bound from below: ≥.
+  const double top = spec.forces.empty() ? 0.0 : spec.forces.back();
+  auto cell = [&](double f) {
+    if (f < 0) return std::string("none");
+    const char* at_least = f >= top ? "≥ " : "";
+    return dv ? fmt::format("{}{:g} N ({:.2f} m/s)", at_least, f, f * per_newton)
+              : fmt::format("{}{:g} N", at_least, f);
+  };
+  std::string head = "| heading |", rule = "|---|";
+  if (with) head += " stepping |", rule += "---|";
+  if (without) head += " postural balance alone |", rule += "---|";
+  if (with && without) head += " stepping ÷ postural |", rule += "---|";
+  std::string out = head + "\n" + rule + "\n";
+  int doubled = 0;
+  double weakest = -1, weakest_heading = 0, forward = -2;
+  for (const EnvelopeLimit& l : limits) {
+    const double primary = with ? l.stepping : l.postural;
+    std::string row = fmt::format("| {:g}° |", l.heading_deg);
+    if (with) row += " " + cell(l.stepping) + " |";
+    if (without) row += " " + cell(l.postural) + " |";
+    if (with && without) {
+      // Postural balance recovering the largest force swept: no ratio to tell.
+      const bool ratio = l.stepping >= 0 && l.postural > 0 && l.postural < top;
+      row +=
+          ratio ? fmt::format(" {}{:.2f} |", l.stepping >= top ? "≥ " : "", l.stepping / l.postural)
+                : std::string(" – |");
+      if (ratio && l.stepping >= 2 * l.postural) ++doubled;
+    }
+    out += row + "\n";
+    if (weakest < -0.5 || primary < weakest) {
+      weakest = primary;
+      weakest_heading = l.heading_deg;
+    }
+    if (l.heading_deg == 0) forward = primary;
+  }
+  if (limits.empty()) return out;
+  std::string line;
+  if (forward > -2) line += fmt::format("Forward: {}. ", cell(forward));
+  line += fmt::format("Weakest heading: {:g}°, {}.", weakest_heading, cell(weakest));
+  if (with && without)
+    line += fmt::format(
+        " Stepping recovers twice postural balance's limit or more at {} of {} "
+        "headings.",
+        doubled, limits.size());
+  return out + "\n" + line + "\n";
+}
+
+void WriteLimitsTable(const std::string& table, const std::string& dir) {
+  std::ofstream md(dir + "/limits.md");
+  Check(static_cast<bool>(md), dir + "/limits.md: cannot write");
+  md << table;
 }
 
 std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,

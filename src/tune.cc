@@ -106,6 +106,14 @@ const std::vector<GainCandidate>& RobotGainCandidates() {
       {"crossover_hold",
        "a sideways step flips between a crossover and a step to its own side in mid-air",
        {{"stepping.crossover_hold", "true"}}},
+      {"crossover_reach",
+       "a sideways crossover follows its running target far across the support foot, and the "
+       "next step cannot uncross the legs",
+       {{"stepping.crossover_reach", "1.0"}}},
+      {"lift_unloading",
+       "a first step whose sole barely rises: the CoM asked down at once for the stride plans "
+       "the support force down to half the weight",
+       {{"stepping.lift_unloading", "0.1"}}},
   };
   return candidates;
 }

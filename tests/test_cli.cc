@@ -86,6 +86,10 @@ TEST(Cli, SweepProgressInALogIsALineAtATime) {
       std::string::npos)
       << r.out;
   EXPECT_EQ(r.out.find("4/4 pushes"), r.out.rfind("4/4 pushes")) << r.out;
+  // The limits per heading, printed and in limits.md, alike.
+  const std::string table = Read(out + "/limits.md");
+  EXPECT_NE(table.find("| heading | stepping |"), std::string::npos) << table;
+  EXPECT_NE(r.out.find(table), std::string::npos) << r.out;
 }
 
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {

@@ -47,6 +47,50 @@ TEST(Envelope, TheLimitIsTheLargestForceRecoveredWithEveryWeakerOneAtEveryStart)
   EXPECT_NE(line.find("postural_max_N=50"), std::string::npos) << line;
 }
 
+TEST(Envelope, TheLimitsTableGivesDeltaVTheRatioAndBoundsAtTheLargestForce) {
+  EnvelopeSpec spec;
+  spec.headings_deg = {0, 90, 180};
+  spec.forces = {10, 20, 30};
+  spec.durations = {0.5};
+  spec.stepping = {true, false};
+  std::vector<EnvelopeRun> runs;
+  // Forward: stepping recovers every force swept, postural balance 10 N; to
+  // the left 20 N against 10 N; backward stepping 10 N, postural none.
+  for (double h : spec.headings_deg)
+    for (double f : spec.forces) {
+      const double step_limit = h == 0 ? 30 : h == 90 ? 20 : 10;
+      const double postural_limit = h == 180 ? 0 : 10;
+      runs.push_back(MadeUp(h, f, 1.0, true, f <= step_limit));
+      runs.push_back(MadeUp(h, f, 1.0, false, f <= postural_limit));
+    }
+  for (EnvelopeRun& r : runs) r.mass = 25;  // Δv = F · 0.5 / 25 = F / 50
+  const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
+  const std::string table = LimitsTable(spec, runs, limits);
+  // 30 N is the largest force swept: a bound from below, and so its ratio.
+  EXPECT_NE(table.find("| 0° | ≥ 30 N (0.60 m/s) | 10 N (0.20 m/s) | ≥ 3.00 |"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| 90° | 20 N (0.40 m/s) | 10 N (0.20 m/s) | 2.00 |"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| 180° | 10 N (0.20 m/s) | none | – |"), std::string::npos) << table;
+  EXPECT_NE(table.find("Forward: ≥ 30 N (0.60 m/s). Weakest heading: 180°, 10 N (0.20 m/s). "
+                       "Stepping recovers twice postural balance's limit or more at 2 of 3 "
+                       "headings."),
+            std::string::npos)
+      << table;
+
+  // One mode only: its column, no ratio; several durations: no Δv.
+  std::vector<EnvelopeRun> stepping_only;
+  for (const EnvelopeRun& r : runs)
+    if (r.stepping) stepping_only.push_back(r);
+  spec.durations = {0.3, 0.5};
+  spec.stepping = {true};
+  const std::string one = LimitsTable(spec, stepping_only, EnvelopeLimits(spec, stepping_only));
+  EXPECT_NE(one.find("| heading | stepping |\n|---|---|\n| 0° | ≥ 30 N |"), std::string::npos)
+      << one;
+  EXPECT_EQ(one.find("postural"), std::string::npos) << one;
+  EXPECT_EQ(one.find("m/s"), std::string::npos) << one;
+}
+
 TEST(Envelope, NoneRecoveredIsMinusOne) {
   EnvelopeSpec spec;
   spec.forces = {50};

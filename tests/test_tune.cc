@@ -93,6 +93,24 @@ TEST(HoldsOut, TheChoiceMustAddTheMinimumGainOfTheHeldOutPushesToo) {
   EXPECT_FALSE(HoldsOut(r));  // lost two of those recovered before
 }
 
+TEST(RobotGainCandidates, EachChangesTheShippedGainsAndNoneIsNamedTwice) {
+  // A candidate is a switch the gains file leaves off: each of its keys is
+  // known, its value valid, and applied it changes the shipped gains (a
+  // candidate equal to the default would be tried for nothing).
+  const ControllerConfig shipped = LoadControllerConfig(DefaultControllerPath());
+  const std::string before = ToYaml(shipped);
+  std::set<std::string> names;
+  for (const GainCandidate& c : RobotGainCandidates()) {
+    EXPECT_TRUE(names.insert(c.name).second) << c.name;
+    EXPECT_FALSE(c.symptom.empty()) << c.name;
+    ControllerConfig with;
+    ASSERT_NO_THROW(with = WithOverrides(shipped, c.gains, "candidate " + c.name)) << c.name;
+    EXPECT_NE(ToYaml(with), before) << c.name;
+  }
+  for (const char* name : {"crossover_hold", "crossover_reach", "lift_unloading"})
+    EXPECT_EQ(names.count(name), 1u) << name;
+}
+
 TEST(Tune, BadInputNamesTheOption) {
   auto expect_error = [](TuneSpec spec, const std::string& needle) {
     try {

@@ -43,6 +43,7 @@ struct EnvelopeRun {
   double max_trunk_tilt = 0;                       // rad from vertical, whichever way
   double min_com_height = 0;                       // m
   double standing_com_height = 0;                  // m, for the CoM drop
+  double mass = 0;                                 // kg, the robot's, for Δv = F·T/m
 };
 
 // For a heading: the largest force recovered with every weaker force, at every
@@ -71,6 +72,15 @@ void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
 // dir/controller.yaml: the gains every push of the sweep ran with (the gains
 // file, the robot's own gains, then spec.gains).
 void WriteEnvelopeConfig(const EnvelopeSpec& spec, const std::string& dir);
+
+// The limits per heading as a Markdown table: each mode's force and, for a
+// sweep of one duration T, its Δv = F·T/m; with both modes, stepping's limit
+// over postural balance's. Then a line: the limit forward (heading 0, if
+// swept), the weakest heading, and, with both modes, at how many headings
+// stepping recovers twice postural balance's limit or more. limits.md.
+std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& runs,
+                        const std::vector<EnvelopeLimit>& limits);
+void WriteLimitsTable(const std::string& table, const std::string& dir);
 
 // One line a script can parse: "envelope: key=value ...".
 std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,

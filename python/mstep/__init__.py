@@ -820,7 +820,8 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     threads (default: the cores); the results do not depend on how many.
     Each push is simulated for ``sim_time`` seconds, as ``mstep sweep``.
     ``gains`` sets gains for every push by dotted key, as ``--set``.
-    With ``out``, runs.csv, envelope.csv and envelope.png are written there.
+    With ``out``, runs.csv, envelope.csv, limits.md (the limits per heading,
+    with Δv and stepping over postural balance) and envelope.png are written there.
     """
     modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
     columns, runs, limits, line = _core.sweep(
