@@ -39,6 +39,10 @@ def test_sweep_gives_the_envelope_and_every_run(tmp_path):
     assert cli.returncode == 0, cli.stderr
     assert (tmp_path / "cli" / "runs.csv").read_bytes() == (tmp_path / "py" / "runs.csv").read_bytes()
     assert one.summary_line in cli.stdout
+    # The limits table, from Python and from the CLI alike, and as the CLI prints it.
+    table = (tmp_path / "py" / "limits.md").read_text()
+    assert table == (tmp_path / "cli" / "limits.md").read_text()
+    assert table in cli.stdout and "| heading | stepping | postural balance alone |" in table
     assert (tmp_path / "py" / "envelope.png").stat().st_size > 5000
 
 
