@@ -215,6 +215,13 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "left_foot3",
         "converted to torque motors: 19",
         "gain of its own (the description's controller:): tasks.momentum_weight 300"}},
+      {"playground_t1",
+       {"/mujoco_playground/_src/locomotion/t1/xmls/scene_mjx_feetonly_flat_terrain.xml\n",
+        "nv: 29  nu: 23",
+        "sole from the lowest points of 4 geoms of left_foot_link: left_foot_1, left_foot_2, "
+        "left_foot_3, left_foot_4",
+        "converted to torque motors: 23",
+        "gain of its own (the description's controller:): stepping.lift_unloading 0.1"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =

@@ -65,7 +65,8 @@ INSTANTIATE_TEST_SUITE_P(Menagerie, MenagerieStanding,
                                            MenagerieRobot{"berkeley", "berkeley_humanoid"},
                                            MenagerieRobot{"op3", "robotis_op3"},
                                            MenagerieRobot{"playground_g1", "playground_g1"},
-                                           MenagerieRobot{"playground_h1", "playground_h1"}),
+                                           MenagerieRobot{"playground_h1", "playground_h1"},
+                                           MenagerieRobot{"playground_t1", "playground_t1"}),
                          [](const ::testing::TestParamInfo<MenagerieRobot>& info) {
                            return std::string(info.param.scenario);
                          });

@@ -536,6 +536,21 @@ TEST(Stepping, PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot) {
   ExpectStepsRecoverWhatPosturalBalanceCannot("playground_h1", 110);
 }
 
+TEST(Stepping, PlaygroundT1RecoversAForwardPushWithTheGainsTheTunerChose) {
+  // Playground's T1 (four spheres a foot), 70 N for 0.5 s (Δv 1.11 m/s):
+  // with the gains `mstep tune` chose for it (its description) recovered with
+  // steps and fallen without them; with the gains file alone its first step,
+  // from a sole that barely rises, is 3 cm long, and it falls stepping.
+  ASSERT_FALSE(PlaygroundDir().empty()) << kNoMenagerie;
+  ExpectStepsRecoverWhatPosturalBalanceCannot("playground_t1", 70);
+  Scenario plain = MenageriePush("playground_t1", 70);
+  plain.robot = test::WithoutOwnGains(plain.robot, "playground_t1_plain");
+  const RunSummary without = Simulation(plain).Run();
+  EXPECT_TRUE(without.fell);
+  ASSERT_GE(without.steps.size(), 1u);
+  EXPECT_LT(without.steps[0].length, 0.1);
+}
+
 TEST(Stepping, UnitreeH1RecoversAForwardPushWithADeeperLanding) {
   // The H1 stands on straight legs: s_proj lies on the ground, and with the
   // shipped gains alone the landing foot comes down to it ever more slowly
