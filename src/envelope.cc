@@ -249,7 +249,8 @@ std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>
   if (with && without) head += " stepping ÷ postural |", rule += "---|";
   std::string out = head + "\n" + rule + "\n";
   int doubled = 0;
-  double weakest = -1, weakest_heading = 0, forward = -2;
+  double weakest = 0, weakest_heading = 0, forward = -2;
+  bool first = true;
   for (const EnvelopeLimit& l : limits) {
     const double primary = with ? l.stepping : l.postural;
     std::string row = fmt::format("| {:g}° |", l.heading_deg);
@@ -264,7 +265,8 @@ std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>
       if (ratio && l.stepping >= 2 * l.postural) ++doubled;
     }
     out += row + "\n";
-    if (weakest < -0.5 || primary < weakest) {
+    if (first || primary < weakest) {  // "none" (-1) is the weakest of all
+      first = false;
       weakest = primary;
       weakest_heading = l.heading_deg;
     }
