@@ -1,5 +1,6 @@
 // Envelope sweeps: the limit per heading, number lists, workers that do not
 // change the results.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "mstep/config.h"
@@ -89,6 +90,27 @@ TEST(Envelope, TheLimitsTableGivesDeltaVTheRatioAndBoundsAtTheLargestForce) {
       << one;
   EXPECT_EQ(one.find("postural"), std::string::npos) << one;
   EXPECT_EQ(one.find("m/s"), std::string::npos) << one;
+}
+
+// A heading that recovers nothing is the weakest wherever it comes in the
+// sweep, first or among stronger ones.
+TEST(Envelope, AHeadingRecoveringNothingIsTheWeakestWhereverItComes) {
+  EnvelopeSpec spec;
+  spec.forces = {10, 20, 30};
+  spec.durations = {0.5};
+  spec.stepping = {true};
+  for (double none_at : {0.0, 90.0, 180.0}) {
+    spec.headings_deg = {0, 90, 180};
+    std::vector<EnvelopeRun> runs;
+    for (double h : spec.headings_deg)
+      for (double f : spec.forces)
+        runs.push_back(MadeUp(h, f, 1.0, true, h != none_at && f <= (h == 0 ? 30 : 20)));
+    for (EnvelopeRun& r : runs) r.mass = 25;
+    const std::string table = LimitsTable(spec, runs, EnvelopeLimits(spec, runs));
+    EXPECT_NE(table.find(fmt::format("Weakest heading: {:g}°, none.", none_at)),
+              std::string::npos)
+        << table;
+  }
 }
 
 TEST(Envelope, NoneRecoveredIsMinusOne) {
