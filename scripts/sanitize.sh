@@ -3,11 +3,16 @@
 # and UndefinedBehaviorSanitizer in build-asan/ (scripts/sanitized_build.sh),
 # and runs the C++ tests there. Any sanitizer report fails the test it happens
 # in. Needs scripts/setup.sh first.
-#   scripts/sanitize.sh         every test but the sweeps (below)
-#   scripts/sanitize.sh --all   the sweeps too
+#   scripts/sanitize.sh         every test but the sweeps and repeats (below)
+#   scripts/sanitize.sh --all   those too
 # The sweeps run many pushes through the code single pushes run, each many
 # times slower under the sanitizers (15 to 30 times at -O1) than without;
-# scripts/test.sh runs them.
+# scripts/test.sh runs them, and the tests that repeat, on another
+# robot or with another push, code a sanitized test already runs: the 10 s
+# standing of each Menagerie robot (the loaders' code runs sanitized in
+# Menagerie.* and Cli.CheckFindsTheMenagerieRobots, standing before every
+# push), and of the Apollo's and the G1's end-to-end tests all but one each
+# (every one of them runs the robot's own gains).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitized_build.sh
@@ -17,7 +22,8 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 SWEEPS='^(Tune\.FindsTheH1sDeeperLanding|Envelope\.WorkersDoNotChangeTheResults|Stepping\.(TheForwardDiagonalsHoldAHundredNewtons|AReducedEnvelopeIsRecoveredAllRound|WithTheCapturePointAsItsTargetItStepsThereAndRecoversAllRound))'
-exclude=(-E "$SWEEPS")
+REPEATS='^(Menagerie/MenagerieStanding\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)))'
+exclude=(-E "$SWEEPS|$REPEATS")
 [ "${1:-}" = --all ] && exclude=()
 cd build-asan
 ctest --output-on-failure -j "$JOBS" "${exclude[@]}"
