@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -11,6 +12,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "mstep/config.h"
 #include "mstep/simulation.h"
@@ -247,6 +249,17 @@ std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>
   if (with) head += " stepping |", rule += "---|";
   if (without) head += " postural balance alone |", rule += "---|";
   if (with && without) head += " stepping ÷ postural |", rule += "---|";
+  // How many of each heading's pushes were recovered: where the limit is
+  // only the edge, this shows how clean it is (holes above it, or none).
+  if (with) head += " recovered, stepping |", rule += "---|";
+  if (without) head += " recovered, postural |", rule += "---|";
+  auto recovered = [&](double heading, bool stepping) {
+    int n = 0, k = 0;
+    for (const EnvelopeRun& r : runs)
+      if (r.heading_deg == heading && r.stepping == stepping) ++n, k += r.recovered;
+    return std::pair<int, int>{k, n};
+  };
+  std::array<std::pair<int, int>, 2> totals{};  // stepping, postural: recovered, swept
   std::string out = head + "\n" + rule + "\n";
   int doubled = 0;
   double weakest = 0, weakest_heading = 0, forward = -2;
@@ -263,6 +276,13 @@ std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>
           ratio ? fmt::format(" {}{:.2f} |", l.stepping >= top ? "≥ " : "", l.stepping / l.postural)
                 : std::string(" – |");
       if (ratio && l.stepping >= 2 * l.postural) ++doubled;
+    }
+    for (bool stepping : {true, false}) {
+      if (!(stepping ? with : without)) continue;
+      const auto [k, n] = recovered(l.heading_deg, stepping);
+      row += fmt::format(" {} of {} |", k, n);
+      totals[stepping ? 0 : 1].first += k;
+      totals[stepping ? 0 : 1].second += n;
     }
     out += row + "\n";
     if (first || primary < weakest) {  // "none" (-1) is the weakest of all
@@ -281,7 +301,12 @@ std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>
         " Stepping recovers twice postural balance's limit or more at {} of {} "
         "headings.",
         doubled, limits.size());
-  return out + "\n" + line + "\n";
+  line += " Recovered:";
+  if (with) line += fmt::format(" stepping {} of {}", totals[0].first, totals[0].second);
+  if (with && without) line += ",";
+  if (without)
+    line += fmt::format(" postural balance alone {} of {}", totals[1].first, totals[1].second);
+  return out + "\n" + line + ".\n";
 }
 
 void WriteLimitsTable(const std::string& table, const std::string& dir) {

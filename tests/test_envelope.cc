@@ -72,10 +72,15 @@ TEST(Envelope, TheLimitsTableGivesDeltaVTheRatioAndBoundsAtTheLargestForce) {
       << table;
   EXPECT_NE(table.find("| 90° | 20 N (0.40 m/s) | 10 N (0.20 m/s) | 2.00 |"), std::string::npos)
       << table;
-  EXPECT_NE(table.find("| 180° | 10 N (0.20 m/s) | none | – |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| 180° | 10 N (0.20 m/s) | none | – | 1 of 3 | 0 of 3 |"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| 90° | 20 N (0.40 m/s) | 10 N (0.20 m/s) | 2.00 | 2 of 3 | 1 of 3 |"),
+            std::string::npos)
+      << table;
   EXPECT_NE(table.find("Forward: ≥ 30 N (0.60 m/s). Weakest heading: 180°, 10 N (0.20 m/s). "
                        "Stepping recovers twice postural balance's limit or more at 2 of 3 "
-                       "headings."),
+                       "headings. Recovered: stepping 6 of 9, postural balance alone 2 of 9.\n"),
             std::string::npos)
       << table;
 
@@ -86,8 +91,11 @@ TEST(Envelope, TheLimitsTableGivesDeltaVTheRatioAndBoundsAtTheLargestForce) {
   spec.durations = {0.3, 0.5};
   spec.stepping = {true};
   const std::string one = LimitsTable(spec, stepping_only, EnvelopeLimits(spec, stepping_only));
-  EXPECT_NE(one.find("| heading | stepping |\n|---|---|\n| 0° | ≥ 30 N |"), std::string::npos)
+  EXPECT_NE(one.find("| heading | stepping | recovered, stepping |\n|---|---|---|\n"
+                     "| 0° | ≥ 30 N | 3 of 3 |"),
+            std::string::npos)
       << one;
+  EXPECT_NE(one.find("Recovered: stepping 6 of 9.\n"), std::string::npos) << one;
   EXPECT_EQ(one.find("postural"), std::string::npos) << one;
   EXPECT_EQ(one.find("m/s"), std::string::npos) << one;
 }

@@ -75,9 +75,11 @@ void WriteEnvelopeConfig(const EnvelopeSpec& spec, const std::string& dir);
 
 // The limits per heading as a Markdown table: each mode's force and, for a
 // sweep of one duration T, its Δv = F·T/m; with both modes, stepping's limit
-// over postural balance's. Then a line: the limit forward (heading 0, if
-// swept), the weakest heading, and, with both modes, at how many headings
-// stepping recovers twice postural balance's limit or more. limits.md.
+// over postural balance's; each mode's pushes recovered of those swept at the
+// heading. Then a line: the limit forward (heading 0, if swept), the weakest
+// heading, with both modes at how many headings stepping recovers twice
+// postural balance's limit or more, and each mode's pushes recovered in all.
+// limits.md.
 std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& runs,
                         const std::vector<EnvelopeLimit>& limits);
 void WriteLimitsTable(const std::string& table, const std::string& dir);

@@ -821,7 +821,8 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     Each push is simulated for ``sim_time`` seconds, as ``mstep sweep``.
     ``gains`` sets gains for every push by dotted key, as ``--set``.
     With ``out``, runs.csv, envelope.csv, limits.md (the limits per heading,
-    with Δv and stepping over postural balance) and envelope.png are written there.
+    with Δv, stepping over postural balance and the pushes recovered) and
+    envelope.png are written there.
     """
     modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
     columns, runs, limits, line = _core.sweep(
