@@ -75,6 +75,7 @@ add_library(mstep STATIC
   src/envelope.cc
   src/momentum_controller.cc
   src/nnls.cc
+  src/reach.cc
   src/robot.cc
   src/simulation.cc
   src/stepping_geometry.cc
@@ -134,7 +135,7 @@ if(MSTEP_TESTS)
   find_package(benchmark QUIET)
   enable_testing()
   include(GoogleTest)
-  set(MSTEP_TESTS model nnls robot momentum_controller balance config controller stepping_geometry envelope tune simulation push_recovery stepping cli figures viewer)
+  set(MSTEP_TESTS model nnls robot reach momentum_controller balance config controller stepping_geometry envelope tune simulation push_recovery stepping cli figures viewer)
   foreach(name ${MSTEP_TESTS})
     if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${name}.cc)
       add_executable(test_${name} tests/test_${name}.cc)

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "mstep/envelope.h"
+#include "mstep/reach.h"
 #include "mstep/simulation.h"
 
 namespace mstep {
@@ -96,6 +97,19 @@ std::string DescribeRobotModel(const RobotModel& robot) {
                      robot.leg_length, robot.standing_hip_height);
   out += fmt::format("hip width: {:.3f} m between the hip joints\n", robot.hip_width);
   out += fmt::format("stance: {:.3f} m between the soles' centres\n", robot.default_stance.norm());
+  // How far each sole reaches sideways with the pelvis level: whether the
+  // legs can cross, as the paper's step for a sideways push asks.
+  const std::array<SoleReach, 2> reach = LateralSoleReach(robot);
+  out += fmt::format(
+      "sole reach, the pelvis and the other leg as they stand: left {:+.3f} m across the right "
+      "sole's centre and {:.3f} m out from it, right {:+.3f} m across the left's and {:.3f} m "
+      "out\n",
+      reach[0].across, reach[0].outward, reach[1].across, reach[1].outward);
+  if (reach[0].across <= 0 && reach[1].across <= 0)
+    out +=
+        "  neither sole gets past the other's centre with the pelvis level: a crossover (the "
+        "paper's step for a sideways push) needs the pelvis to roll, and sideways stepping gains "
+        "little over standing (README, what the legs allow sideways)\n";
   std::string upper;
   for (int j = 0; j < m->njnt; ++j) {
     const int dof = m->jnt_dofadr[j];

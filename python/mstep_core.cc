@@ -19,6 +19,7 @@
 #include "mstep/config.h"
 #include "mstep/controller.h"
 #include "mstep/envelope.h"
+#include "mstep/reach.h"
 #include "mstep/simulation.h"
 #include "mstep/tune.h"
 
@@ -437,10 +438,13 @@ NB_MODULE(_core, m) {
       .def_prop_ro("mass", [](const RobotModel& r) { return r.mass; })
       .def_prop_ro("nv", [](const RobotModel& r) { return r.nv(); })
       .def_prop_ro("nu", [](const RobotModel& r) { return static_cast<int>(r.m()->nu); })
-      .def_prop_ro("default_qpos", [](const RobotModel& r) { return Eigen::VectorXd(r.default_qpos); })
+      .def_prop_ro("default_qpos",
+                   [](const RobotModel& r) { return Eigen::VectorXd(r.default_qpos); })
       .def_prop_ro("standing_com_height", [](const RobotModel& r) { return r.standing_com_height; })
       .def_prop_ro("leg_length", [](const RobotModel& r) { return r.leg_length; })
       .def_prop_ro("hip_width", [](const RobotModel& r) { return r.hip_width; })
+      .def_prop_ro("default_stance",
+                   [](const RobotModel& r) { return Eigen::Vector2d(r.default_stance); })
       .def_prop_ro("default_pose_source", [](const RobotModel& r) { return r.default_pose_source; })
       .def_prop_ro("converted_actuators", [](const RobotModel& r) { return r.converted_actuators; })
       .def_prop_ro("unactuated_joints", [](const RobotModel& r) { return r.unactuated_joints; })
@@ -448,12 +452,28 @@ NB_MODULE(_core, m) {
       .def_prop_ro("equality_constraints",
                    [](const RobotModel& r) { return r.equality_constraints; })
       .def_prop_ro("floor_added", [](const RobotModel& r) { return r.floor_added; })
-      .def_prop_ro("pelvis", [](const RobotModel& r) {
-        return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis));
-      })
-      .def_prop_ro("trunk", [](const RobotModel& r) {
-        return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.trunk));
-      })
+      .def(
+          "sole_reach",
+          [](const RobotModel& r, int samples, int climbs, int iterations, std::uint64_t seed) {
+            if (samples < 0 || climbs < 0 || iterations < 0)
+              throw Error("sole_reach: samples, climbs and iterations must be 0 or more");
+            nb::list sides;
+            for (const SoleReach& s :
+                 LateralSoleReach(r, SoleReachSearch{samples, climbs, iterations, seed})) {
+              nb::dict d;
+              d["across"] = s.across;
+              d["outward"] = s.outward;
+              sides.append(d);
+            }
+            return sides;
+          },
+          "samples"_a, "climbs"_a, "iterations"_a, "seed"_a)
+      .def_prop_ro(
+          "pelvis",
+          [](const RobotModel& r) { return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis)); })
+      .def_prop_ro(
+          "trunk",
+          [](const RobotModel& r) { return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.trunk)); })
       .def_prop_ro("feet", [](const RobotModel& r) {
         nb::list feet;
         for (const FootModel& f : r.feet) {

@@ -245,10 +245,31 @@ class Robot:
         mjb = _core.robot_model_mjb(str(self.description_path))
         return _mujoco.MjModel.from_binary_path("mstep_robot.mjb", {"mstep_robot.mjb": mjb})
 
+    def sole_reach(self, samples: int = 20000, climbs: int = 5, iterations: int = 2000,
+                   seed: int = 0) -> dict[str, dict[str, float]]:
+        """How far each sole reaches sideways, the pelvis and the other leg as they stand.
+
+        ``{"left": {"across": ..., "outward": ...}, "right": ...}`` in metres, from
+        the other sole's centre: ``across`` past it (more than 0 and the legs can
+        cross with the pelvis level, as the paper's crossover step asks),
+        ``outward`` the other way (how far apart the soles can be). The sole stays
+        within 2 cm of its standing height and 0.15 rad of flat, each joint in its
+        range. A search (``samples`` random poses, the best ``climbs`` hill-climbed
+        for ``iterations``, from ``seed``), so a bound from below; ``mstep check``
+        prints it.
+        """
+        left, right = self._core.sole_reach(samples, climbs, iterations, seed)
+        return {"left": dict(left), "right": dict(right)}
+
     @property
     def hip_width(self) -> float:
         """Between the two hip joints, standing (m)."""
         return self._core.hip_width
+
+    @property
+    def default_stance(self) -> np.ndarray:
+        """The left sole's centre minus the right's, standing, on the floor (m)."""
+        return np.array(self._core.default_stance)
 
     @property
     def default_pose_source(self) -> str:

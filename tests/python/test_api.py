@@ -677,20 +677,24 @@ def test_tune_from_python_chooses_as_the_command_line_does(tmp_path):
         mstep.tune("/no/robot.yaml")
 
 
-def test_the_sole_reach_example_finds_the_g1s_legs_barely_cross_and_humanoid56s_do():
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        from sole_reach import sole_reach
-    finally:
-        sys.path.pop(0)
+def test_sole_reach_finds_the_g1s_legs_barely_cross_and_humanoid56s_do(tmp_path):
     budget = dict(samples=3000, climbs=3, iterations=1500)
-    g1 = sole_reach(menagerie_robot("unitree_g1"), **budget)
-    h56 = sole_reach(mstep.load_robot(), **budget)
+    g1_robot = menagerie_robot("unitree_g1")
+    g1 = g1_robot.sole_reach(**budget)
+    h56 = mstep.load_robot().sole_reach(**budget)
+    stance = float(np.linalg.norm(g1_robot.default_stance))
     # The G1's hip roll turns a leg inward by 0.52 rad at most: with the pelvis
     # level its sole gets no farther across than the other sole's centre.
-    # humanoid56's ball hips take it several cm past; outward, both reach more
-    # than twice their stance width less a little (the search found wide poses).
+    # humanoid56's ball hips take it several cm past.
     for side in ("left", "right"):
-        assert -0.05 < g1[f"{side}_across"] < 0.02, g1
-        assert g1[f"{side}_outward"] > 1.6 * g1["stance_width"], g1
-        assert h56[f"{side}_across"] > 0.03, h56
+        assert -0.05 < g1[side]["across"] < 0.02, g1
+        assert g1[side]["outward"] > 1.6 * stance, g1
+        assert h56[side]["across"] > 0.03, h56
+    with pytest.raises(ValueError, match="samples"):
+        g1_robot.sole_reach(samples=-1)
+    # The example prints the same figures as a table.
+    done = subprocess.run([sys.executable, str(ROOT / "examples" / "sole_reach.py"),
+                           str(ROOT / "models" / "unitree_g1.yaml"), "--samples", "3000"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "| " + str(ROOT / "models" / "unitree_g1.yaml") in done.stdout, done.stdout
