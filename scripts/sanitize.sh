@@ -11,8 +11,9 @@
 # robot or with another push, code a sanitized test already runs: the 10 s
 # standing of each Menagerie robot (the loaders' code runs sanitized in
 # Menagerie.* and Cli.CheckFindsTheMenagerieRobots, standing before every
-# push), and of the Apollo's and the G1's end-to-end tests all but one each
-# (every one of them runs the robot's own gains).
+# push), the own time scale's pushes (the scaling runs for every robot), and
+# of each robot's end-to-end tests all but one (every one of them runs the
+# robot's own gains; Playground's G1 and H1 run the code Menagerie's do).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitized_build.sh
@@ -22,7 +23,7 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 SWEEPS='^(Tune\.FindsTheH1sDeeperLanding|Envelope\.WorkersDoNotChangeTheResults|Stepping\.(TheForwardDiagonalsHoldAHundredNewtons|AReducedEnvelopeIsRecoveredAllRound|WithTheCapturePointAsItsTargetItStepsThereAndRecoversAllRound))'
-REPEATS='^(Menagerie/MenagerieStanding\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)))'
+REPEATS='^(Menagerie/(MenagerieStanding|OwnTimeScale)\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)|UnitreeH1sArmsComeBackAfterABackwardStep|BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding|PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot))'
 exclude=(-E "$SWEEPS|$REPEATS")
 [ "${1:-}" = --all ] && exclude=()
 cd build-asan

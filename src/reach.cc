@@ -50,7 +50,10 @@ class ReachSearch {
     Forward(q0_);
     standing_ = Sole(side_).first;
     other_ = Sole(1 - side_).first;
-    toward_ = other_.y() > standing_.y() ? 1.0 : -1.0;
+    // The stance's lateral axis, level, from this sole toward the other.
+    toward_ = other_ - standing_;
+    toward_.z() = 0;
+    toward_.normalize();
     for (int b = robot.feet[side].body; b != robot.pelvis && b > 0; b = m_->body_parentid[b])
       for (int j = m_->body_jntadr[b]; j < m_->body_jntadr[b] + m_->body_jntnum[b]; ++j) {
         const int type = m_->jnt_type[j];
@@ -85,6 +88,9 @@ class ReachSearch {
       for (int k = 0; k < n; ++k) x[k] = lo_[k] + (hi_[k] - lo_[k]) * draws.Uniform();
       consider(x);
     }
+    // The standing pose counts (the sole frame is level as the robot stands),
+    // so found is never empty; were it, the reach would be where the sole stands.
+    if (found.empty()) return sign * Lateral(standing_);
     std::stable_sort(found.begin(), found.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
     double best = found.front().first;
@@ -174,8 +180,12 @@ class ReachSearch {
     const auto [p, R] = Sole(side_);
     if (std::abs(p.z() - standing_.z()) > kHeightTolerance || R(2, 2) < std::cos(kTiltTolerance))
       return std::nullopt;
-    return (p.y() - other_.y()) * toward_;
+    return Lateral(p);
   }
+
+  // A point's offset from the other sole's centre along the lateral axis,
+  // toward and past it.
+  double Lateral(const Eigen::Vector3d& p) const { return (p - other_).dot(toward_); }
 
   // Damped least squares from the standing pose: the sole moved kWalkStep
   // sideways at a time, its height and tilt held, until the leg cannot
@@ -185,22 +195,23 @@ class ReachSearch {
     std::vector<mjtNum> jacp(3 * m_->nv), jacr(3 * m_->nv), v(m_->nv, 0.0);
     const int n = static_cast<int>(dofs_.size());
     Eigen::Matrix<double, 4, Eigen::Dynamic> J(4, n);
-    double goal = standing_.y();
+    double goal = Lateral(standing_);
     for (int step = 0; step < 200; ++step) {
-      goal += sign * toward_ * kWalkStep;
+      goal += sign * kWalkStep;
       Eigen::Vector4d err = Eigen::Vector4d::Constant(1.0);
       for (int it = 0; it < 50; ++it) {
         Forward(q, true);
         const auto [p, R] = Sole(side_);
         const Eigen::Vector3d normal = R.col(2);
-        err << p.y() - goal, p.z() - standing_.z(), normal.x(), normal.y();
+        err << Lateral(p) - goal, p.z() - standing_.z(), normal.x(), normal.y();
         if (err.cwiseAbs().maxCoeff() < 1e-4) break;
         mj_jac(m_, d_.get(), jacp.data(), jacr.data(), p.data(), robot_.feet[side_].body);
         for (int k = 0; k < n; ++k) {
           const int dof = dofs_[k];
           const Eigen::Vector3d w(jacr[dof], jacr[m_->nv + dof], jacr[2 * m_->nv + dof]);
           const Eigen::Vector3d dn = w.cross(normal);  // the normal turning at w
-          J.col(k) << jacp[m_->nv + dof], jacp[2 * m_->nv + dof], dn.x(), dn.y();
+          const Eigen::Vector3d dp(jacp[dof], jacp[m_->nv + dof], jacp[2 * m_->nv + dof]);
+          J.col(k) << dp.dot(toward_), dp.z(), dn.x(), dn.y();
         }
         const Eigen::Matrix4d JJt = J * J.transpose() + 1e-6 * Eigen::Matrix4d::Identity();
         const Eigen::VectorXd dq = J.transpose() * JJt.ldlt().solve(-err);
@@ -225,7 +236,7 @@ class ReachSearch {
   int side_;
   Eigen::VectorXd q0_;
   Eigen::Vector3d standing_, other_;
-  double toward_ = 1.0;
+  Eigen::Vector3d toward_ = Eigen::Vector3d::UnitY();
   std::vector<LegJoint> joints_;
   std::vector<double> lo_, hi_;
   std::vector<int> dofs_;
