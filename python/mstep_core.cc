@@ -455,8 +455,6 @@ NB_MODULE(_core, m) {
       .def(
           "sole_reach",
           [](const RobotModel& r, int samples, int climbs, int iterations, std::uint64_t seed) {
-            if (samples < 0 || climbs < 0 || iterations < 0)
-              throw Error("sole_reach: samples, climbs and iterations must be 0 or more");
             nb::list sides;
             for (const SoleReach& s :
                  LateralSoleReach(r, SoleReachSearch{samples, climbs, iterations, seed})) {

@@ -245,6 +245,8 @@ class ReachSearch {
 }  // namespace
 
 std::array<SoleReach, 2> LateralSoleReach(const RobotModel& robot, const SoleReachSearch& search) {
+  if (search.samples < 0 || search.climbs < 0 || search.iterations < 0)
+    throw Error("sole_reach: samples, climbs and iterations must be 0 or more");
   Draws draws(search.seed);
   std::array<SoleReach, 2> reach;
   for (int side = 0; side < 2; ++side) {

@@ -35,7 +35,7 @@ struct SoleReachSearch {
 // standing pose (the sole moved sideways 5 mm at a time, its height and tilt
 // held), random poses, then hill-climbing from the best of them; so a bound
 // from below on the true reach, the same for the same search. Throws Error if
-// a leg has no hinge or ball joint.
+// a leg has no hinge or ball joint, or the search's counts are negative.
 std::array<SoleReach, 2> LateralSoleReach(const RobotModel& robot,
                                           const SoleReachSearch& search = {});
 

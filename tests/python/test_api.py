@@ -677,7 +677,7 @@ def test_tune_from_python_chooses_as_the_command_line_does(tmp_path):
         mstep.tune("/no/robot.yaml")
 
 
-def test_sole_reach_finds_the_g1s_legs_barely_cross_and_humanoid56s_do(tmp_path):
+def test_sole_reach_finds_the_g1s_legs_barely_cross_and_humanoid56s_do():
     budget = dict(samples=3000, climbs=3, iterations=1500)
     g1_robot = menagerie_robot("unitree_g1")
     g1 = g1_robot.sole_reach(**budget)
