@@ -45,6 +45,9 @@ string(REPLACE "\n" ";" _mujoco_info "${_mujoco_info}")
 list(GET _mujoco_info 0 MUJOCO_PACKAGE_DIR)
 list(GET _mujoco_info 1 MUJOCO_VERSION)
 list(GET _mujoco_info 2 MUJOCO_INCLUDE_DIR)
+# Looked up again at each configure: a build folder configured for another MuJoCo
+# release keeps that release's library in its cache.
+unset(MUJOCO_LIBRARY CACHE)
 find_library(MUJOCO_LIBRARY NAMES mujoco.so.${MUJOCO_VERSION} libmujoco.so.${MUJOCO_VERSION}
              PATHS "${MUJOCO_PACKAGE_DIR}" NO_DEFAULT_PATH REQUIRED)
 file(READ "${CMAKE_SOURCE_DIR}/pyproject.toml" _pyproject)

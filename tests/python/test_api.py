@@ -503,7 +503,7 @@ def test_a_pushed_menagerie_robot_steps_the_same_in_a_users_loop_as_in_mstep_run
     path = ROOT / "models" / "unitree_h1.yaml"
     model = menagerie_robot("unitree_h1").make_model()
     data = mujoco.MjData(model)
-    push = mstep.Push(90, 0.5, 180, time=1.0)
+    push = mstep.Push(100, 0.5, 180, time=1.0)
     controller = mstep.Controller(model, data, robot=path, pushes=[push])
     controller.reset()
     while data.time < 3.0 - 1e-9:
