@@ -39,7 +39,15 @@ import numpy as np
 
 import mujoco as _mujoco  # loads the libmujoco that the extension links
 
-from . import _core
+try:
+    from . import _core
+except ImportError as e:
+    # The extension links libmujoco.so.<release it was built with>, beside the
+    # mujoco package: after that package changes release the library is gone.
+    raise ImportError(
+        f"mstep's C++ core does not load with the mujoco package {_mujoco.__version__} "
+        f"({e}); it links the libmujoco of the MuJoCo it was built with: reinstall mstep"
+    ) from e
 
 __all__ = [
     "Box",

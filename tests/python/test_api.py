@@ -50,6 +50,27 @@ def test_the_core_and_the_mujoco_package_share_one_libmujoco():
     assert len(libs) == 1, libs
 
 
+def test_mstep_beside_another_mujoco_release_says_to_reinstall_it(tmp_path):
+    # The installed package beside a mujoco package of another release, which
+    # has no libmujoco.so of the release mstep was built with.
+    import shutil
+
+    shutil.copytree(Path(mstep.__file__).parent, tmp_path / "mstep")
+    (tmp_path / "mujoco").mkdir()
+    (tmp_path / "mujoco" / "__init__.py").write_text('__version__ = "9.9.9"\n')
+    run = subprocess.run(
+        [sys.executable, "-c", "import mstep"],
+        env={**os.environ, "PYTHONPATH": str(tmp_path)},
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode != 0
+    last = run.stderr.strip().splitlines()[-1]
+    expected = "ImportError: mstep's C++ core does not load with the mujoco package 9.9.9"
+    assert last.startswith(expected)
+    assert f"libmujoco.so.{mujoco.__version__}" in last and last.endswith("reinstall mstep")
+
+
 def test_load_robot_reports_the_description():
     robot = mstep.load_robot()
     assert robot.mass == pytest.approx(56, abs=1)
