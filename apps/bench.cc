@@ -25,22 +25,31 @@ int RunBench(const BenchOptions& o) {
   Scenario scenario;
   scenario.robot = o.robot.empty() ? DefaultRobotPath() : o.robot;
   scenario.controller = o.controller.empty() ? DefaultControllerPath() : o.controller;
-  scenario.sim_time = o.samples * 0.001 + 0.5;
-  scenario.pushes.push_back(Push{0.3, 0.5, 120.0, 0.0, "", Eigen::Vector3d::Zero()});
+  if (o.samples < 1) throw Error("bench: --samples: expected a whole number >= 1");
+  if (!(o.delta_v >= 0)) throw Error("bench: --delta-v: expected a number >= 0 (m/s)");
+  constexpr double kPushTime = 0.3, kPushDuration = 0.5;
+  const RobotModel robot = LoadRobot(scenario.robot);
+  const double force = o.delta_v * robot.mass / kPushDuration;
+  scenario.pushes.push_back(
+      Push{kPushTime, kPushDuration, force, 0.0, "", Eigen::Vector3d::Zero()});
+  scenario.sim_time = o.samples * robot.m()->opt.timestep + 0.5;
   Simulation sim(scenario);
   const mjModel* m = sim.m();
   mjData* d = sim.d();
 
-  // One run records the states (and the controller phases it passes through).
+  // One run records the states, and how many of them are in a step.
   std::vector<std::vector<double>> qpos, qvel;
   std::vector<double> times;
+  int stepping = 0;
   while (static_cast<int>(times.size()) < o.samples && !sim.fallen()) {
     qpos.emplace_back(d->qpos, d->qpos + m->nq);
     qvel.emplace_back(d->qvel, d->qvel + m->nv);
     times.push_back(d->time);
     sim.Step();
+    if (sim.controller().phase() != Phase::kBalance) ++stepping;
   }
   const int n = static_cast<int>(times.size());
+  const bool fell = sim.fallen();
 
   // Replay: the same states through a fresh controller, then through mj_step.
   RobotStateWorkspace ws(sim.robot());
@@ -76,11 +85,18 @@ int RunBench(const BenchOptions& o) {
     fmt::print(
         "{{\"controller_tick_us\": {:.3f}, \"mj_step_us\": {:.3f}, \"ratio\": {:.3f}, "
         "\"robot_state_us\": {:.3f}, \"controller_tick_p90_us\": {:.3f}, "
-        "\"mj_step_p90_us\": {:.3f}, \"samples\": {}, \"nv\": {}, \"solver_failures\": {}}}\n",
+        "\"mj_step_p90_us\": {:.3f}, \"samples\": {}, \"stepping_samples\": {}, "
+        "\"push_N\": {:.1f}, \"fell\": {}, \"nv\": {}, \"solver_failures\": {}}}\n",
         tick, step, tick / step, Median(state_us), Percentile(tick_us, 0.9),
-        Percentile(step_us, 0.9), n, m->nv, controller.solver_failures());
+        Percentile(step_us, 0.9), n, stepping, force, fell ? "true" : "false", m->nv,
+        controller.solver_failures());
   } else {
-    fmt::print("samples            {}\n", n);
+    fmt::print("push               {:.1f} N forward for {} s from {} s (delta v {} m/s)\n", force,
+               kPushDuration, kPushTime, o.delta_v);
+    fmt::print("samples            {} ({} in a step){}\n", n, stepping,
+               fell ? fmt::format("; the robot fell at {:.2f} s, the states up to then",
+                                  sim.Summary().fall_time)
+                    : "");
     fmt::print("controller tick    {:.2f} us (median; robot state {:.2f} us)\n", tick,
                Median(state_us));
     fmt::print("mj_step            {:.2f} us (median)\n", step);

@@ -178,6 +178,9 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   auto* bench = app.add_subcommand("bench", "Time the controller tick against mj_step");
   bench->add_flag("--json", bench_options.json, "Print JSON");
   bench->add_option("--samples", bench_options.samples, "States timed");
+  bench->add_option("--delta-v", bench_options.delta_v,
+                    "The forward push the states are recorded under, as F T / m (m/s, default "
+                    "0.75)");
   bench->add_option("--robot", bench_options.robot, "Robot description YAML");
   bench->add_option("--controller", bench_options.controller, "Controller gains YAML");
 

@@ -109,6 +109,9 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("sweep --forces 60:70:10 --controller /no/gains.yaml" + out,
              "sweep: --controller: file not found: /no/gains.yaml");
   expect_bad("run /no/scenario.yaml" + out, "/no/scenario.yaml: cannot open file");
+  expect_bad("bench --samples 0", "bench: --samples: expected a whole number >= 1");
+  expect_bad("bench --delta-v -1", "bench: --delta-v: expected a number >= 0 (m/s)");
+  expect_bad("bench --delta-v nan", "bench: --delta-v: expected a number >= 0 (m/s)");
   const std::string bad = Temp("cli_bad.yaml");
   std::ofstream(bad) << "pushes:\n  - {time: 1, duration: 0.5, force: 10, heading: 3}\n";
   expect_bad("run " + bad + out, "pushes[0].heading: unknown key");
@@ -366,6 +369,32 @@ TEST(Cli, BenchPrintsJson) {
     EXPECT_TRUE(std::isfinite(v) && v > 0) << key << " = " << v;
   }
   EXPECT_NE(r.out.find("\"solver_failures\": 0"), std::string::npos) << r.out;
+}
+
+// The number a JSON line gives for key.
+static double JsonNumber(const std::string& json, const std::string& key) {
+  const std::size_t at = json.find("\"" + key + "\": ");
+  EXPECT_NE(at, std::string::npos) << key << " in " << json;
+  return at == std::string::npos ? NAN : std::strtod(json.c_str() + at + key.size() + 4, nullptr);
+}
+
+TEST(Cli, BenchTimesStatesOfAStepUnderAPushScaledToTheRobot) {
+  // The G1 (33 kg) under the push that gives it the default 0.75 m/s: it
+  // steps and stays up, so the states timed include steps.
+  const std::string g1 = MSTEP_SOURCE_DIR "/models/unitree_g1.yaml";
+  const mstep::test::CliResult r = RunCli("bench --json --samples 1500 --robot " + g1);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NEAR(JsonNumber(r.out, "push_N"), 0.75 * mstep::LoadRobot(g1).mass / 0.5, 0.05);
+  EXPECT_EQ(JsonNumber(r.out, "samples"), 1500);
+  EXPECT_GT(JsonNumber(r.out, "stepping_samples"), 0);
+  EXPECT_NE(r.out.find("\"fell\": false"), std::string::npos) << r.out;
+  // 2.5 m/s is far past the 1.65 m/s it recovers forward: it falls, and the
+  // bench says so and times the states up to the fall.
+  const mstep::test::CliResult hard =
+      RunCli("bench --json --samples 1500 --delta-v 2.5 --robot " + g1);
+  ASSERT_EQ(hard.code, 0) << hard.out;
+  EXPECT_NE(hard.out.find("\"fell\": true"), std::string::npos) << hard.out;
+  EXPECT_LT(JsonNumber(hard.out, "samples"), 1500);
 }
 
 }  // namespace
