@@ -76,9 +76,20 @@ class ReachSearch {
   // The farthest lateral reach found, toward the other sole (sign +1) or
   // away from it (sign -1), as sign × the offset from its centre.
   double Best(double sign, const SoleReachSearch& search, Draws& draws) {
+    // The best feasible poses, best first, as many as there are climbs (ties:
+    // the one found first goes first).
+    const std::size_t keep = static_cast<std::size_t>(std::max(search.climbs, 1));
     std::vector<std::pair<double, Eigen::VectorXd>> found;
+    found.reserve(keep + 1);
     auto consider = [&](const Eigen::VectorXd& x) {
-      if (const std::optional<double> y = Evaluate(x)) found.emplace_back(sign * *y, x);
+      const std::optional<double> y = Evaluate(x);
+      if (!y) return;
+      const double value = sign * *y;
+      const auto at =
+          std::find_if(found.begin(), found.end(), [&](const auto& f) { return f.first < value; });
+      if (static_cast<std::size_t>(at - found.begin()) >= keep) return;
+      found.emplace(at, value, x);
+      if (found.size() > keep) found.pop_back();
     };
     consider(Coordinates(Walk(sign)));
     consider(Coordinates(q0_));
@@ -91,8 +102,6 @@ class ReachSearch {
     // The standing pose counts (the sole frame is level as the robot stands),
     // so found is never empty; were it, the reach would be where the sole stands.
     if (found.empty()) return sign * Lateral(standing_);
-    std::stable_sort(found.begin(), found.end(),
-                     [](const auto& a, const auto& b) { return a.first > b.first; });
     double best = found.front().first;
     const int climbs = std::min<int>(search.climbs, found.size());
     for (int c = 0; c < climbs; ++c) {
