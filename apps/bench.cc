@@ -27,15 +27,12 @@ int RunBench(const BenchOptions& o) {
   scenario.controller = o.controller.empty() ? DefaultControllerPath() : o.controller;
   if (o.samples < 1) throw Error("bench: --samples: expected a whole number >= 1");
   if (!(o.delta_v >= 0)) throw Error("bench: --delta-v: expected a number >= 0 (m/s)");
-  constexpr double kPushTime = 0.3, kPushDuration = 0.5;
-  const RobotModel robot = LoadRobot(scenario.robot);
-  const double force = o.delta_v * robot.mass / kPushDuration;
-  scenario.pushes.push_back(
-      Push{kPushTime, kPushDuration, force, 0.0, "", Eigen::Vector3d::Zero()});
-  scenario.sim_time = o.samples * robot.m()->opt.timestep + 0.5;
   Simulation sim(scenario);
   const mjModel* m = sim.m();
   mjData* d = sim.d();
+  constexpr double kPushTime = 0.3, kPushDuration = 0.5;
+  const double force = o.delta_v * sim.robot().mass / kPushDuration;
+  sim.AddPush(Push{kPushTime, kPushDuration, force, 0.0, "", Eigen::Vector3d::Zero()});
 
   // One run records the states, and how many of them are in a step.
   std::vector<std::vector<double>> qpos, qvel;

@@ -358,24 +358,22 @@ TEST(Cli, StandPoseWritesAKeyframeOrAFileTheDescriptionNames) {
   EXPECT_EQ(computed.default_qpos[knee], 0.3);
 }
 
-TEST(Cli, BenchPrintsJson) {
-  const mstep::test::CliResult r = RunCli("bench --json --samples 200");
-  ASSERT_EQ(r.code, 0) << r.out;
-  // Each timing is a positive, finite number of microseconds.
-  for (const char* key : {"controller_tick_us", "mj_step_us", "ratio", "robot_state_us"}) {
-    const std::size_t at = r.out.find(std::string("\"") + key + "\": ");
-    ASSERT_NE(at, std::string::npos) << key << " in " << r.out;
-    const double v = std::strtod(r.out.c_str() + at + std::strlen(key) + 4, nullptr);
-    EXPECT_TRUE(std::isfinite(v) && v > 0) << key << " = " << v;
-  }
-  EXPECT_NE(r.out.find("\"solver_failures\": 0"), std::string::npos) << r.out;
-}
-
 // The number a JSON line gives for key.
 static double JsonNumber(const std::string& json, const std::string& key) {
   const std::size_t at = json.find("\"" + key + "\": ");
   EXPECT_NE(at, std::string::npos) << key << " in " << json;
   return at == std::string::npos ? NAN : std::strtod(json.c_str() + at + key.size() + 4, nullptr);
+}
+
+TEST(Cli, BenchPrintsJson) {
+  const mstep::test::CliResult r = RunCli("bench --json --samples 200");
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Each timing is a positive, finite number of microseconds.
+  for (const char* key : {"controller_tick_us", "mj_step_us", "ratio", "robot_state_us"}) {
+    const double v = JsonNumber(r.out, key);
+    EXPECT_TRUE(std::isfinite(v) && v > 0) << key << " = " << v;
+  }
+  EXPECT_NE(r.out.find("\"solver_failures\": 0"), std::string::npos) << r.out;
 }
 
 TEST(Cli, BenchTimesStatesOfAStepUnderAPushScaledToTheRobot) {

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -53,8 +54,6 @@ def test_the_core_and_the_mujoco_package_share_one_libmujoco():
 def test_mstep_beside_another_mujoco_release_says_to_reinstall_it(tmp_path):
     # The installed package beside a mujoco package of another release, which
     # has no libmujoco.so of the release mstep was built with.
-    import shutil
-
     shutil.copytree(Path(mstep.__file__).parent, tmp_path / "mstep")
     (tmp_path / "mujoco").mkdir()
     (tmp_path / "mujoco" / "__init__.py").write_text('__version__ = "9.9.9"\n')
