@@ -109,7 +109,7 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     out +=
         "  neither sole gets past the other's centre with the pelvis level: a crossover (the "
         "paper's step for a sideways push) needs the pelvis to roll, and sideways stepping gains "
-        "little over standing (README, what the legs allow sideways)\n";
+        "little over standing (docs/robots.md, what the legs allow sideways)\n";
   std::string upper;
   for (int j = 0; j < m->njnt; ++j) {
     const int dof = m->jnt_dofadr[j];

@@ -10,7 +10,7 @@ feet:
 # Gains of its own, on top of any gains file: its legs stand nearly straight, so s_proj lies on
 # the ground and the landing foot would come down to it too slowly; and its five-joint legs cannot
 # move the CoM sideways with the feet flat, so the momentum rate is an objective, not a constraint
-# that only the arms could meet (README, the H1).
+# that only the arms could meet (docs/robots.md, the H1).
 controller:
   stepping.landing_depth: 0.094
   tasks.momentum_constraint: false
