@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -21,8 +22,11 @@ namespace mstep {
 class YamlLoader {
  public:
   // node must be a mapping (or null: nothing given, every default kept).
-  YamlLoader(YAML::Node node, std::string file, std::string prefix = "")
-      : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)) {
+  // keys: every dotted key the root type has (KeyIndex<T>()), for the
+  // suggestion an unknown key's error makes; may be null.
+  YamlLoader(YAML::Node node, std::string file, std::string prefix = "",
+             const std::vector<std::string>* keys = nullptr)
+      : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)), keys_(keys) {
     if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
       Fail(prefix_.empty() ? "(top level)" : prefix_, "expected a mapping");
   }
@@ -110,7 +114,7 @@ class YamlLoader {
       -> decltype(Serialize(static_cast<YamlLoader*>(nullptr), value)) {
     YAML::Node n;
     if (!Take(key, &n)) return;
-    YamlLoader child(n, file_, Key(key));
+    YamlLoader child(n, file_, Key(key), keys_);
     Serialize(&child, value);
     child.Finish();
   }
@@ -123,7 +127,7 @@ class YamlLoader {
     value->clear();
     for (std::size_t i = 0; i < n.size(); ++i) {
       T item;
-      YamlLoader child(n[i], file_, Key(key) + "[" + std::to_string(i) + "]");
+      YamlLoader child(n[i], file_, Key(key) + "[" + std::to_string(i) + "]", keys_);
       if (!n[i].IsMap()) child.Fail("", "expected a mapping");
       Serialize(&child, &item);
       child.Finish();
@@ -137,7 +141,7 @@ class YamlLoader {
     for (const auto& kv : node_) {
       if (!kv.first.IsScalar()) Fail("", "expected keys that are names, got " + Text(kv.first));
       const std::string k = kv.first.Scalar();
-      if (!seen_.count(k)) Fail(k, "unknown key");
+      if (!seen_.count(k)) Fail(k, "unknown key" + Suggestion(k));
     }
   }
 
@@ -167,6 +171,42 @@ class YamlLoader {
     if (!n.IsDefined() || n.IsNull()) return false;
     *out = n;
     return true;
+  }
+  // "; did you mean K?" for an unknown key: a known key of the same name in
+  // another section (tasks.swing_kp for stepping.swing_kp), else the known
+  // key of this mapping nearest in spelling, within a few letters.
+  std::string Suggestion(const std::string& key) const {
+    if (keys_ != nullptr) {
+      for (const std::string& known : *keys_) {
+        const std::size_t dot = known.rfind('.');
+        const std::string name = dot == std::string::npos ? known : known.substr(dot + 1);
+        if (name == key && known != Key(key)) return "; did you mean " + known + "?";
+      }
+    }
+    std::string best;
+    std::size_t best_distance = std::max<std::size_t>(1, key.size() / 4) + 1;
+    for (const std::string& known : seen_) {
+      const std::size_t d = EditDistance(key, known);
+      if (d < best_distance) {
+        best_distance = d;
+        best = known;
+      }
+    }
+    return best.empty() ? "" : "; did you mean " + Key(best) + "?";
+  }
+  static std::size_t EditDistance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diagonal = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t above = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+        diagonal = above;
+      }
+    }
+    return row[b.size()];
   }
   std::string Key(const std::string& key) const {
     return prefix_.empty() ? key : prefix_ + "." + key;
@@ -222,7 +262,46 @@ class YamlLoader {
   std::string file_;
   std::string prefix_;
   std::set<std::string> seen_;
+  const std::vector<std::string>* keys_ = nullptr;
 };
+
+// Lists the dotted keys a type's Serialize() visits (a list's elements not
+// descended into).
+class KeyLister {
+ public:
+  explicit KeyLister(std::vector<std::string>* keys, std::string prefix = "")
+      : keys_(keys), prefix_(std::move(prefix)) {}
+  template <class T>
+  void Visit(const char* key, T* value, Bound = Bound::kAny) {
+    const std::string dotted = prefix_.empty() ? key : prefix_ + "." + key;
+    keys_->push_back(dotted);
+    Descend(dotted, value);
+  }
+
+ private:
+  template <class T>
+  auto Descend(const std::string& dotted, T* value)
+      -> decltype(Serialize(static_cast<KeyLister*>(nullptr), value)) {
+    KeyLister child(keys_, dotted);
+    Serialize(&child, value);
+  }
+  void Descend(const std::string&, const void*) {}
+
+  std::vector<std::string>* keys_;
+  std::string prefix_;
+};
+
+template <class T>
+const std::vector<std::string>& KeyIndex() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    KeyLister lister(&k);
+    T value;
+    Serialize(&lister, &value);
+    return k;
+  }();
+  return keys;
+}
 
 class YamlSaver {
  public:
@@ -288,7 +367,7 @@ auto WithYamlErrors(const std::string& file, F f) -> decltype(f()) {
 template <class T>
 T LoadStrict(const YAML::Node& node, const std::string& file) {
   return WithYamlErrors(file, [&] {
-    YamlLoader loader(node, file);
+    YamlLoader loader(node, file, "", &KeyIndex<T>());
     T value;
     Serialize(&loader, &value);
     loader.Finish();

@@ -122,6 +122,8 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("stand-pose /no/robot.yaml", "stand-pose: file not found: /no/robot.yaml");
   expect_bad("push --force 30 --duration 1 --heading 0 --set stepping.nope=1" + out,
              "push: --set: stepping.nope: unknown key");
+  expect_bad("push --force 30 --duration 1 --heading 0 --set stepping.swing_kp=600" + out,
+             "push: --set: stepping.swing_kp: unknown key; did you mean tasks.swing_kp?");
   expect_bad("sweep --forces 60:70:10 --set stepping.alpha" + out,
              "sweep: --set: expected KEY=VALUE (e.g. stepping.leg_use=1.0), got 'stepping.alpha'");
   expect_bad("tune --robot /no/robot.yaml" + out, "tune: --robot: file not found: /no/robot.yaml");

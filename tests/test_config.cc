@@ -120,6 +120,22 @@ TEST(ControllerConfig, BadInputIsAnError) {
   };
   ExpectError(load("momentum: {gamma_lp: [1, 2]}\n"), f, "momentum.gamma_lp: expected a list of 3");
   ExpectError(load("momentum: {gamma_xx: 1}\n"), f, "momentum.gamma_xx: unknown key");
+  // An unknown key's error names the known key meant: the same name in
+  // another section, or this section's key a letter or two away; nothing
+  // when no key is near.
+  ExpectError(load("stepping: {swing_max_acc: 50}\n"), f,
+              "stepping.swing_max_acc: unknown key; did you mean tasks.swing_max_acc?");
+  ExpectError(load("stepping: {landing_dept: 0.1}\n"), f,
+              "stepping.landing_dept: unknown key; did you mean stepping.landing_depth?");
+  ExpectError(load("tasks: {swing_foot_wieght: 400}\n"), f,
+              "tasks.swing_foot_wieght: unknown key; did you mean tasks.swing_foot_weight?");
+  const std::string far = Write(f, "stepping: {zmp_margin: 1}\n");
+  try {
+    LoadControllerConfig(far);
+    ADD_FAILURE() << "no error for stepping.zmp_margin";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), far + ": stepping.zmp_margin: unknown key");
+  }
   ExpectError(load("contact: {friction: -1}\n"), f, "contact.friction: expected a number > 0");
   ExpectError(load("contact: {friction: .nan}\n"), f, "expected a finite number");
   ExpectError(load("contact: {friction: fast}\n"), f, "expected a number, got 'fast'");

@@ -302,6 +302,8 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
         (lambda: mstep.run("/no/such/scenario.yaml"), FileNotFoundError, "scenario.yaml"),
         (lambda: mstep.Scenario(sim_time=0).to_yaml(), ValueError, "sim_time"),
         (lambda: mstep.push(10, 0.1, 0, gains={"stepping.nope": 1}), ValueError, "stepping.nope"),
+        (lambda: mstep.push(10, 0.1, 0, gains={"stepping.swing_kp": 600}), ValueError,
+         "stepping.swing_kp: unknown key; did you mean tasks.swing_kp?"),
         (lambda: mstep.push(10, 0.1, 0, gains=[1]), TypeError, "gains"),
         (lambda: mstep.push(10, 0.1, 0, gains={"stepping.target_indicator": "zmp"}), ValueError,
          "expected desired_cop or capture_point"),
