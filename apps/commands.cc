@@ -92,7 +92,15 @@ std::string DescribeRobotModel(const RobotModel& robot) {
         f.sole_rotation.isIdentity() ? "" : "; the foot frame is rotated from the sole's");
     out += fmt::format("  knee: {}\n", robot.knee_dofs[side] >= 0 ? dof_joint(robot.knee_dofs[side])
                                                                   : std::string("not found"));
+    std::string roll;
+    for (int dof : f.ankle_roll_dofs) roll += (roll.empty() ? "" : ", ") + dof_joint(dof);
+    out += "  ankle roll: " + (roll.empty() ? std::string("none") : roll) + "\n";
   }
+  if (robot.feet[0].ankle_roll_dofs.empty() || robot.feet[1].ankle_roll_dofs.empty())
+    out +=
+        "  no joint below a knee rolls its sole (a pitch-only ankle): the sole lies flat only with "
+        "the leg upright in the frontal plane, and on that foot alone the CoP cannot move across "
+        "the sole, so sideways stepping gains little over standing (docs/robots.md, the H1)\n";
   out += fmt::format("leg length: {:.3f} m (hip joint to sole, straight)\nhip height: {:.3f} m\n",
                      robot.leg_length, robot.standing_hip_height);
   out += fmt::format("hip width: {:.3f} m between the hip joints\n", robot.hip_width);

@@ -484,6 +484,12 @@ NB_MODULE(_core, m) {
           std::vector<std::string> bodies;
           for (int b : f.bodies) bodies.push_back(mj_id2name(r.m(), mjOBJ_BODY, b));
           d["bodies"] = bodies;
+          std::vector<std::string> roll;
+          for (int dof : f.ankle_roll_dofs) {
+            const char* name = mj_id2name(r.m(), mjOBJ_JOINT, r.m()->dof_jntid[dof]);
+            roll.push_back(name ? name : "#" + std::to_string(r.m()->dof_jntid[dof]));
+          }
+          d["ankle_roll_joints"] = roll;
           feet.append(d);
         }
         return feet;

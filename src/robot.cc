@@ -1127,6 +1127,33 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     }
     std::sort(f.twist_dofs.begin(), f.twist_dofs.end());
   }
+  // Ankle roll dofs: below each knee (or the hip, if no knee was found),
+  // those turning about an axis within 45° of forward, standing; forward is
+  // horizontal and across the line between the soles.
+  const Eigen::Vector3d across =
+      Eigen::Vector3d(robot.default_stance.x(), robot.default_stance.y(), 0).normalized();
+  const Eigen::Vector3d forward = across.cross(Eigen::Vector3d::UnitZ());
+  for (int s = 0; s < 2; ++s) {
+    FootModel& f = robot.feet[s];
+    const int knee = robot.knee_dofs[s];
+    const int top = knee >= 0 ? m->jnt_bodyid[m->dof_jntid[knee]]
+                              : HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
+    for (int b = f.body; b > 0; b = m->body_parentid[b]) {
+      for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+        const int dof = m->jnt_dofadr[j];
+        if (knee >= 0 && dof == knee) continue;
+        if (m->jnt_type[j] == mjJNT_HINGE) {
+          if (std::abs(forward.dot(Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j))) >
+              std::cos(M_PI / 4))
+            f.ankle_roll_dofs.push_back(dof);
+        } else if (m->jnt_type[j] == mjJNT_BALL) {
+          f.ankle_roll_dofs.push_back(dof);  // a ball turns the sole every way
+        }
+      }
+      if (b == top) break;
+    }
+    std::sort(f.ankle_roll_dofs.begin(), f.ankle_roll_dofs.end());
+  }
   MjDataPtr zero(mj_makeData(m));
   mj_forward(m, zero.get());
   robot.leg_length = 1e9;

@@ -175,12 +175,15 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "upper body: waist_yaw_joint, waist_roll_joint, waist_pitch_joint, "
         "left_shoulder_pitch_joint",
         "converted to torque motors: 29", "left_knee_joint: position servo -> motor, ±139 N m",
-        "(it has no floor: mstep adds one)", "hip width: 0.129 m"}},
+        "(it has no floor: mstep adds one)", "hip width: 0.129 m",
+        "knee: left_knee_joint\n  ankle roll: left_ankle_roll_joint\n"}},
       {"unitree_h1",
        {"nv: 25  nu: 19", "pelvis: pelvis (free joint)", "trunk: torso_link",
         "left foot: left_ankle_link, sole 0.175 x 0.060 m",
         "sole from the lowest points of 3 geoms of left_ankle_link", "right foot: right_ankle_link",
         "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors",
+        "knee: left_knee\n  ankle roll: none\n",
+        "no joint below a knee rolls its sole (a pitch-only ankle)",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094",
         "landing depth 0.083 m",
         // √(0.997 m / 0.870 m): its CoM stands higher, its times are longer
@@ -188,13 +191,13 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
       {"booster_t1",
        {"nv: 29  nu: 23", "pelvis: Trunk (free joint)",
         "left foot: left_foot_link, sole 0.223 x 0.100 m", "converted to torque motors: 23",
-        "Left_Ankle_Pitch: position servo -> motor, ±20 N m",
+        "Left_Ankle_Pitch: position servo -> motor, ±20 N m", "ankle roll: Left_Ankle_Roll\n",
         "waist: Waist (between the pelvis and the legs: the upper body turns on it)",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094"}},
       {"apptronik_apollo",
        {"nv: 38  nu: 32", "timestep: 0.002 s", "left foot: l_foot_link, sole 0.200 x 0.085 m",
         "sole from the lowest points of 1 geom of l_foot_link: collision_l_sole",
-        "converted to torque motors: 32",
+        "converted to torque motors: 32", "ankle roll: l_ankle_ie\n",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094"}},
       {"berkeley_humanoid",
        {"nv: 18  nu: 12", "pelvis: torso (free joint)", "trunk: torso",
@@ -234,6 +237,9 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
     ASSERT_EQ(r.code, 0) << r.out;
     for (const std::string& found : robot.found)
       EXPECT_NE(r.out.find(found), std::string::npos) << found << " in\n" << r.out;
+    // Only the H1's ankles turn about the pitch axis alone.
+    const bool pitch_only = std::string(robot.robot).find("_h1") != std::string::npos;
+    EXPECT_EQ(r.out.find("(a pitch-only ankle)") != std::string::npos, pitch_only) << r.out;
     EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
   }
   // Without the models: exit 2, one line saying what to install.

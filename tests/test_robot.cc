@@ -253,6 +253,7 @@ struct Biped {
   std::string joint_attrs;            // attributes of every leg joint
   bool shared_hips = false;           // both legs hang from a body `hips` on a yaw joint
   std::string range = "-1.5 1.5";     // of every leg joint
+  bool ankle_roll = false;            // an ankle roll joint below the ankle's pitch
   std::string assets;                 // MJCF for <asset>
 };
 
@@ -278,6 +279,7 @@ std::string BipedXml(const Biped& b) {
             "<geom type='capsule' fromto='0 0 0 0 0 -0.4' size='0.035' mass='3'/>"
             "<body name='ankle_" +
             s + "' pos='0 0 -0.4'>" + joint("ankle", "0 1 0") +
+            (b.ankle_roll ? joint("ankle_roll", "1 0 0") : std::string()) +
             "<geom type='sphere' size='0.03' mass='0.3'/>"
             "<body name='foot_" +
             s + "' quat='" + b.foot_quat +
@@ -390,6 +392,33 @@ void ExpectSole(const RobotModel& robot, double length, double width, const Eige
     EXPECT_NEAR((s.corners[1] - s.corners[2]).norm(), length, 1e-6) << what;
     EXPECT_TRUE(s.contact) << what;
   }
+}
+
+// The joints below the knee that roll the sole: none for a pitch-only ankle
+// (the Unitree H1's), whose sole lies flat only with the leg upright in the
+// frontal plane; not the hip's roll, above the knee.
+TEST(AnkleRoll, TheJointsBelowTheKneeThatRollTheSole) {
+  Biped pitch_only{kBoxFoot};
+  const RobotModel a = LoadRobot(WriteBiped("pitch_only_ankle", pitch_only));
+  Biped with_roll{kBoxFoot};
+  with_roll.ankle_roll = true;
+  const RobotModel b = LoadRobot(WriteBiped("rolling_ankle", with_roll));
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_TRUE(a.feet[side].ankle_roll_dofs.empty());
+    ASSERT_EQ(b.feet[side].ankle_roll_dofs.size(), 1u);
+    const int jnt = b.m()->dof_jntid[b.feet[side].ankle_roll_dofs[0]];
+    EXPECT_EQ(std::string(mj_id2name(b.m(), mjOBJ_JOINT, jnt)),
+              std::string("ankle_roll_") + SideName(Side(side)));
+  }
+  // Rolling that joint tilts the sole about its forward axis.
+  const mjModel* m = b.m();
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = b.default_qpos[i];
+  mj_forward(m, d.get());
+  std::vector<double> jacr(3 * m->nv);
+  mj_jacBody(m, d.get(), nullptr, jacr.data(), b.feet[0].body);
+  const int dof = b.feet[0].ankle_roll_dofs[0];
+  EXPECT_GT(std::abs(jacr[dof]), 0.99);  // about world x, the robot's forward
 }
 
 TEST(SoleFromGeoms, BoxFoot) {

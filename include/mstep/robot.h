@@ -63,6 +63,10 @@ struct FootModel {
   // The leg's dofs that turn about the vertical in the standing pose (the
   // twist of hip and ankle): with the foot held, the leg's swivel.
   std::vector<int> twist_dofs;
+  // The dofs below the knee that roll the sole (turn it about an axis within
+  // 45° of forward, standing): none (the Unitree H1's pitch-only ankle), and
+  // the sole lies flat only with the leg upright in the frontal plane.
+  std::vector<int> ankle_roll_dofs;
   // Radius of the leg segment the foot hangs from (the largest capsule,
   // cylinder or sphere of the foot's parent body; half the sole width if it
   // has none): what a swing foot passing in front of this one must clear.

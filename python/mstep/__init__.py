@@ -218,6 +218,9 @@ class Foot:
     sole_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     sole_source: str = "given"  # "given", or the geoms it was found from
     bodies: tuple[str, ...] = ()  # every body of the foot, the foot body first
+    # The joints below the knee that roll the sole; () for a pitch-only ankle,
+    # whose sole lies flat only with the leg upright in the frontal plane.
+    ankle_roll_joints: tuple[str, ...] = ()
 
 
 class Robot:
@@ -345,7 +348,8 @@ class Robot:
     def feet(self) -> tuple[Foot, Foot]:
         """(left, right)."""
         left, right = (Foot(f["body"], np.asarray(f["sole_center"]), np.asarray(f["sole_size"]),
-                            np.asarray(f["sole_rotation"]), f["sole_source"], tuple(f["bodies"]))
+                            np.asarray(f["sole_rotation"]), f["sole_source"], tuple(f["bodies"]),
+                            tuple(f["ankle_roll_joints"]))
                        for f in self._core.feet)
         return left, right
 

@@ -477,6 +477,10 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     h1 = menagerie_robot("unitree_h1")
     assert (h1.nv, h1.nu, h1.converted_actuators) == (25, 19, [])
     assert h1.feet[1].sole_source.startswith("from the lowest points of 3 geoms of right_ankle_link")
+    # The G1's ankles roll its soles; the H1's turn about the pitch axis only.
+    assert (left.ankle_roll_joints, right.ankle_roll_joints) == (
+        ("left_ankle_roll_joint",), ("right_ankle_roll_joint",))
+    assert [f.ankle_roll_joints for f in h1.feet] == [(), ()]
     # The T1's free joint carries its trunk, above the Waist the legs hang from.
     assert menagerie_robot("booster_t1").waist_joints == ["Waist"]
     # MuJoCo Playground's G1, from the same package: its feet collide by one box each.
