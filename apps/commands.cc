@@ -100,7 +100,8 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     out +=
         "  no joint below a knee rolls its sole (a pitch-only ankle): the sole lies flat only with "
         "the leg upright in the frontal plane, and on that foot alone the CoP cannot move across "
-        "the sole, so sideways stepping gains little over standing (docs/robots.md, the H1)\n";
+        "the sole, so sideways stepping gains little over standing (docs/robots.md, the H1); "
+        "stepping.upright_leg_landing lands its steps flat\n";
   out += fmt::format("leg length: {:.3f} m (hip joint to sole, straight)\nhip height: {:.3f} m\n",
                      robot.leg_length, robot.standing_hip_height);
   out += fmt::format("hip width: {:.3f} m between the hip joints\n", robot.hip_width);

@@ -94,6 +94,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("crossover_depth", &c->crossover_depth, Bound::kNonNegative);
   a->Visit("crossover_hold", &c->crossover_hold);
   a->Visit("crossover_reach", &c->crossover_reach, Bound::kNonNegative);
+  a->Visit("upright_leg_landing", &c->upright_leg_landing);
   a->Visit("crossover_swing_kp", &c->crossover_swing_kp, Bound::kNonNegative);
   a->Visit("crossover_swing_kd", &c->crossover_swing_kd, Bound::kNonNegative);
   a->Visit("crossover_behind", &c->crossover_behind);

@@ -111,6 +111,14 @@ void Controller::StepTarget(const RobotState& s) {
     const double reach = lengths_.crossover_reach;
     if (crossover_ && reach > 0 && d < -reach) s_des += (-reach - d) * lateral;
   }
+  // A foot without ankle roll lies flat only with its leg upright in the
+  // frontal plane: it lands at its standing offset across from the pelvis.
+  if (config_.stepping.upright_leg_landing && !crossover_ &&
+      robot_.foot(swing_).ankle_roll_dofs.empty()) {
+    const double offset = 0.5 * robot_.default_stance.norm();
+    const double d = (s_des - s.pelvis_position.head<2>()).dot(lateral);
+    s_des += (offset - d) * lateral;
+  }
   telemetry_.s_des_raw = s_des;
   // A crossover lands behind the support foot, not in front: the swing foot
   // then goes round the support heel, where there is room, rather than

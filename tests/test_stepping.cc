@@ -842,6 +842,71 @@ TEST(Stepping, AFootThatLeftTheGroundTakesTheNextStep) {
   EXPECT_GT(without.steps[0].lift_time, with.steps[0].lift_time + 0.2);
 }
 
+TEST(Stepping, APitchOnlyAnkleLandsItsSoleFlatUnderAnUprightLeg) {
+  // Unitree H1, 70 N backward from 1.0 s. Its ankles turn about the pitch
+  // axis only, so its sole lies flat only with the leg upright in the
+  // frontal plane. The first step lands the left foot behind and, with the
+  // shipped gains, 5 cm outside its standing offset from the pelvis: the
+  // sole lands rolled, loses the floor and hangs while the robot stands on
+  // its front foot. With stepping.upright_leg_landing the foot lands at its
+  // standing offset, flat, and carries the robot.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  Scenario s = MenageriePush("unitree_h1", 70);
+  s.pushes[0].heading_deg = 180;
+  struct Landing {
+    RunSummary summary;
+    double offset = 0;  // the landed sole across from the pelvis (m)
+    double tilt = 0;    // its largest tilt in the 0.1 s after landing (rad)
+    double loaded = 0;  // the fraction of 0.05 s to 0.3 s after it that it touches the floor
+  };
+  auto first_landing = [](const Scenario& scenario) {
+    Simulation sim(scenario);
+    const RobotModel& robot = sim.robot();
+    EXPECT_TRUE(robot.feet[0].ankle_roll_dofs.empty());
+    Landing l;
+    double land = -1;
+    int ticks = 0, touching = 0;
+    while (sim.d()->time < scenario.sim_time && !sim.RunOver()) {
+      sim.Step();
+      const RunSummary now = sim.Summary();
+      if (land < 0 && !now.steps.empty() && now.steps[0].land_time > 0) {
+        land = now.steps[0].land_time;
+        const RobotState& st = sim.state();
+        l.offset = (st.feet[0].position - st.pelvis_position).dot(st.pelvis_rotation.col(1));
+      }
+      if (land < 0) continue;
+      const double t = sim.d()->time - land;
+      if (t <= 0.1) {
+        const double up = sim.state().feet[0].rotation(2, 2);
+        l.tilt = std::max(l.tilt, std::acos(std::clamp(up, -1.0, 1.0)));
+      }
+      if (t >= 0.05 && t <= 0.3) {
+        ++ticks;
+        touching += sim.measured(Side::kLeft).contact;
+      }
+    }
+    l.summary = sim.Summary();
+    l.loaded = ticks > 0 ? static_cast<double>(touching) / ticks : 0.0;
+    return l;
+  };
+  const double standing = 0.5 * Simulation(s).robot().default_stance.norm();
+  const Landing plain = first_landing(s);
+  s.gains = {{"stepping.upright_leg_landing", "true"}};
+  const Landing upright = first_landing(s);
+  ASSERT_FALSE(plain.summary.steps.empty());
+  ASSERT_FALSE(upright.summary.steps.empty());
+  EXPECT_EQ(plain.summary.steps[0].foot, Side::kLeft);
+  EXPECT_EQ(upright.summary.steps[0].foot, Side::kLeft);
+  EXPECT_GT(plain.offset, standing + 0.03);
+  EXPECT_NEAR(upright.offset, standing, 0.015);
+  EXPECT_GT(plain.tilt, 0.12);
+  EXPECT_LT(upright.tilt, 0.09);
+  EXPECT_LT(plain.loaded, 0.2);
+  EXPECT_GT(upright.loaded, 0.8);
+  EXPECT_FALSE(plain.summary.recovered);
+  EXPECT_TRUE(upright.summary.recovered) << upright.summary.fall_reason;
+}
+
 TEST(Stepping, ThrownBoxesAreSurvivedWithABackwardStep) {
   const Scenario s = LoadScenario(MSTEP_SOURCE_DIR "/scenarios/boxes.yaml");
   Simulation sim(s);

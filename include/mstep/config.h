@@ -169,6 +169,10 @@ struct SteppingConfig {
   // centre (× w; 0: no bound): the crossed legs land within reach of the
   // step that uncrosses them, rather than chasing a target that runs ahead.
   double crossover_reach = 0.0;
+  // A foot without ankle roll (RobotModel: no joint below the knee rolls the
+  // sole) is landed at its standing offset across from the pelvis, where the
+  // leg stands upright in the frontal plane and the sole lies flat.
+  bool upright_leg_landing = false;
   // A crossover's swing foot goes the long way round the support foot: its own
   // position gains and acceleration bound (0: unbounded).
   double crossover_swing_kp = 1000.0, crossover_swing_kd = 63.0;
