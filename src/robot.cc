@@ -773,6 +773,16 @@ std::vector<int> LegDofs(const mjModel* m, int foot, int other_foot, int pelvis)
   return dofs;
 }
 
+// The joints of the bodies from `from` up to `top` (inclusive), lowest first.
+std::vector<int> ChainJoints(const mjModel* m, int from, int top) {
+  std::vector<int> joints;
+  for (int b = from; b > 0; b = m->body_parentid[b]) {
+    for (int j = 0; j < m->body_jntnum[b]; ++j) joints.push_back(m->body_jntadr[b] + j);
+    if (b == top) break;
+  }
+  return joints;
+}
+
 Eigen::Vector3d SoleCenter(const mjData* d, const FootModel& f) {
   return BodyPosition(d, f.body) + BodyRotation(d, f.body) * f.sole_center;
 }
@@ -1111,18 +1121,15 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   // body stands upright, a hinge whose axis is vertical).
   for (int s = 0; s < 2; ++s) {
     FootModel& f = robot.feet[s];
-    const int above = m->body_parentid[HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis)];
-    for (int b = f.body; b > 0 && b != above; b = m->body_parentid[b]) {
-      for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
-        const int dof = m->jnt_dofadr[j];
-        if (m->jnt_type[j] == mjJNT_HINGE) {
-          if (std::abs(d->xaxis[3 * j + 2]) > std::cos(25 * M_PI / 180))
-            f.twist_dofs.push_back(dof);
-        } else if (m->jnt_type[j] == mjJNT_BALL) {
-          for (int k = 0; k < 3; ++k)  // column k of the body's rotation: its local axis k
-            if (std::abs(d->xmat[9 * b + 6 + k]) > std::cos(25 * M_PI / 180))
-              f.twist_dofs.push_back(dof + k);
-        }
+    const int hip = HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
+    for (int j : ChainJoints(m, f.body, hip)) {
+      const int dof = m->jnt_dofadr[j], b = m->jnt_bodyid[j];
+      if (m->jnt_type[j] == mjJNT_HINGE) {
+        if (std::abs(d->xaxis[3 * j + 2]) > std::cos(25 * M_PI / 180)) f.twist_dofs.push_back(dof);
+      } else if (m->jnt_type[j] == mjJNT_BALL) {
+        for (int k = 0; k < 3; ++k)  // column k of the body's rotation: its local axis k
+          if (std::abs(d->xmat[9 * b + 6 + k]) > std::cos(25 * M_PI / 180))
+            f.twist_dofs.push_back(dof + k);
       }
     }
     std::sort(f.twist_dofs.begin(), f.twist_dofs.end());
@@ -1138,19 +1145,16 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     const int knee = robot.knee_dofs[s];
     const int top = knee >= 0 ? m->jnt_bodyid[m->dof_jntid[knee]]
                               : HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
-    for (int b = f.body; b > 0; b = m->body_parentid[b]) {
-      for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
-        const int dof = m->jnt_dofadr[j];
-        if (knee >= 0 && dof == knee) continue;
-        if (m->jnt_type[j] == mjJNT_HINGE) {
-          if (std::abs(forward.dot(Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j))) >
-              std::cos(M_PI / 4))
-            f.ankle_roll_dofs.push_back(dof);
-        } else if (m->jnt_type[j] == mjJNT_BALL) {
-          f.ankle_roll_dofs.push_back(dof);  // a ball turns the sole every way
-        }
+    for (int j : ChainJoints(m, f.body, top)) {
+      const int dof = m->jnt_dofadr[j];
+      if (dof == knee) continue;
+      if (m->jnt_type[j] == mjJNT_HINGE) {
+        if (std::abs(forward.dot(Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j))) >
+            std::cos(M_PI / 4))
+          f.ankle_roll_dofs.push_back(dof);
+      } else if (m->jnt_type[j] == mjJNT_BALL) {
+        f.ankle_roll_dofs.push_back(dof);  // a ball turns the sole every way
       }
-      if (b == top) break;
     }
     std::sort(f.ankle_roll_dofs.begin(), f.ankle_roll_dofs.end());
   }
