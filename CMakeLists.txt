@@ -152,7 +152,8 @@ if(MSTEP_TESTS)
     endif()
   endforeach()
 
-  if(benchmark_FOUND)
+  # Speed is measured without the sanitizers' instrumentation only.
+  if(benchmark_FOUND AND NOT MSTEP_SANITIZE)
     add_executable(bench_controller bench/bench_controller.cc)
     target_link_libraries(bench_controller PRIVATE mstep benchmark::benchmark)
   endif()

@@ -13,7 +13,13 @@
 # Menagerie.* and Cli.CheckFindsTheMenagerieRobots, standing before every
 # push), the own time scale's pushes (the scaling runs for every robot), and
 # of each robot's end-to-end tests all but one (every one of them runs the
-# robot's own gains; Playground's G1 and H1 run the code Menagerie's do).
+# robot's own gains; Playground's G1 and H1 run the code Menagerie's do), and
+# humanoid56's pushes that another sanitized push repeats: 10 s of quiet
+# standing (standing comes before every push), four of the six postural
+# pushes (one forward and one sideways stay), two of the three forward steps
+# (Stepping.RescuesAForwardPushThatPosturalBalanceCannot stays) and the
+# diagonal's several steps (Stepping.AfterAStepTheTrailingFootStepsNext
+# takes several).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitized_build.sh
@@ -23,7 +29,7 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 SWEEPS='^(Tune\.FindsTheH1sDeeperLanding|Envelope\.WorkersDoNotChangeTheResults|Stepping\.(TheForwardDiagonalsHoldAHundredNewtons|AReducedEnvelopeIsRecoveredAllRound|WithTheCapturePointAsItsTargetItStepsThereAndRecoversAllRound))'
-REPEATS='^(Menagerie/(MenagerieStanding|OwnTimeScale)\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)|UnitreeH1sArmsComeBackAfterABackwardStep|BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding|PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot))'
+REPEATS='^(Menagerie/(MenagerieStanding|OwnTimeScale)\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)|UnitreeH1sArmsComeBackAfterABackwardStep|BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding|PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot|ForwardPushesOfThePaperRecoveredTheStrongerWithALongerFirstStep|StrongerPushLongerStepLandingNearTheTargetThatFollowedThePush|DiagonalPushSeveralStepsThenStandingStill)|QuietStanding\.TenSecondsWithoutDrift|Postural/PushInPlace\.SurvivedWithSteppingOff/(F40N_heading0|F40N_heading180|F30N_heading270|F60N_heading90)$)'
 exclude=(-E "$SWEEPS|$REPEATS")
 [ "${1:-}" = --all ] && exclude=()
 cd build-asan
