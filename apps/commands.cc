@@ -139,6 +139,50 @@ std::string DescribeRobotModel(const RobotModel& robot) {
   }
   out += fmt::format("actuators: {} motors, one per actuated dof; torque limits {:g} to {:g} N m\n",
                      m->nu, lo, hi);
+  // How fast the legs can move: a motor at its limit turns its joint no
+  // faster than the speed at which the joint's damping takes all its torque.
+  // The robots that recover twice standing by stepping swing their hips and
+  // knees at up to 3.5 to 6 radians in their pendulum time sqrt(z/g)
+  // (humanoid56 170 N, the G1 100 N, the H1 170 N, all forward); a joint
+  // capped below 2 is warned of (the hips' and the knee's: a joint below
+  // the knee turns the foot, not the swing).
+  const double pendulum_time = std::sqrt(robot.standing_com_height / mju_norm3(m->opt.gravity));
+  constexpr double kStepSwing = 2.0;  // rad in the pendulum time
+  int slowest = -1;
+  std::string slow;
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    const int knee = robot.knee_dofs[side] >= 0 ? m->dof_bodyid[robot.knee_dofs[side]] : -1;
+    auto below_knee = [&](int dof) {
+      for (int b = m->dof_bodyid[dof]; knee >= 0 && b > 0; b = m->body_parentid[b])
+        if (m->body_parentid[b] == knee) return true;
+      return false;
+    };
+    for (int dof : f.leg_dofs) {
+      const double v = robot.damped_speed_limit[dof];
+      if (slowest < 0 || v < robot.damped_speed_limit[slowest]) slowest = dof;
+      const bool next_joint = dof == f.leg_dofs[0] || m->dof_jntid[dof] != m->dof_jntid[dof - 1];
+      if (v * pendulum_time < kStepSwing && next_joint && !below_knee(dof))
+        slow += fmt::format("{}{} {:.2f}", slow.empty() ? "" : ", ", dof_joint(dof), v);
+    }
+  }
+  if (slowest < 0 || !std::isfinite(robot.damped_speed_limit[slowest]))
+    out += "leg joints' speed: no damping slows them\n";
+  else
+    out += fmt::format(
+        "leg joints' speed: at most {:.2f} rad/s for {}, whose damping ({:g} N m s/rad) then takes "
+        "its whole torque limit ({:g} N m)\n",
+        robot.damped_speed_limit[slowest], dof_joint(slowest), m->dof_damping[slowest],
+        robot.torque_limit[slowest]);
+  if (!slow.empty())
+    out += fmt::format(
+        "warning: hip and knee joints whose damping takes their whole torque limit below {:g} rad "
+        "in "
+        "the robot's pendulum time sqrt(z/g) = {:.3f} s ({:.2f} rad/s): {} rad/s; their motors "
+        "turn "
+        "them no faster, and the steps that recover twice standing swing hips and knees at 3.5 to "
+        "6 rad in that time (docs/robots.md, the Apollo and the OP3)\n",
+        kStepSwing, pendulum_time, kStepSwing / pendulum_time, slow);
   if (!robot.converted_actuators.empty()) {
     out += fmt::format("converted to torque motors: {}\n", robot.converted_actuators.size());
     for (const std::string& a : robot.converted_actuators) out += "  " + a + "\n";

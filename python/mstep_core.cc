@@ -466,6 +466,8 @@ NB_MODULE(_core, m) {
             return sides;
           },
           "samples"_a, "climbs"_a, "iterations"_a, "seed"_a)
+      .def_prop_ro("damped_speed_limit",
+                   [](const RobotModel& r) { return Eigen::VectorXd(r.damped_speed_limit); })
       .def_prop_ro(
           "pelvis",
           [](const RobotModel& r) { return std::string(mj_id2name(r.m(), mjOBJ_BODY, r.pelvis)); })

@@ -176,12 +176,15 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "left_shoulder_pitch_joint",
         "converted to torque motors: 29", "left_knee_joint: position servo -> motor, ±139 N m",
         "(it has no floor: mstep adds one)", "hip width: 0.129 m",
-        "knee: left_knee_joint\n  ankle roll: left_ankle_roll_joint\n"}},
+        "knee: left_knee_joint\n  ankle roll: left_ankle_roll_joint\n",
+        "leg joints' speed: no damping slows them\n"}},
       {"unitree_h1",
        {"nv: 25  nu: 19", "pelvis: pelvis (free joint)", "trunk: torso_link",
         "left foot: left_ankle_link, sole 0.175 x 0.060 m",
         "sole from the lowest points of 3 geoms of left_ankle_link", "right foot: right_ankle_link",
         "knee: right_knee", "upper body: torso, left_shoulder_pitch", "19 motors",
+        "leg joints' speed: at most 40.00 rad/s for left_ankle, whose damping (1 N m s/rad) then "
+        "takes its whole torque limit (40 N m)",
         "knee: left_knee\n  ankle roll: none\n",
         "no joint below a knee rolls its sole (a pitch-only ankle)",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094",
@@ -198,6 +201,10 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
        {"nv: 38  nu: 32", "timestep: 0.002 s", "left foot: l_foot_link, sole 0.200 x 0.085 m",
         "sole from the lowest points of 1 geom of l_foot_link: collision_l_sole",
         "converted to torque motors: 32", "ankle roll: l_ankle_ie\n",
+        // Its hips' damping caps their rotation, roll and pitch (171, 153, 92 N m s/rad).
+        "leg joints' speed: at most 0.70 rad/s for l_hip_ie",
+        "(6.47 rad/s): l_hip_ie 0.70, l_hip_aa 3.23, l_hip_fe 3.72, r_hip_ie 0.70, r_hip_aa 3.23, "
+        "r_hip_fe 3.72 rad/s",
         "gain of its own (the description's controller:): stepping.landing_depth 0.094"}},
       {"berkeley_humanoid",
        {"nv: 18  nu: 12", "pelvis: torso (free joint)", "trunk: torso",
@@ -210,7 +217,11 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "standing pose: computed: soles flat, CoM over their middle, knees bent 0.3 rad",
         "left foot: l_ank_roll_link, sole 0.127 x 0.078 m",
         "sole from the lowest points of 2 geoms of l_ank_roll_link", "knee: l_knee",
-        "converted to torque motors: 20", "time scale (paper.yaml): 0.559 (standing CoM 0.272 m"}},
+        "converted to torque motors: 20", "time scale (paper.yaml): 0.559 (standing CoM 0.272 m",
+        // Every leg joint: 5 N m against 1.084 N m s/rad.
+        "leg joints' speed: at most 4.61 rad/s for l_hip_yaw",
+        "(12.02 rad/s): l_hip_yaw 4.61, l_hip_roll 4.61, l_hip_pitch 4.61, l_knee 4.61, "
+        "r_hip_yaw 4.61, r_hip_roll 4.61, r_hip_pitch 4.61, r_knee 4.61 rad/s;"}},
       // MuJoCo Playground's feet-only variants, from the same package.
       {"playground_g1",
        {"/mujoco_playground/_src/locomotion/g1/xmls/scene_mjx_feetonly_flat_terrain.xml\n",
@@ -240,7 +251,18 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
     // Only the H1's ankles turn about the pitch axis alone.
     const bool pitch_only = std::string(robot.robot).find("_h1") != std::string::npos;
     EXPECT_EQ(r.out.find("(a pitch-only ankle)") != std::string::npos, pitch_only) << r.out;
-    EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+    // Only the Apollo's and the OP3's damping caps hips or knees below what a step asks.
+    const bool slow_legs =
+        std::string(robot.robot) == "apptronik_apollo" || std::string(robot.robot) == "robotis_op3";
+    const std::size_t warning = r.out.find("warning");
+    EXPECT_EQ(warning != std::string::npos, slow_legs) << r.out;
+    if (slow_legs) {
+      EXPECT_EQ(r.out.find("warning: hip and knee joints whose damping takes their whole torque "
+                           "limit below 2 rad in the robot's pendulum time"),
+                warning)
+          << r.out;
+      EXPECT_EQ(r.out.find("warning", warning + 1), std::string::npos) << r.out;
+    }
   }
   // Without the models: exit 2, one line saying what to install.
   const std::string empty = Temp("no_menagerie");

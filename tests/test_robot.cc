@@ -421,6 +421,61 @@ TEST(AnkleRoll, TheJointsBelowTheKneeThatRollTheSole) {
   EXPECT_GT(std::abs(jacr[dof]), 0.99);  // about world x, the robot's forward
 }
 
+// A motor at its torque limit turns a damped joint no faster than the speed
+// at which MuJoCo's damping force takes the whole limit.
+TEST(DampedSpeedLimit, IsWhereAMotorAtItsLimitStopsSpeedingUp) {
+  Biped damped{kBoxFoot};
+  damped.joint_attrs = "damping='50'";  // against ±200 N m: 4 rad/s
+  const RobotModel robot = LoadRobot(WriteBiped("damped_legs", damped));
+  const mjModel* m = robot.m();
+  for (int side = 0; side < 2; ++side) {
+    std::vector<std::string> leg;
+    for (int dof : robot.feet[side].leg_dofs)
+      leg.push_back(mj_id2name(m, mjOBJ_JOINT, m->dof_jntid[dof]));
+    const std::string s = SideName(Side(side));
+    EXPECT_EQ(leg, (std::vector<std::string>{"hip_pitch_" + s, "hip_roll_" + s, "knee_" + s,
+                                             "ankle_" + s}));
+  }
+  for (int dof = 0; dof < 6; ++dof) EXPECT_TRUE(std::isinf(robot.damped_speed_limit[dof]));
+  // At that speed MuJoCo's damping force is the whole torque limit.
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  for (int dof : robot.feet[0].leg_dofs) {
+    EXPECT_NEAR(robot.damped_speed_limit[dof], 4.0, 1e-12);
+    mju_zero(d->qvel, m->nv);
+    d->qvel[dof] = robot.damped_speed_limit[dof];
+    mj_forward(m, d.get());
+    EXPECT_NEAR(d->qfrc_damper[dof], -robot.torque_limit[dof], 1e-9);
+  }
+  // And a knee driven at its limit, the rest of the robot held by a pelvis
+  // a million times heavier, in zero gravity, runs up to that speed, no faster.
+  MjModelPtr held(mj_copyModel(nullptr, m));
+  mju_zero3(held->opt.gravity);
+  held->opt.disableflags |= mjDSBL_CONTACT;
+  held->body_mass[robot.pelvis] *= 1e6;
+  for (int k = 0; k < 3; ++k) held->body_inertia[3 * robot.pelvis + k] *= 1e6;
+  MjDataPtr run(mj_makeData(held.get()));
+  for (int i = 0; i < m->nq; ++i) run->qpos[i] = robot.default_qpos[i];
+  const int knee = robot.knee_dofs[0];
+  int motor = -1;
+  for (int a = 0; a < m->nu; ++a)
+    if (robot.actuator_dof[a] == knee) motor = a;
+  ASSERT_GE(motor, 0);
+  run->ctrl[motor] = robot.torque_limit[knee] / robot.actuator_gear[motor];
+  double fastest = 0;
+  while (run->time < 0.2) {
+    mj_step(held.get(), run.get());
+    fastest = std::max(fastest, run->qvel[knee]);
+  }
+  EXPECT_NEAR(run->qvel[knee], robot.damped_speed_limit[knee],
+              0.02 * robot.damped_speed_limit[knee]);
+  EXPECT_LT(fastest, 1.01 * robot.damped_speed_limit[knee]);
+  // Undamped joints have no such limit.
+  const RobotModel free_legs = LoadRobot(WriteBiped("undamped_legs", {kBoxFoot}));
+  for (int dof : free_legs.feet[1].leg_dofs)
+    EXPECT_TRUE(std::isinf(free_legs.damped_speed_limit[dof]));
+}
+
 TEST(SoleFromGeoms, BoxFoot) {
   const RobotModel robot = LoadRobot(WriteBiped("box_foot", {kBoxFoot}));
   ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "box");

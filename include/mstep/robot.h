@@ -67,6 +67,8 @@ struct FootModel {
   // 45° of forward, standing): none (the Unitree H1's pitch-only ankle), and
   // the sole lies flat only with the leg upright in the frontal plane.
   std::vector<int> ankle_roll_dofs;
+  // The leg's dofs, from the hip down to the foot body, sorted.
+  std::vector<int> leg_dofs;
   // Radius of the leg segment the foot hangs from (the largest capsule,
   // cylinder or sphere of the foot's parent body; half the sole width if it
   // has none): what a swing foot passing in front of this one must clear.
@@ -103,6 +105,10 @@ struct RobotModel {
   std::vector<int> actuator_dof;      // nu: the dof each motor drives
   std::vector<double> actuator_gear;  // nu
   Eigen::VectorXd torque_limit;       // nv; 0 for the free root
+  // nv: the joint speed (rad/s, m/s) at which the MJCF damping's force takes
+  // the whole torque limit (torque_limit / damping): a motor at its limit
+  // turns its joint no faster. Infinite without damping and for the root.
+  Eigen::VectorXd damped_speed_limit;
   double standing_com_height = 0.0;   // CoM height in the default pose
   double standing_pelvis_height = 0.0;
   double standing_hip_height = 0.0;  // hip joints above the soles, standing

@@ -337,6 +337,13 @@ class Robot:
         return self._core.leg_length
 
     @property
+    def damped_speed_limit(self) -> np.ndarray:
+        """Per dof (nv), the speed (rad/s) at which the joint's MJCF damping takes its
+        whole torque limit: its motor at the limit turns it no faster. ``inf`` for an
+        undamped joint and for the free root (its first six)."""
+        return np.asarray(self._core.damped_speed_limit)
+
+    @property
     def pelvis(self) -> str:
         return self._core.pelvis
 

@@ -481,6 +481,15 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert (left.ankle_roll_joints, right.ankle_roll_joints) == (
         ("left_ankle_roll_joint",), ("right_ankle_roll_joint",))
     assert [f.ankle_roll_joints for f in h1.feet] == [(), ()]
+    # A motor at its limit turns a damped joint no faster than limit / damping: the H1's
+    # knee 300 / 1 rad/s; the G1's joints carry no damping.
+    h1_model = h1.make_model()
+    knee = h1_model.joint("left_knee").dofadr[0]
+    assert h1.damped_speed_limit.shape == (h1.nv,)
+    assert h1.damped_speed_limit[knee] == pytest.approx(
+        h1_model.actuator("left_knee").ctrlrange[1] / h1_model.dof_damping[knee])
+    assert h1.damped_speed_limit[knee] == pytest.approx(300.0)
+    assert np.isinf(h1.damped_speed_limit[:6]).all() and np.isinf(g1.damped_speed_limit).all()
     # The T1's free joint carries its trunk, above the Waist the legs hang from.
     assert menagerie_robot("booster_t1").waist_joints == ["Waist"]
     # MuJoCo Playground's G1, from the same package: its feet collide by one box each.
