@@ -197,6 +197,35 @@ std::string DescribeRobotModel(const RobotModel& robot) {
   return out;
 }
 
+std::string CheckReport(const RobotModel& robot) {
+  std::string out = DescribeRobotModel(robot);
+  // The stepping lengths and times the gains file gives this robot.
+  const std::string gains = DefaultControllerPath();
+  for (const auto& [key, value] : robot.controller_overrides)
+    out += fmt::format("gain of its own (the description's controller:): {} {}\n", key, value);
+  const ControllerConfig config =
+      WithOverrides(LoadControllerConfig(gains), robot.controller_overrides,
+                    robot.description_path + ": controller");
+  const StepLengths l = ScaleStepLengths(config.stepping, LengthsOf(robot));
+  out += fmt::format(
+      "stepping lengths ({}): alpha {:.3f} m, min step width {:.3f} m, crossover depth "
+      "{:.3f} m, crossover reach {:.3f} m, max step length {:.3f} m, l0 {:.3f} m, ld {:.3f} m, "
+      "lift clearance {:.3f} m, swing clearance {:.3f} m, landing depth {:.3f} m\n",
+      fs::path(gains).filename().string(), l.alpha, l.min_step_width, l.crossover_depth,
+      l.crossover_reach, l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance,
+      l.landing_depth);
+  const ControllerConfig timed = ScaleTimes(config, robot.standing_com_height);
+  out += fmt::format(
+      "time scale ({}): {:.3f} (standing CoM {:.3f} m against reference_com_height {:.3f} m): "
+      "max lift time {:.3f} s, max landing time {:.3f} s, recovery time {:.3f} s, swing kp "
+      "{:.0f} 1/s², gamma_lp {:.0f} 1/s²\n",
+      fs::path(gains).filename().string(), TimeScale(config, robot.standing_com_height),
+      robot.standing_com_height, config.reference_com_height, timed.stepping.max_lift_time,
+      timed.stepping.max_landing_time, timed.stepping.recovery_time, timed.tasks.swing_kp,
+      timed.momentum.gamma_lp.x());
+  return out;
+}
+
 std::string StandPoseText(const RobotModel& robot, const Eigen::VectorXd& qpos, double knee_bend,
                           bool yaml) {
   std::string values;

@@ -17,6 +17,9 @@ int CliMain(int argc, const char* const* argv, bool parse_only = false);
 
 // mstep check: what mstep found in a robot description, as text.
 std::string DescribeRobotModel(const RobotModel& robot);
+// What `mstep check` prints: DescribeRobotModel, then the robot's own gains
+// and the stepping lengths and times the gains file gives it.
+std::string CheckReport(const RobotModel& robot);
 
 // mstep stand-pose: a standing pose as an MJCF <keyframe> snippet, or (yaml)
 // as the YAML file a description's stand_pose names.

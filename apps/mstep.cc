@@ -231,30 +231,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       Require(fs::is_regular_file(path), "check: file not found: " + path);
       const RobotModel robot = LoadRobot(path);
       if (parse_only) return 0;
-      fmt::print("{}", DescribeRobotModel(robot));
-      // The stepping lengths the gains file gives this robot.
-      const std::string gains = DefaultControllerPath();
-      for (const auto& [key, value] : robot.controller_overrides)
-        fmt::print("gain of its own (the description's controller:): {} {}\n", key, value);
-      const ControllerConfig config = WithOverrides(
-          LoadControllerConfig(gains), robot.controller_overrides, path + ": controller");
-      const StepLengths l = ScaleStepLengths(config.stepping, LengthsOf(robot));
-      fmt::print(
-          "stepping lengths ({}): alpha {:.3f} m, min step width {:.3f} m, crossover depth "
-          "{:.3f} m, crossover reach {:.3f} m, max step length {:.3f} m, l0 {:.3f} m, ld {:.3f} m, "
-          "lift clearance {:.3f} m, swing clearance {:.3f} m, landing depth {:.3f} m\n",
-          fs::path(gains).filename().string(), l.alpha, l.min_step_width, l.crossover_depth,
-          l.crossover_reach, l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance,
-          l.landing_depth);
-      const ControllerConfig timed = ScaleTimes(config, robot.standing_com_height);
-      fmt::print(
-          "time scale ({}): {:.3f} (standing CoM {:.3f} m against reference_com_height {:.3f} m): "
-          "max lift time {:.3f} s, max landing time {:.3f} s, recovery time {:.3f} s, swing kp "
-          "{:.0f} 1/s², gamma_lp {:.0f} 1/s²\n",
-          fs::path(gains).filename().string(), TimeScale(config, robot.standing_com_height),
-          robot.standing_com_height, config.reference_com_height, timed.stepping.max_lift_time,
-          timed.stepping.max_landing_time, timed.stepping.recovery_time, timed.tasks.swing_kp,
-          timed.momentum.gamma_lp.x());
+      fmt::print("{}", CheckReport(robot));
       return 0;
     }
     if (*stand_pose) {

@@ -466,6 +466,7 @@ NB_MODULE(_core, m) {
             return sides;
           },
           "samples"_a, "climbs"_a, "iterations"_a, "seed"_a)
+      .def("check", [](const RobotModel& r) { return CheckReport(r); })
       .def_prop_ro("damped_speed_limit",
                    [](const RobotModel& r) { return Eigen::VectorXd(r.damped_speed_limit); })
       .def_prop_ro(

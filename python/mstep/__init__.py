@@ -336,6 +336,12 @@ class Robot:
         """Hip joint to sole centre, leg straight (m)."""
         return self._core.leg_length
 
+    def check(self) -> str:
+        """What ``mstep check`` prints for this description: the bodies, soles, knees and
+        motors found, the legs' reach and speed, warnings, and the stepping lengths and
+        times the gains file gives the robot."""
+        return self._core.check()
+
     @property
     def damped_speed_limit(self) -> np.ndarray:
         """Per dof (nv), the speed (rad/s) at which the joint's MJCF damping takes its

@@ -415,7 +415,8 @@ MENAGERIE = ("MuJoCo Menagerie's models are not installed: pip install 'mstep[me
 
 
 def menagerie_robot(name: str) -> mstep.Robot:
-    """A shipped Menagerie description, loaded; a failure saying what to install if it cannot."""
+    """A shipped description (a Menagerie robot's, or humanoid56's), loaded from the source
+    tree; a failure saying what to install if it cannot."""
     try:
         return mstep.load_robot(ROOT / "models" / f"{name}.yaml")
     except (ValueError, FileNotFoundError) as e:
@@ -498,6 +499,18 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert playground.feet[0].sole_source.startswith(
         "from the lowest points of 1 geom of left_ankle_roll_link")
     np.testing.assert_allclose(playground.feet[0].sole_size, [0.18, 0.06], atol=1e-12)
+
+
+def test_a_robots_check_is_what_mstep_check_prints():
+    for name in ("humanoid56", "robotis_op3"):
+        robot = menagerie_robot(name)
+        done = run_cli("check", str(ROOT / "models" / f"{name}.yaml"))
+        assert done.returncode == 0, done.stderr
+        assert robot.check() == done.stdout
+    # The OP3's damping caps its hips and knees below what a step swings them at.
+    assert "warning: hip and knee joints whose damping" in robot.check()
+    knee = robot.make_model().joint("l_knee").dofadr[0]
+    assert robot.damped_speed_limit[knee] == pytest.approx(5 / 1.084)
 
 
 def test_equality_constraints_on_the_robot_are_reported(tmp_path):
