@@ -17,9 +17,15 @@
 # humanoid56's pushes that another sanitized push repeats: 10 s of quiet
 # standing (standing comes before every push), four of the six postural
 # pushes (one forward and one sideways stay), two of the three forward steps
-# (Stepping.RescuesAForwardPushThatPosturalBalanceCannot stays) and the
+# (Stepping.RescuesAForwardPushThatPosturalBalanceCannot stays), the
 # diagonal's several steps (Stepping.AfterAStepTheTrailingFootStepsNext
-# takes several).
+# takes several), the step backward (the thrown boxes' is one), two of the
+# four crossovers (humanoid56's sideways one and the G1's stay), the push
+# without collision avoidance, the two postural pushes with other priorities
+# and upright terms, the scenario's gains over the robot's own (the command
+# line's --set test runs that code), the determinism test's second run, the
+# Fig. 12 footprints (the other figures' code runs) and the bench command
+# under a push (speed is measured without sanitizers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/sanitized_build.sh
@@ -29,7 +35,7 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 SWEEPS='^(Tune\.FindsTheH1sDeeperLanding|Envelope\.WorkersDoNotChangeTheResults|Stepping\.(TheForwardDiagonalsHoldAHundredNewtons|AReducedEnvelopeIsRecoveredAllRound|WithTheCapturePointAsItsTargetItStepsThereAndRecoversAllRound))'
-REPEATS='^(Menagerie/(MenagerieStanding|OwnTimeScale)\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)|UnitreeH1sArmsComeBackAfterABackwardStep|BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding|PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot|ForwardPushesOfThePaperRecoveredTheStrongerWithALongerFirstStep|StrongerPushLongerStepLandingNearTheTargetThatFollowedThePush|DiagonalPushSeveralStepsThenStandingStill)|QuietStanding\.TenSecondsWithoutDrift|Postural/PushInPlace\.SurvivedWithSteppingOff/(F40N_heading0|F40N_heading180|F30N_heading270|F60N_heading90)$)'
+REPEATS='^(Menagerie/(MenagerieStanding|OwnTimeScale)\.|Stepping\.(ApptronikApollo(StepsForwardWithItsOwnGains|LandsAtOnceWithItsLandingDepth)|UnitreeG1(RecoversAForwardPushThatPosturalBalanceCannot|sCrossoverLandsWithinItsReach)|UnitreeH1sArmsComeBackAfterABackwardStep|BoosterT1RecoversAForwardPushWithTheH1sDeeperLanding|PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot|ForwardPushesOfThePaperRecoveredTheStrongerWithALongerFirstStep|StrongerPushLongerStepLandingNearTheTargetThatFollowedThePush|DiagonalPushSeveralStepsThenStandingStill|BackwardPushStepsBackward|AForwardDiagonalCrossoverPassesBehindTheSupportHeel|ARearCrossoverGoesOnRoundTheHeelWithoutTurningBack|DiagonalPushWithoutAvoidanceStrikesTheSupportLeg)|PosturalBalance\.(ABentTrunkStraightensUpOnlyWithTheUprightAngularMomentum|LinearPriorityYieldsTheTrunkAngularKeepsItUpright)|Simulation\.AScenariosGainsRunAsAGainsFileWithThemAndOverTheRobotsOwn|Determinism\.SameInputsSameResults|Figures\.Fig12FootprintsAreWhereTheStepsLanded|Cli\.BenchTimesStatesOfAStepUnderAPushScaledToTheRobot|QuietStanding\.TenSecondsWithoutDrift|Postural/PushInPlace\.SurvivedWithSteppingOff/(F40N_heading0|F40N_heading180|F30N_heading270|F60N_heading90)$)'
 exclude=(-E "$SWEEPS|$REPEATS")
 [ "${1:-}" = --all ] && exclude=()
 cd build-asan
