@@ -177,11 +177,9 @@ std::string DescribeRobotModel(const RobotModel& robot) {
   if (!slow.empty())
     out += fmt::format(
         "warning: hip and knee joints whose damping takes their whole torque limit below {:g} rad "
-        "in "
-        "the robot's pendulum time sqrt(z/g) = {:.3f} s ({:.2f} rad/s): {} rad/s; their motors "
-        "turn "
-        "them no faster, and the steps that recover twice standing swing hips and knees at 3.5 to "
-        "6 rad in that time (docs/robots.md, the Apollo and the OP3)\n",
+        "in the robot's pendulum time sqrt(z/g) = {:.3f} s ({:.2f} rad/s): {} rad/s; their "
+        "motors turn them no faster, and the steps that recover twice standing swing hips and "
+        "knees at 3.5 to 6 rad in that time (docs/robots.md, the Apollo and the OP3)\n",
         kStepSwing, pendulum_time, kStepSwing / pendulum_time, slow);
   if (!robot.converted_actuators.empty()) {
     out += fmt::format("converted to torque motors: {}\n", robot.converted_actuators.size());

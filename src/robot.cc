@@ -1124,8 +1124,6 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     const int hip = HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
     for (int j : ChainJoints(m, f.body, hip)) {
       const int dof = m->jnt_dofadr[j], b = m->jnt_bodyid[j];
-      for (int k = 0; k < (m->jnt_type[j] == mjJNT_BALL ? 3 : 1); ++k)
-        f.leg_dofs.push_back(dof + k);
       if (m->jnt_type[j] == mjJNT_HINGE) {
         if (std::abs(d->xaxis[3 * j + 2]) > std::cos(25 * M_PI / 180)) f.twist_dofs.push_back(dof);
       } else if (m->jnt_type[j] == mjJNT_BALL) {
@@ -1135,7 +1133,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
       }
     }
     std::sort(f.twist_dofs.begin(), f.twist_dofs.end());
-    std::sort(f.leg_dofs.begin(), f.leg_dofs.end());
+    f.leg_dofs = LegDofs(m, f.body, robot.feet[1 - s].body, robot.pelvis);
   }
   // Ankle roll dofs: below each knee (or the hip, if no knee was found),
   // those turning about an axis within 45° of forward, standing; forward is
