@@ -606,8 +606,10 @@ void SetCorners(FootModel* f) {
 // The sole from the foot bodies' geoms that collide with the floor, in the
 // pose of d: the rectangle of the sole frame S bounding their lowest points,
 // at the height of the lowest. S is `upright` (facing as the pelvis), or the
-// foot's own frame if that is within 2° of it. Boxes, capsules, spheres,
-// cylinders, and meshes by their bounding box, in any frame.
+// foot's own frame if that is within 2° of it, or, for a foot tilted in d
+// whose lowest points are then an edge, the plane of its largest box face
+// facing down. Boxes, capsules, spheres, cylinders, and meshes by their
+// bounding box, in any frame.
 void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upright,
                    const std::string& file, const std::string& key, FootModel* f) {
   // A foot frame within 2° of upright (a foot a little off level in the
@@ -619,7 +621,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   // Aligned up to rounding (rotations in the MJCF that cancel): upright, as is.
   const bool aligned = (off - Eigen::Matrix3d::Identity()).norm() < 1e-6;
   const bool nearly_level = !aligned && off_angle < kNearlyLevel;
-  const Eigen::Matrix3d S = nearly_level ? R_foot : upright;
+  Eigen::Matrix3d S = nearly_level ? R_foot : upright;
   std::vector<int> floors;
   for (int g = 0; g < m->ngeom; ++g)
     if (m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE) floors.push_back(g);
@@ -643,88 +645,167 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     int geom;
     std::vector<Eigen::Vector3d> points;  // in S, from the foot body's origin
   };
-  std::vector<GeomPoints> geoms;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (std::find(f->bodies.begin(), f->bodies.end(), m->geom_bodyid[g]) == f->bodies.end() ||
-        !collides(g))
-      continue;
-    const Eigen::Vector3d c = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g);
-    const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
-    const double* size = m->geom_size + 3 * g;
-    const Eigen::Vector3d z = S.col(2), a = R.col(2);
-    std::vector<Eigen::Vector3d> pts;
-    auto box = [&](const Eigen::Vector3d& center, const Eigen::Vector3d& half) {
-      for (int i = 0; i < 8; ++i)
-        pts.push_back(c + R * (center + Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(),
-                                                        (i & 2 ? 1 : -1) * half.y(),
-                                                        (i & 4 ? 1 : -1) * half.z())));
-    };
-    switch (m->geom_type[g]) {
-      case mjGEOM_SPHERE:
-        pts.push_back(c - size[0] * z);
-        break;
-      case mjGEOM_CAPSULE:
-        for (double s : {-1.0, 1.0}) pts.push_back(c + s * size[1] * a - size[0] * z);
-        break;
-      case mjGEOM_CYLINDER:
-        for (double s : {-1.0, 1.0}) {
-          const Eigen::Vector3d e = c + s * size[1] * a;
-          const Eigen::Vector3d down = z - z.dot(a) * a;  // the rim's lowest point is along -down
-          if (down.norm() < 1e-6) {  // a level disc: its extent along S's x and y
-            for (int k = 0; k < 2; ++k)
-              for (double t : {-1.0, 1.0}) pts.push_back(e + t * size[0] * S.col(k));
-          } else {
-            pts.push_back(e - size[0] * down.normalized());
-          }
-        }
-        break;
-      case mjGEOM_BOX:
-        box(Eigen::Vector3d::Zero(), Eigen::Map<const Eigen::Vector3d>(size));
-        break;
-      case mjGEOM_MESH:
-        box(Eigen::Map<const Eigen::Vector3d>(m->geom_aabb + 6 * g),
-            Eigen::Map<const Eigen::Vector3d>(m->geom_aabb + 6 * g + 3));
-        break;
-      default:
-        continue;
+  // The foot's colliding geoms; a box's (or a mesh's bounding box's) centre
+  // and half sizes in its geom frame.
+  std::vector<int> foot_geoms;
+  for (int g = 0; g < m->ngeom; ++g)
+    if (std::find(f->bodies.begin(), f->bodies.end(), m->geom_bodyid[g]) != f->bodies.end() &&
+        collides(g))
+      foot_geoms.push_back(g);
+  auto box_of = [&](int g, Eigen::Vector3d* center, Eigen::Vector3d* half) {
+    if (m->geom_type[g] == mjGEOM_BOX) {
+      center->setZero();
+      *half = Eigen::Map<const Eigen::Vector3d>(m->geom_size + 3 * g);
+      return true;
     }
-    for (Eigen::Vector3d& p : pts) p = S.transpose() * (p - origin);
-    double low = 1e300;
-    for (const Eigen::Vector3d& p : pts) low = std::min(low, p.z());
-    GeomPoints gp{g, {}};
-    for (const Eigen::Vector3d& p : pts)
-      if (p.z() < low + kGeomFlat) gp.points.push_back(p);
-    geoms.push_back(gp);
-  }
-  if (geoms.empty())
+    if (m->geom_type[g] == mjGEOM_MESH) {
+      *center = Eigen::Map<const Eigen::Vector3d>(m->geom_aabb + 6 * g);
+      *half = Eigen::Map<const Eigen::Vector3d>(m->geom_aabb + 6 * g + 3);
+      return true;
+    }
+    return false;
+  };
+  // A geom by its name, or its type and id.
+  auto label = [&](int g) {
+    const char* type_names[] = {"plane",    "hfield", "sphere", "capsule", "ellipsoid",
+                                "cylinder", "box",    "mesh",   "sdf"};
+    const int type = m->geom_type[g];
+    const char* n = mj_id2name(m, mjOBJ_GEOM, g);
+    return n && *n ? std::string(n)
+                   : std::string(type < 9 ? type_names[type] : "geom") + " #" + std::to_string(g);
+  };
+  // Each geom's lowest points in the frame S.
+  auto lowest_points = [&](const Eigen::Matrix3d& S) {
+    std::vector<GeomPoints> geoms;
+    for (int g : foot_geoms) {
+      const Eigen::Vector3d c = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g);
+      const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
+      const double* size = m->geom_size + 3 * g;
+      const Eigen::Vector3d z = S.col(2), a = R.col(2);
+      std::vector<Eigen::Vector3d> pts;
+      Eigen::Vector3d box_center = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
+      switch (m->geom_type[g]) {
+        case mjGEOM_SPHERE:
+          pts.push_back(c - size[0] * z);
+          break;
+        case mjGEOM_CAPSULE:
+          for (double s : {-1.0, 1.0}) pts.push_back(c + s * size[1] * a - size[0] * z);
+          break;
+        case mjGEOM_CYLINDER:
+          for (double s : {-1.0, 1.0}) {
+            const Eigen::Vector3d e = c + s * size[1] * a;
+            const Eigen::Vector3d down = z - z.dot(a) * a;  // the rim's lowest point is along -down
+            if (down.norm() < 1e-6) {  // a level disc: its extent along S's x and y
+              for (int k = 0; k < 2; ++k)
+                for (double t : {-1.0, 1.0}) pts.push_back(e + t * size[0] * S.col(k));
+            } else {
+              pts.push_back(e - size[0] * down.normalized());
+            }
+          }
+          break;
+        case mjGEOM_BOX:
+        case mjGEOM_MESH:
+          box_of(g, &box_center, &half);
+          for (int i = 0; i < 8; ++i)
+            pts.push_back(c + R * (box_center + Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(),
+                                                                (i & 2 ? 1 : -1) * half.y(),
+                                                                (i & 4 ? 1 : -1) * half.z())));
+          break;
+        default:
+          continue;
+      }
+      for (Eigen::Vector3d& p : pts) p = S.transpose() * (p - origin);
+      double low = 1e300;
+      for (const Eigen::Vector3d& p : pts) low = std::min(low, p.z());
+      GeomPoints gp{g, {}};
+      for (const Eigen::Vector3d& p : pts)
+        if (p.z() < low + kGeomFlat) gp.points.push_back(p);
+      geoms.push_back(gp);
+    }
+    return geoms;
+  };
+  if (foot_geoms.empty() || lowest_points(S).empty())
     throw Error(file + ": " + key +
                 ": no sole given (sole_center, sole_size) and no box, capsule, sphere, cylinder "
                 "or mesh colliding with the floor on the foot's bodies to find it from");
-  double low = 1e300;
-  for (const GeomPoints& gp : geoms)
-    for (const Eigen::Vector3d& p : gp.points) low = std::min(low, p.z());
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
-  std::string names;
-  int used = 0;
-  for (const GeomPoints& gp : geoms) {
-    bool in_sole = false;
-    for (const Eigen::Vector3d& p : gp.points) {
-      if (p.z() > low + kSoleDepth) continue;
-      in_sole = true;
-      lo = lo.cwiseMin(p.head<2>());
-      hi = hi.cwiseMax(p.head<2>());
+  // The rectangle in S bounding the points within kSoleDepth of the lowest,
+  // at the height of the lowest, and the geoms that reach it.
+  struct SoleInS {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+    double low = 1e300;
+    std::string names;
+    int used = 0;
+    double length() const { return hi.x() - lo.x(); }
+    double width() const { return hi.y() - lo.y(); }
+    bool degenerate() const { return length() < 0.01 || width() < 0.01; }
+  };
+  auto sole_in = [&](const Eigen::Matrix3d& S) {
+    const std::vector<GeomPoints> geoms = lowest_points(S);
+    SoleInS sole;
+    for (const GeomPoints& gp : geoms)
+      for (const Eigen::Vector3d& p : gp.points) sole.low = std::min(sole.low, p.z());
+    for (const GeomPoints& gp : geoms) {
+      bool in_sole = false;
+      for (const Eigen::Vector3d& p : gp.points) {
+        if (p.z() > sole.low + kSoleDepth) continue;
+        in_sole = true;
+        sole.lo = sole.lo.cwiseMin(p.head<2>());
+        sole.hi = sole.hi.cwiseMax(p.head<2>());
+      }
+      if (!in_sole) continue;
+      ++sole.used;
+      sole.names += (sole.names.empty() ? "" : ", ") + label(gp.geom);
     }
-    if (!in_sole) continue;
-    ++used;
-    const char* type_names[] = {"plane",    "hfield", "sphere", "capsule", "ellipsoid",
-                                "cylinder", "box",    "mesh",   "sdf"};
-    const int type = m->geom_type[gp.geom];
-    const char* n = mj_id2name(m, mjOBJ_GEOM, gp.geom);
-    names +=
-        (names.empty() ? "" : ", ") + (n && *n ? std::string(n)
-                                               : std::string(type < 9 ? type_names[type] : "geom") +
-                                                     " #" + std::to_string(gp.geom));
+    return sole;
+  };
+  SoleInS sole = sole_in(S);
+  // A foot tilted in the model's pose (MuJoCo Playground's Berkeley Humanoid
+  // pitches its sole box 10° in qpos0, level only in its keyframe): measured
+  // level, only one edge of it is lowest. The sole then lies in the plane of
+  // the largest box face that faces down (within 45°), and the standing pose
+  // lays that face flat.
+  std::string tilted;
+  if (sole.degenerate()) {
+    double best_area = 0.0;
+    Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
+    int face_geom = -1;
+    for (int g : foot_geoms) {
+      Eigen::Vector3d box_center = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
+      if (!box_of(g, &box_center, &half)) continue;
+      const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
+      for (int k = 0; k < 3; ++k) {
+        // The face of axis k that faces down, and its area.
+        const Eigen::Vector3d up = R.col(k).dot(upright.col(2)) >= 0 ? Eigen::Vector3d(R.col(k))
+                                                                     : Eigen::Vector3d(-R.col(k));
+        const double area = 4.0 * half[(k + 1) % 3] * half[(k + 2) % 3];
+        if (up.dot(upright.col(2)) > std::cos(M_PI / 4) && area > best_area + 1e-12) {
+          best_area = area;
+          up_face = up;
+          face_geom = g;
+        }
+      }
+    }
+    if (face_geom >= 0) {
+      // x: the robot's forward in that plane.
+      Eigen::Matrix3d S_face;
+      S_face.col(2) = up_face.normalized();
+      S_face.col(0) =
+          (upright.col(0) - upright.col(0).dot(S_face.col(2)) * S_face.col(2)).normalized();
+      S_face.col(1) = S_face.col(2).cross(S_face.col(0));
+      const SoleInS in_face = sole_in(S_face);
+      if (!in_face.degenerate()) {
+        sole = in_face;
+        S = S_face;
+        const double angle = std::acos(std::clamp(up_face.dot(upright.col(2)), -1.0, 1.0));
+        tilted = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
+                             label(face_geom), angle * 180.0 / M_PI);
+      }
+    }
   }
+  const Eigen::Vector2d lo = sole.lo, hi = sole.hi;
+  const double low = sole.low;
+  const std::string names = sole.names;
+  const int used = sole.used;
   f->length = hi.x() - lo.x();
   f->width = hi.y() - lo.y();
   if (f->length < 0.01 || f->width < 0.01)
@@ -738,11 +819,11 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
   // A foot frame aligned with the sole, up to rounding or as its frame, is.
-  if (aligned || nearly_level) f->sole_rotation.setIdentity();
+  if ((aligned || nearly_level) && tilted.empty()) f->sole_rotation.setIdentity();
   std::string bodies;
   for (int b : f->bodies) bodies += (bodies.empty() ? "" : ", ") + Name(m, mjOBJ_BODY, b);
-  f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}", used,
-                               used == 1 ? "" : "s", bodies, names);
+  f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}{}", used,
+                               used == 1 ? "" : "s", bodies, names, tilted);
 }
 
 bool IsAncestor(const mjModel* m, int ancestor, int b) {

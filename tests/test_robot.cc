@@ -599,6 +599,25 @@ TEST(SoleFromGeoms, AFootADegreeOffLevelInTheModelsPose) {
   }
 }
 
+TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
+  // As MuJoCo Playground's Berkeley Humanoid in qpos0: the foot body level,
+  // its sole box pitched 10° in it (level only in the model's keyframe).
+  // Measured level, only the box's toe edge is lowest; the sole is the box's
+  // bottom face, and the standing pose lays it flat on the floor.
+  const double half = 5.0 * M_PI / 180.0;
+  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+  Biped b{"<frame quat='" + q + "'>" + std::string(kBoxFoot) + "</frame>"};
+  const RobotModel robot = LoadRobot(WriteBiped("tilted_box_foot", b));
+  ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "box pitched 10 degrees");
+  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
+  for (const FootModel& f : robot.feet) {
+    EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-9);
+    EXPECT_NE(f.sole_source.find("in the plane of box #"), std::string::npos) << f.sole_source;
+    EXPECT_NE(f.sole_source.find("tilted 10.0° in the model's pose"), std::string::npos)
+        << f.sole_source;
+  }
+}
+
 TEST(SoleFromGeoms, FootOfTwoBodies) {
   // A heel box on the foot body, a toe box on a toe body in front of it.
   Biped b{"<geom type='box' pos='0 0 -0.05' size='0.08 0.04 0.02' mass='0.4'/>",
@@ -968,6 +987,16 @@ TEST(Menagerie, EveryPlaygroundHumanoidLoadsFromAShortDescription) {
        "",
        23,
        "4 geoms of left_foot_link: left_foot_1, left_foot_2, left_foot_3, left_foot_4",
+       0.002},
+      // Without its keyframe: the sole box, pitched 10° in qpos0, is found
+      // in its face's plane and laid flat.
+      {"berkeley_humanoid/xmls/scene_mjx_feetonly_flat_terrain.xml",
+       "torso",
+       {"ll_faa", "lr_faa"},
+       "",
+       12,
+       "1 geom of ll_faa: l_foot1, in the plane of l_foot1's face, tilted 10.0° in the model's "
+       "pose",
        0.002},
       // Its keyframe stands the CoM 2 cm behind the soles' middle.
       {"berkeley_humanoid/xmls/scene_mjx_feetonly_flat_terrain.xml",
