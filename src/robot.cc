@@ -769,9 +769,11 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
     int face_geom = -1;
+    // Boxes only: a mesh's bounding box is aligned with its principal axes of
+    // inertia, not with its sole, and laying its face flat would tilt the sole.
     for (int g : foot_geoms) {
-      Eigen::Vector3d box_center = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
-      if (!box_of(g, &box_center, &half)) continue;
+      if (m->geom_type[g] != mjGEOM_BOX) continue;
+      const Eigen::Vector3d half = Eigen::Map<const Eigen::Vector3d>(m->geom_size + 3 * g);
       const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
       for (int k = 0; k < 3; ++k) {
         // The face of axis k that faces down, and its area.

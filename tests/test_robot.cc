@@ -616,6 +616,22 @@ TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
     EXPECT_NE(f.sole_source.find("tilted 10.0° in the model's pose"), std::string::npos)
         << f.sole_source;
   }
+  // A mesh so tilted is not laid on its bounding box's face, which follows
+  // the mesh's axes of inertia rather than its sole: an error naming the foot.
+  Biped mesh{"<frame quat='" + q + "'><geom type='mesh' mesh='block' mass='0.5'/></frame>"};
+  mesh.assets =
+      "<mesh name='block' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
+      "-0.05 0.04 -0.07  -0.05 -0.04 -0.03  -0.05 0.04 -0.03  0.15 -0.04 -0.03  "
+      "0.15 0.04 -0.03'/>";
+  const std::string path = WriteBiped("tilted_mesh_foot", mesh);
+  try {
+    LoadRobot(path);
+    ADD_FAILURE() << "laid a tilted mesh foot on its bounding box";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": feet.left: the lowest points"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(SoleFromGeoms, FootOfTwoBodies) {
@@ -922,6 +938,41 @@ TEST(Menagerie, ModelsResolveBesideMujocoOrFromTheEnvironment) {
   EXPECT_EQ(LoadRobot(desc).mjcf_path, dir + "/unitree_h1/h1.xml");
   // MSTEP_MENAGERIE_DIR first: a folder without the model is a one-line error.
   ExpectNotFoundInEnvFolder(desc, "MSTEP_MENAGERIE_DIR", "menagerie:", "unitree_h1/h1.xml");
+}
+
+TEST(Menagerie, BerkeleyHumanoidStandsFromItsFeetAloneWithoutAPoseOfItsOwn) {
+  // Its sole boxes are pitched 10° in qpos0, where measured level only their
+  // toe edges are lowest. Named by its feet alone, without the shipped
+  // description's standing pose, the soles are the boxes' bottom faces, and
+  // the computed pose stands on them.
+  ASSERT_FALSE(MenagerieDir().empty());
+  const std::string desc = test::TempDir() + "/berkeley_feet_only.yaml";
+  std::ofstream(desc) << "mjcf: menagerie:berkeley_humanoid/berkeley_humanoid.xml\n"
+                         "pelvis: torso\ntrunk: torso\nfeet: {left: {body: ll_faa}, right: "
+                         "{body: lr_faa}}\n";
+  const RobotModel robot = LoadRobot(desc);
+  const RobotModel shipped = LoadRobot(MSTEP_SOURCE_DIR "/models/berkeley_humanoid.yaml");
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    EXPECT_NE(f.sole_source.find("face, tilted 10.0° in the model's pose"), std::string::npos)
+        << f.sole_source;
+    // The box's face, 2 x (0.08, 0.0275) m; the shipped pose's bounding
+    // rectangle of the box, a fraction of a millimetre off level, is larger.
+    EXPECT_NEAR(f.length, 0.16, 1e-9);
+    EXPECT_NEAR(f.width, 0.055, 1e-9);
+    EXPECT_NEAR(f.length, shipped.feet[side].length, 5e-4);
+    EXPECT_NEAR(f.width, shipped.feet[side].width, 5e-4);
+    EXPECT_LT((f.sole_center - shipped.feet[side].sole_center).norm(), 1e-3);
+  }
+  EXPECT_EQ(robot.default_pose_source.find("stand_pose"), std::string::npos);
+  const RobotState s = StateStanding(robot);
+  for (const FootState& f : s.feet) {
+    EXPECT_NEAR(f.position.z(), 0.0, 0.001);
+    EXPECT_GT(f.rotation(2, 2), std::cos(0.001));
+    EXPECT_TRUE(f.contact);
+  }
+  const Eigen::Vector2d mid = 0.5 * (s.feet[0].position + s.feet[1].position).head<2>();
+  EXPECT_LT((s.com.head<2>() - mid).norm(), 0.002);
 }
 
 TEST(Menagerie, PlaygroundVariantsResolveBesideMujocoOrFromTheEnvironment) {
