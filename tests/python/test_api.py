@@ -501,6 +501,23 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     np.testing.assert_allclose(playground.feet[0].sole_size, [0.18, 0.06], atol=1e-12)
 
 
+def test_a_robot_whose_feet_are_tilted_in_its_model_stands_from_its_feet_alone(tmp_path):
+    # The Berkeley Humanoid's sole boxes are pitched 10 degrees in qpos0: named by its pelvis,
+    # trunk and feet alone, its soles are the boxes' bottom faces, laid flat to stand on.
+    description = tmp_path / "berkeley.yaml"
+    description.write_text(
+        "mjcf: menagerie:berkeley_humanoid/berkeley_humanoid.xml\npelvis: torso\n"
+        "trunk: torso\nfeet: {left: {body: ll_faa}, right: {body: lr_faa}}\n")
+    robot = mstep.load_robot(description)
+    for foot in robot.feet:
+        assert "face, tilted 10.0° in the model's pose" in foot.sole_source
+        np.testing.assert_allclose(foot.sole_size, [0.16, 0.055], atol=1e-9)
+        assert not np.allclose(foot.sole_rotation, np.eye(3))
+    assert robot.default_pose_source.startswith("computed")
+    result = mstep.push(10, 0.2, 0, sim_time=3.0, robot=description)
+    assert result.summary.recovered and not result.summary.fell
+
+
 def test_a_robots_check_is_what_mstep_check_prints():
     for name in ("humanoid56", "robotis_op3"):
         robot = menagerie_robot(name)
