@@ -255,8 +255,20 @@ void PrepareSpec(mjSpec* spec, const RobotDescription& desc, const std::string& 
   if (desc.timestep > 0) spec->option.timestep = desc.timestep;
   mjsBody* world = mjs_findBody(spec, "world");
   bool floor = false;
-  for (mjsElement* g = mjs_firstChild(world, mjOBJ_GEOM, 0); g; g = mjs_nextChild(world, g, 0))
+  std::string terrain;  // a height field in the world body, by name
+  for (mjsElement* g = mjs_firstChild(world, mjOBJ_GEOM, 0); g; g = mjs_nextChild(world, g, 0)) {
     floor |= mjs_asGeom(g)->type == mjGEOM_PLANE;
+    if (mjs_asGeom(g)->type == mjGEOM_HFIELD && terrain.empty()) {
+      terrain = mjs_getString(mjs_getName(g));
+      if (terrain.empty()) terrain = "unnamed";
+    }
+  }
+  // Its ground uneven, the robot would stand on the added plane and on the
+  // terrain's bumps through it: the controller balances on flat ground.
+  if (!floor && !terrain.empty())
+    throw Error(mjcf_path + ": its floor is a height field (geom '" + terrain +
+                "'): expected a plane, the flat ground mstep balances on (a scene with a flat "
+                "floor, as Playground's scene_mjx_feetonly_flat_terrain.xml)");
   if (!floor) {
     mjsGeom* g = mjs_addGeom(world, nullptr);
     mjs_setName(g->element, "mstep_floor");

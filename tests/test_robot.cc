@@ -834,6 +834,35 @@ TEST(StandingPose, LegsHangingFromABodyOfTheirOwn) {
   EXPECT_EQ(robot.default_qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "hips_yaw")]], 0.0);
 }
 
+TEST(Description, AFloorOfUnevenGroundIsAnError) {
+  // A height field for a floor (Playground's rough-terrain scenes): the
+  // controller balances on flat ground, and a plane added under the bumps
+  // would leave the robot standing on both. A one-line error names it.
+  const std::string path = WriteBiped("terrain_floor", {kBoxFoot});
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  std::string xml = BipedXml({kBoxFoot});
+  const std::string plane = "<geom name='floor' type='plane' size='0 0 0.05'/>";
+  xml.replace(xml.find(plane), plane.size(), "<geom name='bumps' type='hfield' hfield='bumps'/>");
+  xml.replace(xml.find("<asset>"), 7,
+              "<asset><hfield name='bumps' nrow='3' ncol='3' size='2 2 0.05 0.1'/>");
+  std::ofstream(dir + "/biped.xml") << xml;
+  try {
+    LoadRobot(path);
+    ADD_FAILURE() << "loaded a robot on a height field";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("terrain_floor/biped.xml: its floor is a height field (geom 'bumps'): "
+                        "expected a plane"),
+              std::string::npos)
+        << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  // With a plane beside it the plane is the floor, as before.
+  xml.replace(xml.find("<geom name='bumps'"), 0, plane);
+  std::ofstream(dir + "/biped.xml") << xml;
+  EXPECT_FALSE(LoadRobot(path).floor_added);
+}
+
 TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
   // Position servos limited by forcerange or by their joint's actuatorfrcrange,
   // a velocity servo, a motor; the waist left without an actuator.
