@@ -1095,6 +1095,17 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
                     f.body_name + "' (the first) or a body it carries");
       if (std::find(f.bodies.begin(), f.bodies.end(), b) == f.bodies.end()) f.bodies.push_back(b);
     }
+    // And the bodies welded to them, without a joint between (a sole or
+    // contact body of its own under the ankle): they move as the foot does.
+    for (int b = 1; b < m->nbody; ++b) {
+      if (std::find(f.bodies.begin(), f.bodies.end(), b) != f.bodies.end()) continue;
+      int a = b;
+      while (a > 0 && m->body_jntnum[a] == 0 &&
+             std::find(f.bodies.begin(), f.bodies.end(), a) == f.bodies.end())
+        a = m->body_parentid[a];
+      if (a > 0 && std::find(f.bodies.begin(), f.bodies.end(), a) != f.bodies.end())
+        f.bodies.push_back(b);
+    }
     if (!fd[s]->sole_size.isZero()) {
       f.sole_center = fd[s]->sole_center;
       f.length = fd[s]->sole_size[0];

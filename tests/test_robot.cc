@@ -678,6 +678,27 @@ TEST(SoleFromGeoms, FootOfTwoBodies) {
   }
 }
 
+TEST(SoleFromGeoms, ABodyWeldedToTheFootIsPartOfIt) {
+  // The foot named by its ankle body, whose sole box hangs on a body welded
+  // to it (the biped's foot_<side>, without a joint): the welded body is the
+  // foot's too, its box the sole, and its contact the foot's.
+  const RobotModel robot = LoadRobot(WriteBiped("welded_foot", {kBoxFoot}, "{body: ankle_%s}"));
+  ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "welded box");
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    const std::string s = side == 0 ? "left" : "right";
+    ASSERT_EQ(f.bodies.size(), 2u);
+    EXPECT_EQ(f.bodies[0], mj_name2id(robot.m(), mjOBJ_BODY, ("ankle_" + s).c_str()));
+    EXPECT_EQ(f.bodies[1], mj_name2id(robot.m(), mjOBJ_BODY, ("foot_" + s).c_str()));
+    EXPECT_NE(f.sole_source.find("1 geom of ankle_" + s + ", foot_" + s), std::string::npos)
+        << f.sole_source;
+  }
+  // A toe on a joint of its own is not welded: only the bodies named.
+  Biped toe{kBoxFoot, "<geom type='box' pos='0.04 0 -0.05' size='0.04 0.04 0.02' mass='0.1'/>"};
+  const RobotModel jointed = LoadRobot(WriteBiped("jointed_toe", toe, "{body: foot_%s}"));
+  EXPECT_EQ(jointed.feet[0].bodies.size(), 1u);
+}
+
 TEST(SoleFromGeoms, ASoleGivenIsKeptAndAFootWithoutGeomsIsAnError) {
   const RobotModel given =
       LoadRobot(WriteBiped("given_sole", {kBoxFoot},

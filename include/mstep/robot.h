@@ -42,8 +42,9 @@ inline const char* SideName(Side s) { return s == Side::kLeft ? "left" : "right"
 struct FootModel {
   std::string body_name;  // the foot body: its frame is the foot frame
   int body = -1;
-  // Every body of the foot (the foot body first, then toes): contact with the
-  // ground on any of them is the foot's.
+  // Every body of the foot (the foot body first, then toes, then the bodies
+  // welded to them without a joint): contact with the ground on any of them
+  // is the foot's.
   std::vector<int> bodies;
   // The sole frame in the foot frame: x forward (the way the robot faces), z
   // up, as the robot stands. The identity when the foot frame is so aligned
