@@ -686,8 +686,9 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     return n && *n ? std::string(n)
                    : std::string(type < 9 ? type_names[type] : "geom") + " #" + std::to_string(g);
   };
-  // Each geom's lowest points in the frame S.
-  auto lowest_points = [&](const Eigen::Matrix3d& S) {
+  // Each geom's lowest points in the frame S; meshes by their bounding box,
+  // or by their vertices.
+  auto lowest_points = [&](const Eigen::Matrix3d& S, bool mesh_vertices) {
     std::vector<GeomPoints> geoms;
     for (int g : foot_geoms) {
       const Eigen::Vector3d c = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g);
@@ -715,8 +716,16 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
             }
           }
           break;
-        case mjGEOM_BOX:
         case mjGEOM_MESH:
+          if (mesh_vertices) {
+            const int mesh = m->geom_dataid[g];
+            const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+            for (int i = 0; i < m->mesh_vertnum[mesh]; ++i, v += 3)
+              pts.push_back(c + R * Eigen::Vector3d(v[0], v[1], v[2]));
+            break;
+          }
+          [[fallthrough]];
+        case mjGEOM_BOX:
           box_of(g, &box_center, &half);
           for (int i = 0; i < 8; ++i)
             pts.push_back(c + R * (box_center + Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(),
@@ -736,7 +745,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     }
     return geoms;
   };
-  if (foot_geoms.empty() || lowest_points(S).empty())
+  if (foot_geoms.empty() || lowest_points(S, false).empty())
     throw Error(file + ": " + key +
                 ": no sole given (sole_center, sole_size) and no box, capsule, sphere, cylinder "
                 "or mesh colliding with the floor on the foot's bodies to find it from");
@@ -751,8 +760,8 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     double width() const { return hi.y() - lo.y(); }
     bool degenerate() const { return length() < 0.01 || width() < 0.01; }
   };
-  auto sole_in = [&](const Eigen::Matrix3d& S) {
-    const std::vector<GeomPoints> geoms = lowest_points(S);
+  auto sole_in = [&](const Eigen::Matrix3d& S, bool mesh_vertices = false) {
+    const std::vector<GeomPoints> geoms = lowest_points(S, mesh_vertices);
     SoleInS sole;
     for (const GeomPoints& gp : geoms)
       for (const Eigen::Vector3d& p : gp.points) sole.low = std::min(sole.low, p.z());
@@ -771,12 +780,25 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     return sole;
   };
   SoleInS sole = sole_in(S);
+  // A mesh's bounding box is taken in the frame of its axes of inertia,
+  // which a foot's need not share with its sole: a wedge, thicker at the
+  // heel, has its box tilted, and only an edge of it is lowest. Its vertices
+  // then give the sole.
+  std::string how;
+  const bool meshes = std::any_of(foot_geoms.begin(), foot_geoms.end(),
+                                  [&](int g) { return m->geom_type[g] == mjGEOM_MESH; });
+  if (sole.degenerate() && meshes) {
+    const SoleInS by_vertices = sole_in(S, true);
+    if (!by_vertices.degenerate()) {
+      sole = by_vertices;
+      how = ", meshes by their vertices";
+    }
+  }
   // A foot tilted in the model's pose (MuJoCo Playground's Berkeley Humanoid
   // pitches its sole box 10° in qpos0, level only in its keyframe): measured
   // level, only one edge of it is lowest. The sole then lies in the plane of
   // the largest box face that faces down (within 45°), and the standing pose
   // lays that face flat.
-  std::string tilted;
   if (sole.degenerate()) {
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
@@ -811,8 +833,8 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
         sole = in_face;
         S = S_face;
         const double angle = std::acos(std::clamp(up_face.dot(upright.col(2)), -1.0, 1.0));
-        tilted = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
-                             label(face_geom), angle * 180.0 / M_PI);
+        how = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
+                          label(face_geom), angle * 180.0 / M_PI);
       }
     }
   }
@@ -833,11 +855,12 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
   // A foot frame aligned with the sole, up to rounding or as its frame, is.
-  if ((aligned || nearly_level) && tilted.empty()) f->sole_rotation.setIdentity();
+  if ((aligned || nearly_level) && S == (nearly_level ? R_foot : upright))
+    f->sole_rotation.setIdentity();
   std::string bodies;
   for (int b : f->bodies) bodies += (bodies.empty() ? "" : ", ") + Name(m, mjOBJ_BODY, b);
   f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}{}", used,
-                               used == 1 ? "" : "s", bodies, names, tilted);
+                               used == 1 ? "" : "s", bodies, names, how);
 }
 
 bool IsAncestor(const mjModel* m, int ancestor, int b) {

@@ -542,6 +542,31 @@ TEST(SoleFromGeoms, MeshFootByItsBoundingBox) {
   ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "mesh", 1e-7);
 }
 
+TEST(SoleFromGeoms, AMeshWhoseAxesOfInertiaAreTiltedByItsVertices) {
+  // A wedge 0.2 x 0.08 m, 6 cm thick at the heel and 2 cm at the toe, its
+  // bottom flat at z = -0.07: MuJoCo aligns the mesh's frame with its axes
+  // of inertia, tilted from the sole, and in that frame the bounding box
+  // has only an edge lowest. The mesh's own vertices give the sole.
+  Biped b{"<geom type='mesh' mesh='wedge' mass='0.5'/>"};
+  b.assets =
+      "<mesh name='wedge' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
+      "-0.05 0.04 -0.07  -0.05 -0.04 -0.01  -0.05 0.04 -0.01  0.15 -0.04 -0.05  "
+      "0.15 0.04 -0.05'/>";
+  const RobotModel robot = LoadRobot(WriteBiped("wedge_foot", b));
+  ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "wedge", 1e-7);
+  for (const FootModel& f : robot.feet) {
+    EXPECT_NE(f.sole_source.find("mesh #"), std::string::npos) << f.sole_source;
+    EXPECT_NE(f.sole_source.find(", meshes by their vertices"), std::string::npos) << f.sole_source;
+    EXPECT_TRUE(f.sole_rotation.isIdentity(1e-12));
+  }
+  // Its frame is tilted indeed: none of the geom's axes is vertical.
+  MjDataPtr d(mj_makeData(robot.m()));
+  mj_kinematics(robot.m(), d.get());
+  const int g = robot.m()->body_geomadr[robot.feet[0].body];
+  ASSERT_EQ(robot.m()->geom_type[g], mjGEOM_MESH);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(d->geom_xmat[9 * g + 6 + k]), std::cos(0.05));
+}
+
 TEST(SoleFromGeoms, RotatedFootFrame) {
   // The same feet, their bodies' frames turned 90° about x and then 90° about
   // the new z (as some MJCF exporters leave them): the sole is the same in the
