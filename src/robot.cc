@@ -838,20 +838,17 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       }
     }
   }
-  const Eigen::Vector2d lo = sole.lo, hi = sole.hi;
-  const double low = sole.low;
-  const std::string names = sole.names;
-  const int used = sole.used;
-  f->length = hi.x() - lo.x();
-  f->width = hi.y() - lo.y();
-  if (f->length < 0.01 || f->width < 0.01)
+  f->length = sole.length();
+  f->width = sole.width();
+  if (sole.degenerate())
     throw Error(file + ": " + key +
                 fmt::format(": the lowest points of the foot's geoms ({}) span {:.3f} x {:.3f} m, "
                             "too small for a sole (is the foot flat in the model's qpos0? name "
                             "a standing keyframe, default_pose_key), or give sole_center and "
                             "sole_size",
-                            names, f->length, f->width));
-  const Eigen::Vector3d center_s(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), low);
+                            sole.names, f->length, f->width));
+  const Eigen::Vector3d center_s(0.5 * (sole.lo.x() + sole.hi.x()),
+                                 0.5 * (sole.lo.y() + sole.hi.y()), sole.low);
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
   // A foot frame aligned with the sole, up to rounding or as its frame, is.
@@ -859,8 +856,8 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     f->sole_rotation.setIdentity();
   std::string bodies;
   for (int b : f->bodies) bodies += (bodies.empty() ? "" : ", ") + Name(m, mjOBJ_BODY, b);
-  f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}{}", used,
-                               used == 1 ? "" : "s", bodies, names, how);
+  f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}{}", sole.used,
+                               sole.used == 1 ? "" : "s", bodies, sole.names, how);
 }
 
 bool IsAncestor(const mjModel* m, int ancestor, int b) {
