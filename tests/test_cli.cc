@@ -241,6 +241,16 @@ TEST(Cli, CheckFindsTheMenagerieRobots) {
         "left_foot_3, left_foot_4",
         "converted to torque motors: 23",
         "gain of its own (the description's controller:): stepping.lift_unloading 0.1"}},
+      // Its sole boxes, pitched 10° in qpos0, laid flat without a keyframe.
+      {"playground_berkeley_humanoid",
+       {"/mujoco_playground/_src/locomotion/berkeley_humanoid/xmls/"
+        "scene_mjx_feetonly_flat_terrain.xml\n",
+        "standing pose: computed: soles flat, CoM over their middle, knees bent 0.3 rad",
+        "left foot: ll_faa, sole 0.160 x 0.055 m",
+        "sole from the lowest points of 1 geom of ll_faa: l_foot1, in the plane of l_foot1's face, "
+        "tilted 10.0° in the model's pose",
+        "converted to torque motors: 12",
+        "gain of its own (the description's controller:): stepping.loose_foot_steps true"}},
   };
   for (const auto& robot : robots) {
     const mstep::test::CliResult r =

@@ -57,19 +57,20 @@ TEST_P(MenagerieStanding, TenSecondsWithoutDrift) {
   std::printf("%s: CoM drift %.3f mm over 10 s\n", p.description, 1000 * drift);
 }
 
-INSTANTIATE_TEST_SUITE_P(Menagerie, MenagerieStanding,
-                         ::testing::Values(MenagerieRobot{"g1", "unitree_g1"},
-                                           MenagerieRobot{"h1", "unitree_h1"},
-                                           MenagerieRobot{"t1", "booster_t1"},
-                                           MenagerieRobot{"apollo", "apptronik_apollo"},
-                                           MenagerieRobot{"berkeley", "berkeley_humanoid"},
-                                           MenagerieRobot{"op3", "robotis_op3"},
-                                           MenagerieRobot{"playground_g1", "playground_g1"},
-                                           MenagerieRobot{"playground_h1", "playground_h1"},
-                                           MenagerieRobot{"playground_t1", "playground_t1"}),
-                         [](const ::testing::TestParamInfo<MenagerieRobot>& info) {
-                           return std::string(info.param.scenario);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Menagerie, MenagerieStanding,
+    ::testing::Values(MenagerieRobot{"g1", "unitree_g1"}, MenagerieRobot{"h1", "unitree_h1"},
+                      MenagerieRobot{"t1", "booster_t1"},
+                      MenagerieRobot{"apollo", "apptronik_apollo"},
+                      MenagerieRobot{"berkeley", "berkeley_humanoid"},
+                      MenagerieRobot{"op3", "robotis_op3"},
+                      MenagerieRobot{"playground_g1", "playground_g1"},
+                      MenagerieRobot{"playground_h1", "playground_h1"},
+                      MenagerieRobot{"playground_t1", "playground_t1"},
+                      MenagerieRobot{"playground_berkeley", "playground_berkeley_humanoid"}),
+    [](const ::testing::TestParamInfo<MenagerieRobot>& info) {
+      return std::string(info.param.scenario);
+    });
 
 struct InPlacePush {
   double force, duration, heading;

@@ -536,6 +536,14 @@ TEST(Stepping, PlaygroundG1AndH1RecoverForwardPushesThatPosturalBalanceCannot) {
   ExpectStepsRecoverWhatPosturalBalanceCannot("playground_h1", 110);
 }
 
+TEST(Stepping, PlaygroundBerkeleyRecoversAForwardPushFromAPoseOfItsFeetAlone) {
+  // Playground's Berkeley Humanoid, its sole boxes pitched 10° in qpos0 and
+  // laid flat in the pose mstep computes (no keyframe): 35 N for 0.5 s on
+  // 16.1 kg (Δv 1.09 m/s), recovered with steps and fallen without them.
+  ASSERT_FALSE(PlaygroundDir().empty()) << kNoMenagerie;
+  ExpectStepsRecoverWhatPosturalBalanceCannot("playground_berkeley_humanoid", 35);
+}
+
 TEST(Stepping, PlaygroundT1RecoversAForwardPushWithTheGainsTheTunerChose) {
   // Playground's T1 (four spheres a foot), 70 N for 0.5 s (Δv 1.11 m/s):
   // with the gains `mstep tune` chose for it (its description) recovered with
