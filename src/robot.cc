@@ -799,6 +799,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   // level, only one edge of it is lowest. The sole then lies in the plane of
   // the largest box face that faces down (within 45°), and the standing pose
   // lays that face flat.
+  bool in_face = false;  // the sole lies in a box face's plane, not in S as chosen above
   if (sole.degenerate()) {
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
@@ -828,10 +829,11 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       S_face.col(0) =
           (upright.col(0) - upright.col(0).dot(S_face.col(2)) * S_face.col(2)).normalized();
       S_face.col(1) = S_face.col(2).cross(S_face.col(0));
-      const SoleInS in_face = sole_in(S_face);
-      if (!in_face.degenerate()) {
-        sole = in_face;
+      const SoleInS face = sole_in(S_face);
+      if (!face.degenerate()) {
+        sole = face;
         S = S_face;
+        in_face = true;
         const double angle = std::acos(std::clamp(up_face.dot(upright.col(2)), -1.0, 1.0));
         how = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
                           label(face_geom), angle * 180.0 / M_PI);
@@ -852,8 +854,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
   // A foot frame aligned with the sole, up to rounding or as its frame, is.
-  if ((aligned || nearly_level) && S == (nearly_level ? R_foot : upright))
-    f->sole_rotation.setIdentity();
+  if ((aligned || nearly_level) && !in_face) f->sole_rotation.setIdentity();
   std::string bodies;
   for (int b : f->bodies) bodies += (bodies.empty() ? "" : ", ") + Name(m, mjOBJ_BODY, b);
   f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}{}", sole.used,

@@ -345,6 +345,23 @@ const char* kSphereFoot =
     "<geom type='sphere' pos='0.15 0.03 -0.06' size='0.01' mass='0.1'/>"
     "<geom type='sphere' pos='0.15 -0.03 -0.06' size='0.01' mass='0.1'/>";
 
+// A mesh of a block 0.2 x 0.08 x 0.04 m off the ankle, its bottom at z = -0.07.
+const char* kBlockMesh =
+    "<mesh name='block' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
+    "-0.05 0.04 -0.07  -0.05 -0.04 -0.03  -0.05 0.04 -0.03  0.15 -0.04 -0.03  "
+    "0.15 0.04 -0.03'/>";
+
+// The error loading the description at `path` gives; a failure if it loads.
+std::string LoadError(const std::string& path) {
+  try {
+    LoadRobot(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "loaded " << path;
+  return "";
+}
+
 // The sole in the world with the robot in its standing pose.
 struct WorldSole {
   Eigen::Vector3d center;
@@ -534,10 +551,7 @@ TEST(SoleFromGeoms, MeshFootByItsBoundingBox) {
   // A mesh of a block 0.2 x 0.08 x 0.04 m off the ankle, which MuJoCo moves to
   // its centre of mass (the geom's frame); its bottom at z = -0.07.
   Biped b{"<geom type='mesh' mesh='block' mass='0.5'/>"};
-  b.assets =
-      "<mesh name='block' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
-      "-0.05 0.04 -0.07  -0.05 -0.04 -0.03  -0.05 0.04 -0.03  0.15 -0.04 -0.03  "
-      "0.15 0.04 -0.03'/>";
+  b.assets = kBlockMesh;
   const RobotModel robot = LoadRobot(WriteBiped("mesh_foot", b));
   ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "mesh", 1e-7);
 }
@@ -613,15 +627,9 @@ TEST(SoleFromGeoms, AFootADegreeOffLevelInTheModelsPose) {
   Biped b3{"<frame quat='" + q3 + "'>" + std::string(kCapsuleFoot) + "</frame>"};
   b3.foot_quat = q3;
   const std::string path3 = WriteBiped("pitched_foot_3", b3);
-  try {
-    LoadRobot(path3);
-    ADD_FAILURE() << "loaded a foot pitched 3 degrees";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(path3 + ": feet.left: the lowest points"),
-              std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("is the foot flat"), std::string::npos) << e.what();
-  }
+  const std::string error = LoadError(path3);
+  EXPECT_NE(error.find(path3 + ": feet.left: the lowest points"), std::string::npos) << error;
+  EXPECT_NE(error.find("is the foot flat"), std::string::npos) << error;
 }
 
 TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
@@ -644,19 +652,10 @@ TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
   // A mesh so tilted is not laid on its bounding box's face, which follows
   // the mesh's axes of inertia rather than its sole: an error naming the foot.
   Biped mesh{"<frame quat='" + q + "'><geom type='mesh' mesh='block' mass='0.5'/></frame>"};
-  mesh.assets =
-      "<mesh name='block' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
-      "-0.05 0.04 -0.07  -0.05 -0.04 -0.03  -0.05 0.04 -0.03  0.15 -0.04 -0.03  "
-      "0.15 0.04 -0.03'/>";
+  mesh.assets = kBlockMesh;
   const std::string path = WriteBiped("tilted_mesh_foot", mesh);
-  try {
-    LoadRobot(path);
-    ADD_FAILURE() << "laid a tilted mesh foot on its bounding box";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ": feet.left: the lowest points"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string error = LoadError(path);
+  EXPECT_NE(error.find(path + ": feet.left: the lowest points"), std::string::npos) << error;
 }
 
 TEST(SoleFromGeoms, FootOfTwoBodies) {
@@ -892,17 +891,12 @@ TEST(Description, AFloorOfUnevenGroundIsAnError) {
   xml.replace(xml.find("<asset>"), 7,
               "<asset><hfield name='bumps' nrow='3' ncol='3' size='2 2 0.05 0.1'/>");
   std::ofstream(dir + "/biped.xml") << xml;
-  try {
-    LoadRobot(path);
-    ADD_FAILURE() << "loaded a robot on a height field";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("terrain_floor/biped.xml: its floor is a height field (geom 'bumps'): "
-                        "expected a plane"),
-              std::string::npos)
-        << what;
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-  }
+  const std::string what = LoadError(path);
+  EXPECT_NE(what.find("terrain_floor/biped.xml: its floor is a height field (geom 'bumps'): "
+                      "expected a plane"),
+            std::string::npos)
+      << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   // With a plane beside it the plane is the floor, as before.
   xml.replace(xml.find("<geom name='bumps'"), 0, plane);
   std::ofstream(dir + "/biped.xml") << xml;
