@@ -76,6 +76,25 @@ std::string DescribeRobotModel(const RobotModel& robot) {
                      robot.standing_com_height, m->nq, robot.nv(), m->nu);
   out += fmt::format("timestep: {:g} s\n", m->opt.timestep);
   out += fmt::format("pelvis: {} (free joint)\ntrunk: {}\n", body(robot.pelvis), body(robot.trunk));
+  // Frames other than x forward, z up, and a robot turned to face +x.
+  auto axes = [](const Eigen::Matrix3d& a) {
+    auto axis = [](const Eigen::Vector3d& v) {
+      int k = 0;
+      v.cwiseAbs().maxCoeff(&k);
+      return fmt::format("{}{}", v[k] < 0 ? "-" : "+", "xyz"[k]);
+    };
+    return fmt::format("forward its {}, left its {}, up its {}", axis(a.col(0)), axis(a.col(1)),
+                       axis(a.col(2)));
+  };
+  if (robot.pelvis_axes != Eigen::Matrix3d::Identity())
+    out += fmt::format("pelvis frame: {}\n", axes(robot.pelvis_axes));
+  if (robot.trunk_axes != Eigen::Matrix3d::Identity())
+    out += fmt::format("trunk frame: {}\n", axes(robot.trunk_axes));
+  if (robot.turned != 0.0)
+    out += fmt::format(
+        "turned {:.1f}° about the vertical to face +x (forward, from its feet, as pushes' headings "
+        "take it)\n",
+        robot.turned * 180.0 / M_PI);
   out += fmt::format("standing pose: {}\n", robot.default_pose_source);
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];

@@ -161,7 +161,7 @@ void Controller::SteppingInputs(const RobotState& s) {
   Eigen::Vector3d l_d(s.l.x(), s.l.y(), 0.0);
   if (phase_ == Phase::kPreparatory) {
     // Eq. 4: shift toward the support foot along the pelvis' lateral axis.
-    Eigen::Vector3d s_lat = s.pelvis_rotation.col(1);
+    Eigen::Vector3d s_lat = robot_.PelvisFrame(s.pelvis_rotation).col(1);
     s_lat.z() = 0;
     s_lat.normalize();
     if (support == Side::kRight) s_lat = -s_lat;

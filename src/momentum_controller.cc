@@ -295,11 +295,13 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
   }
 
   // Pelvis upright (heading free): ‖R q̈_root,ω - a_d‖² with the root's
-  // angular dofs in the pelvis frame, so the task is diagonal in them.
+  // angular dofs in the pelvis frame, so the task is diagonal in them. The
+  // pelvis's up axis vertical: its axes (forward, left, up) P, upright.
   if (t.pelvis_weight > 0) {
     const Eigen::Matrix3d& R = s.pelvis_rotation;
-    const double yaw = std::atan2(R(1, 0), R(0, 0));
-    const Eigen::AngleAxisd err(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * R.transpose());
+    const Eigen::Matrix3d P = robot_.PelvisFrame(R);
+    const double yaw = std::atan2(P(1, 0), P(0, 0));
+    const Eigen::AngleAxisd err(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * P.transpose());
     const Eigen::Vector3d omega = R * s.qvel.segment<3>(3);
     const Eigen::Vector3d a_d =
         R.transpose() * (t.pelvis_kp * err.angle() * err.axis() - t.pelvis_kd * omega);

@@ -75,6 +75,9 @@ std::string CollectionDir(const ModelCollection& c) {
 constexpr double kGeomFlat = 0.001;
 constexpr double kNearlyLevel = 0.035;  // rad (2°)
 constexpr double kSoleDepth = 0.003;
+// A robot whose forward is farther than this from +x in its reference pose
+// is turned to face +x (rad).
+constexpr double kTurnTolerance = 1e-6;
 // A standing pose puts the soles this far into the floor (m), so that the
 // contacts exist from the first step.
 constexpr double kStandPenetration = 0.0005;
@@ -596,9 +599,9 @@ Eigen::Vector3d BodyPosition(const mjData* d, int b) {
 }
 
 // The frame that faces the way the pelvis does, upright: x its forward
-// (horizontal), z up.
-Eigen::Matrix3d Heading(const mjData* d, int pelvis) {
-  Eigen::Vector3d x = BodyRotation(d, pelvis).col(0);
+// (horizontal, the pelvis frame's axis `forward`), z up.
+Eigen::Matrix3d Heading(const mjData* d, int pelvis, const Eigen::Vector3d& forward) {
+  Eigen::Vector3d x = BodyRotation(d, pelvis) * forward;
   x.z() = 0;
   if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
   x.normalize();
@@ -609,10 +612,102 @@ Eigen::Matrix3d Heading(const mjData* d, int pelvis) {
   return R;
 }
 
+// The axes of a body frame R (as columns, in the body frame) nearest the
+// world's `forward` (horizontal) and up, and up × forward: the identity for
+// a frame x forward, z up. One of its own axes each, so that a frame within
+// 45° of x forward, z up gives the identity exactly.
+Eigen::Matrix3d BodyAxes(const Eigen::Matrix3d& R, const Eigen::Vector3d& forward) {
+  auto nearest = [&](const Eigen::Vector3d& w) {
+    Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    double best_dot = -2.0;
+    for (int k = 0; k < 3; ++k)
+      for (double sign : {1.0, -1.0}) {
+        const double dot = sign * R.col(k).dot(w);
+        if (dot > best_dot + 1e-12) {
+          best_dot = dot;
+          best = sign * Eigen::Vector3d::Unit(k);
+        }
+      }
+    return best;
+  };
+  Eigen::Matrix3d axes;
+  axes.col(0) = nearest(forward);
+  axes.col(2) = nearest(Eigen::Vector3d::UnitZ());
+  if (std::abs(axes.col(0).dot(axes.col(2))) > 0.5) return Eigen::Matrix3d::Identity();
+  axes.col(1) = axes.col(2).cross(axes.col(0));
+  return axes;
+}
+
 void SetCorners(FootModel* f) {
   const double hx = f->length / 2, hy = f->width / 2;
   const Eigen::Vector3d offsets[4] = {{hx, hy, 0}, {hx, -hy, 0}, {-hx, -hy, 0}, {-hx, hy, 0}};
   for (int c = 0; c < 4; ++c) f->corners[c] = f->sole_center + f->sole_rotation * offsets[c];
+}
+
+// A plane a foot can rest on: its upward normal, tangent from below to three
+// of the foot's spheres (sphere geoms, capsules' ends, boxes' corners of
+// radius 0, in the pose of d) whose centres are not in a line, with none of
+// them below it, facing within 45° of `up`.
+struct RestingPlane {
+  Eigen::Vector3d up;
+};
+std::vector<RestingPlane> RestingPlanes(const mjModel* m, const mjData* d,
+                                        const std::vector<int>& geoms, const Eigen::Vector3d& up) {
+  struct Ball {
+    Eigen::Vector3d c;
+    double r;
+  };
+  std::vector<Ball> balls;
+  for (int g : geoms) {
+    const Eigen::Vector3d c = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g);
+    const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
+    const double* size = m->geom_size + 3 * g;
+    switch (m->geom_type[g]) {
+      case mjGEOM_SPHERE:
+        balls.push_back({c, size[0]});
+        break;
+      case mjGEOM_CAPSULE:
+        for (double s : {-1.0, 1.0}) balls.push_back({c + s * size[1] * R.col(2), size[0]});
+        break;
+      case mjGEOM_BOX:
+        for (int i = 0; i < 8; ++i)
+          balls.push_back(
+              {c + R * Eigen::Vector3d((i & 1 ? 1 : -1) * size[0], (i & 2 ? 1 : -1) * size[1],
+                                       (i & 4 ? 1 : -1) * size[2]),
+               0.0});
+        break;
+      default:
+        break;
+    }
+  }
+  std::vector<RestingPlane> planes;
+  const int n = static_cast<int>(balls.size());
+  if (n > 64) return planes;  // a foot of that many parts is not searched
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k) {
+        // The unit normals u with u·c - r equal for the three: two linear
+        // equations, u = u0 + t e, e along the null direction, |u| = 1.
+        const Eigen::Vector3d a = balls[j].c - balls[i].c, b = balls[k].c - balls[i].c;
+        const Eigen::Vector3d e = a.cross(b);
+        if (e.norm() < 1e-6 * a.norm() * b.norm() + 1e-12) continue;  // in a line
+        Eigen::Matrix<double, 2, 3> A;
+        A.row(0) = a.transpose();
+        A.row(1) = b.transpose();
+        const Eigen::Vector2d rhs(balls[j].r - balls[i].r, balls[k].r - balls[i].r);
+        const Eigen::Vector3d u0 = A.transpose() * (A * A.transpose()).ldlt().solve(rhs);
+        if (u0.squaredNorm() > 1.0) continue;
+        const double t = std::sqrt(1.0 - u0.squaredNorm());
+        for (double sign : {-1.0, 1.0}) {
+          const Eigen::Vector3d u = u0 + sign * t * e.normalized();
+          if (u.dot(up) < std::cos(M_PI / 4)) continue;
+          const double h = u.dot(balls[i].c) - balls[i].r;
+          bool below = false;
+          for (const Ball& ball : balls) below = below || u.dot(ball.c) - ball.r < h - 1e-9;
+          if (!below) planes.push_back({u});
+        }
+      }
+  return planes;
 }
 
 // The sole from the foot bodies' geoms that collide with the floor, in the
@@ -799,7 +894,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   // level, only one edge of it is lowest. The sole then lies in the plane of
   // the largest box face that faces down (within 45°), and the standing pose
   // lays that face flat.
-  bool in_face = false;  // the sole lies in a box face's plane, not in S as chosen above
+  bool in_face = false;  // the sole lies in a plane the foot rests on, not in S as chosen above
   if (sole.degenerate()) {
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
@@ -838,6 +933,31 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
         how = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
                           label(face_geom), angle * 180.0 / M_PI);
       }
+    }
+  }
+  // Capsules and spheres tilted so (dm_control's CMU humanoid pitches its
+  // foot capsules 10° in qpos0, its toe spheres with them): the plane the
+  // foot rests on is tangent to three of its spheres (a sphere geom, a
+  // capsule's end, a box's corner of radius 0) with none below it; of those
+  // facing within 45° of down, the one of the largest sole.
+  if (sole.degenerate() && !in_face) {
+    const std::vector<RestingPlane> planes = RestingPlanes(m, d, foot_geoms, upright.col(2));
+    double best_area = 0.0;
+    for (const RestingPlane& plane : planes) {
+      Eigen::Matrix3d S_rest;
+      S_rest.col(2) = plane.up;
+      S_rest.col(0) =
+          (upright.col(0) - upright.col(0).dot(S_rest.col(2)) * S_rest.col(2)).normalized();
+      S_rest.col(1) = S_rest.col(2).cross(S_rest.col(0));
+      const SoleInS rest = sole_in(S_rest);
+      if (rest.degenerate() || rest.length() * rest.width() <= best_area + 1e-12) continue;
+      best_area = rest.length() * rest.width();
+      sole = rest;
+      S = S_rest;
+      in_face = true;
+      const double angle = std::acos(std::clamp(plane.up.dot(upright.col(2)), -1.0, 1.0));
+      how = fmt::format(", in the plane they rest on, tilted {:.1f}° in the model's pose",
+                        angle * 180.0 / M_PI);
     }
   }
   f->length = sole.length();
@@ -927,10 +1047,30 @@ int FindKnee(const mjModel* m, const mjData* d, const FootModel& f, int other_fo
   return best;
 }
 
+// A leg's hip joint: the first joint of the highest body with joints in the
+// chain from the foot up to its hip body (the CMU humanoid's hip bodies carry
+// none; their child the femur does); its anchor in the pose of d.
+int HipJointBody(const mjModel* m, const RobotModel& robot, int side) {
+  const int hip = HipBody(m, robot.feet[side].body, robot.feet[1 - side].body, robot.pelvis);
+  const std::vector<int> joints = ChainJoints(m, robot.feet[side].body, hip);
+  return joints.empty() ? hip : m->jnt_bodyid[joints.back()];
+}
+Eigen::Vector3d HipJoint(const mjModel* m, const mjData* d, const RobotModel& robot, int side) {
+  const int b = HipJointBody(m, robot, side);
+  if (m->body_jntnum[b] == 0) return BodyPosition(d, b);
+  return Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * m->body_jntadr[b]);
+}
+
+// The lateral distance between the hip joints in the frame H, in the pose of d.
+double HipWidth(const mjModel* m, const mjData* d, const RobotModel& robot,
+                const Eigen::Matrix3d& H) {
+  return std::abs((H.transpose() * (HipJoint(m, d, robot, 0) - HipJoint(m, d, robot, 1))).y());
+}
+
 }  // namespace
 
 Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
-                                    const Eigen::VectorXd& start) {
+                                    const Eigen::VectorXd& start, std::string* how) {
   const mjModel* m = robot.m();
   MjDataPtr d(mj_makeData(m));
   Eigen::VectorXd q = start;
@@ -940,13 +1080,17 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
     mj_comPos(m, d.get());
   };
   forward();
-  const Eigen::Matrix3d H = Heading(d.get(), robot.pelvis);
+  const Eigen::Matrix3d H = Heading(d.get(), robot.pelvis, robot.pelvis_axes.col(0));
   const double straight =
       d->xpos[3 * robot.pelvis + 2] -
       std::min(SoleCenter(d.get(), robot.feet[0]).z(), SoleCenter(d.get(), robot.feet[1]).z());
   auto in_h = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(H.transpose() * p); };
-  const double width =
+  // The soles as far apart as in start; where they cannot stand flat so (the
+  // CMU humanoid's legs are spread 0.7 m in qpos0, and its ankles do not
+  // roll), as the hips are.
+  const double start_width =
       in_h(SoleCenter(d.get(), robot.feet[0]) - SoleCenter(d.get(), robot.feet[1])).y();
+  double width = start_width;
 
   // The knees bent forward by knee_bend: the sign that moves the sole back.
   std::vector<double> jacp(3 * m->nv), jacr(3 * m->nv), jacc(3 * m->nv);
@@ -1024,38 +1168,52 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
       std::max(1, static_cast<int>(std::ceil(std::max(std::abs(knee_to[0] - knee_from[0]),
                                                       std::abs(knee_to[1] - knee_from[1])) /
                                              0.1)));
-  for (int it = 0, stage = 0; stage < stages; ++it) {
-    const double t = std::min(1.0, (stage + 1.0) / stages);
-    for (int side = 0; side < 2; ++side)
-      if (knee_adr[side] >= 0)
-        q[knee_adr[side]] = knee_from[side] + t * (knee_to[side] - knee_from[side]);
-    residual(true);
-    if (r.lpNorm<Eigen::Infinity>() < 1e-10 || it == 100) {
-      ++stage, it = 0;
-      continue;
-    }
-    const Eigen::MatrixXd A = J.transpose() * J + 1e-6 * Eigen::MatrixXd::Identity(n, n);
-    const Eigen::VectorXd dq = -A.ldlt().solve(J.transpose() * r);
-    std::fill(step.begin(), step.end(), 0.0);
-    for (int k = 0; k < n; ++k) step[unknowns[k]] = std::clamp(dq[k], -0.2, 0.2);
-    mj_integratePos(m, q.data(), step.data(), 1.0);
-    for (int k = 0; k < n; ++k) {
-      const int j = m->dof_jntid[unknowns[k]];
-      if (m->jnt_limited[j] && (m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE)) {
-        double& v = q[m->jnt_qposadr[j]];
-        v = std::clamp(v, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+  double tilt = 0.0, offset = 0.0;
+  auto solve = [&] {
+    q = start;
+    for (int it = 0, stage = 0; stage < stages; ++it) {
+      const double t = std::min(1.0, (stage + 1.0) / stages);
+      for (int side = 0; side < 2; ++side)
+        if (knee_adr[side] >= 0)
+          q[knee_adr[side]] = knee_from[side] + t * (knee_to[side] - knee_from[side]);
+      residual(true);
+      if (r.lpNorm<Eigen::Infinity>() < 1e-10 || it == 100) {
+        ++stage, it = 0;
+        continue;
+      }
+      const Eigen::MatrixXd A = J.transpose() * J + 1e-6 * Eigen::MatrixXd::Identity(n, n);
+      const Eigen::VectorXd dq = -A.ldlt().solve(J.transpose() * r);
+      std::fill(step.begin(), step.end(), 0.0);
+      for (int k = 0; k < n; ++k) step[unknowns[k]] = std::clamp(dq[k], -0.2, 0.2);
+      mj_integratePos(m, q.data(), step.data(), 1.0);
+      for (int k = 0; k < n; ++k) {
+        const int j = m->dof_jntid[unknowns[k]];
+        if (m->jnt_limited[j] && (m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE)) {
+          double& v = q[m->jnt_qposadr[j]];
+          v = std::clamp(v, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+        }
       }
     }
+    residual(false);
+    tilt = std::max(r.segment<3>(0).norm(), r.segment<3>(3).norm());
+    offset = std::max(r.segment<3>(6).lpNorm<Eigen::Infinity>(), r.segment<2>(9).norm());
+    return tilt <= 1e-3 && offset <= 1e-3;  // not NaN
+  };
+  if (!solve()) {
+    const double first_tilt = tilt, first_offset = offset;
+    width = std::copysign(HipWidth(m, d.get(), robot, H), start_width);
+    if (!solve())
+      throw Error(robot.description_path +
+                  fmt::format(": knee_bend: no standing pose with the knees bent {:g} rad: the "
+                              "soles stay {:.3f} rad from flat and the CoM or the soles {:.3f} m "
+                              "from where they belong (joint ranges?)",
+                              knee_bend, first_tilt, first_offset));
+    if (how)
+      *how = fmt::format(
+          ", the soles {:.3f} m apart as the hips are ({:.3f} m as in the starting pose cannot "
+          "stand flat)",
+          std::abs(width), std::abs(start_width));
   }
-  residual(false);
-  const double tilt = std::max(r.segment<3>(0).norm(), r.segment<3>(3).norm());
-  const double offset = std::max(r.segment<3>(6).lpNorm<Eigen::Infinity>(), r.segment<2>(9).norm());
-  if (!(tilt <= 1e-3 && offset <= 1e-3))  // NaN too
-    throw Error(robot.description_path +
-                fmt::format(": knee_bend: no standing pose with the knees bent {:g} rad: the "
-                            "soles stay {:.3f} rad from flat and the CoM or the soles {:.3f} m "
-                            "from where they belong (joint ranges?)",
-                            knee_bend, tilt, offset));
   // Root height: the soles on the floor.
   const double z =
       0.5 * (SoleCenter(d.get(), robot.feet[0]).z() + SoleCenter(d.get(), robot.feet[1]).z());
@@ -1099,10 +1257,44 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
 
   // The reference pose in which soles are found: the given standing pose, or
   // the model's own (qpos0: Menagerie's robots stand straight in it).
+  Eigen::VectorXd pose = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
+  pose.head(given.size()) = given;
   MjDataPtr ref(mj_makeData(m));
-  for (int i = 0; i < given.size(); ++i) ref->qpos[i] = given[i];
-  mj_kinematics(m, ref.get());
-  const Eigen::Matrix3d heading = Heading(ref.get(), robot.pelvis);
+  auto set_ref = [&] {
+    for (int i = 0; i < m->nq; ++i) ref->qpos[i] = pose[i];
+    mj_kinematics(m, ref.get());
+  };
+  set_ref();
+  // The pelvis's and the trunk's axes that point forward, left and up. The
+  // robot's forward is the line from its right foot to its left turned a
+  // quarter about the vertical, its up the vertical; each body's are the
+  // axes of its frame nearest them. A robot that faces elsewhere than +x in
+  // that pose (dm_control's CMU humanoid faces -y in qpos0, its frames y up)
+  // is turned about the vertical through its pelvis to face +x, as pushes'
+  // headings take it.
+  const int feet_bodies[2] = {mj_name2id(m, mjOBJ_BODY, desc.feet.left.body.c_str()),
+                              mj_name2id(m, mjOBJ_BODY, desc.feet.right.body.c_str())};
+  if (feet_bodies[0] > 0 && feet_bodies[1] > 0 && feet_bodies[0] != feet_bodies[1]) {
+    const Eigen::Vector3d lateral =
+        BodyPosition(ref.get(), feet_bodies[0]) - BodyPosition(ref.get(), feet_bodies[1]);
+    const Eigen::Vector3d forward(lateral.y(), -lateral.x(), 0.0);  // lateral × z
+    if (forward.norm() > 1e-6) {
+      robot.pelvis_axes = BodyAxes(BodyRotation(ref.get(), robot.pelvis), forward.normalized());
+      const Eigen::Vector3d x = BodyRotation(ref.get(), robot.pelvis) * robot.pelvis_axes.col(0);
+      const double yaw = std::atan2(x.y(), x.x());
+      if (std::abs(yaw) > kTurnTolerance) {
+        const int q = m->jnt_qposadr[m->body_jntadr[robot.pelvis]];
+        const Eigen::Quaterniond turn(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()));
+        const Eigen::Quaterniond root =
+            turn * Eigen::Quaterniond(pose[q + 3], pose[q + 4], pose[q + 5], pose[q + 6]);
+        pose.segment<4>(q + 3) << root.w(), root.x(), root.y(), root.z();
+        set_ref();
+        robot.turned = -yaw;
+      }
+      robot.trunk_axes = BodyAxes(BodyRotation(ref.get(), robot.trunk), Eigen::Vector3d::UnitX());
+    }
+  }
+  const Eigen::Matrix3d heading = Heading(ref.get(), robot.pelvis, robot.pelvis_axes.col(0));
   const FootDescription* fd[2] = {&desc.feet.left, &desc.feet.right};
   for (int s = 0; s < 2; ++s) {
     const std::string key = std::string("feet.") + (s == 0 ? "left" : "right");
@@ -1180,13 +1372,12 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   for (int s = 0; s < 2; ++s)
     robot.knee_dofs[s] =
         FindKnee(m, ref.get(), robot.feet[s], robot.feet[1 - s].body, robot.pelvis);
-  robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
-  if (given.size() > 0) {
-    robot.default_qpos.head(given.size()) = given;
-  } else {
-    robot.default_qpos = ComputeStandingPose(robot, desc.knee_bend, robot.default_qpos);
+  robot.default_qpos = pose;
+  if (given.size() == 0) {
+    std::string how;
+    robot.default_qpos = ComputeStandingPose(robot, desc.knee_bend, robot.default_qpos, &how);
     robot.default_pose_source = fmt::format(
-        "computed: soles flat, CoM over their middle, knees bent {:g} rad", desc.knee_bend);
+        "computed: soles flat, CoM over their middle, knees bent {:g} rad{}", desc.knee_bend, how);
   }
   MjDataPtr d(mj_makeData(m));
   for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
@@ -1202,9 +1393,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     const int hip = HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
     const double z = d->xpos[3 * hip + 2] - SoleCenter(d.get(), f).z();
     robot.standing_hip_height = std::max(robot.standing_hip_height, z);
-    hips[s] = m->body_jntnum[hip] > 0 ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(
-                                            d->xanchor + 3 * m->body_jntadr[hip]))
-                                      : BodyPosition(d.get(), hip);
+    hips[s] = HipJoint(m, d.get(), robot, s);
   }
   robot.hip_width = (hips[0] - hips[1]).norm();
   robot.default_stance =
@@ -1291,8 +1480,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   robot.leg_length = 1e9;
   for (int s = 0; s < 2; ++s) {
     const FootModel& f = robot.feet[s];
-    const int hip = HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
-    const Eigen::Vector3d h = BodyPosition(zero.get(), hip);
+    const Eigen::Vector3d h = BodyPosition(zero.get(), HipJointBody(m, robot, s));
     robot.leg_length = std::min(robot.leg_length, (h - SoleCenter(zero.get(), f)).norm());
   }
 

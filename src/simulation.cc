@@ -337,8 +337,8 @@ void Simulation::EndStep() {
   const Eigen::Vector2d tilt = TrunkTilt();
   summary_.max_trunk_pitch = std::max(summary_.max_trunk_pitch, std::abs(tilt.x()));
   summary_.max_trunk_roll = std::max(summary_.max_trunk_roll, std::abs(tilt.y()));
-  summary_.max_trunk_tilt = std::max(
-      summary_.max_trunk_tilt, std::acos(std::clamp(data_->xmat[9 * robot_.trunk + 8], -1.0, 1.0)));
+  summary_.max_trunk_tilt =
+      std::max(summary_.max_trunk_tilt, std::acos(std::clamp(TrunkFrame()(2, 2), -1.0, 1.0)));
   summary_.min_com_height = std::min(summary_.min_com_height, state_.com.z());
   summary_.max_root_residual =
       std::max(summary_.max_root_residual, controller_->outputs().root_residual);
@@ -492,11 +492,16 @@ void Simulation::RecordLog(std::size_t reserve_rows) {
   record_log_ = true;
 }
 
+Eigen::Matrix3d Simulation::TrunkFrame() const {
+  return robot_.TrunkFrame(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      data_->xmat + 9 * robot_.trunk));
+}
+
 Eigen::Vector2d Simulation::TrunkTilt() const {
-  const double* R = data_->xmat + 9 * robot_.trunk;  // row-major; column 2 is the trunk's z
+  const Eigen::Matrix3d R = TrunkFrame();  // column 2 is the trunk's up axis
   // Roll is the lean out of the sagittal plane, so a trunk pitched past the
   // horizontal (folded forward) reads its small roll, not one near π.
-  return {std::atan2(R[2], R[8]), std::atan2(-R[5], std::hypot(R[2], R[8]))};
+  return {std::atan2(R(0, 2), R(2, 2)), std::atan2(-R(1, 2), std::hypot(R(0, 2), R(2, 2)))};
 }
 
 void Simulation::FillLogRow(double* row) const {

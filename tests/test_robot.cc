@@ -255,6 +255,9 @@ struct Biped {
   std::string range = "-1.5 1.5";     // of every leg joint
   bool ankle_roll = false;            // an ankle roll joint below the ankle's pitch
   std::string assets;                 // MJCF for <asset>
+  // If not empty: the pelvis body's quat, and that of a frame holding all it
+  // carries (a robot authored in other axes, as dm_control's CMU humanoid).
+  std::string pelvis_quat, content_quat;
 };
 
 std::string BipedXml(const Biped& b) {
@@ -305,12 +308,14 @@ std::string BipedXml(const Biped& b) {
   return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><asset>" + b.assets +
          "</asset><worldbody>"
          "<geom name='floor' type='plane' size='0 0 0.05'/>"
-         "<body name='pelvis' pos='0 0 1'><freejoint/>"
+         "<body name='pelvis' pos='0 0 1'" +
+         (b.pelvis_quat.empty() ? "" : " quat='" + b.pelvis_quat + "'") + "><freejoint/>" +
+         (b.content_quat.empty() ? "" : "<frame quat='" + b.content_quat + "'>") +
          "<geom type='box' size='0.1 0.15 0.08' mass='8'/>"
          "<body name='torso' pos='0 0 0.1'><joint name='waist' axis='0 1 0' range='-1 1'/>"
          "<geom type='box' size='0.1 0.15 0.2' pos='0 0 0.2' mass='15'/></body>" +
-         legs + "</body></worldbody><actuator>" + (b.actuators.empty() ? motors : b.actuators) +
-         "</actuator></mujoco>";
+         legs + (b.content_quat.empty() ? "" : "</frame>") + "</body></worldbody><actuator>" +
+         (b.actuators.empty() ? motors : b.actuators) + "</actuator></mujoco>";
 }
 
 // Writes the biped's MJCF and a description of it (feet: `feet` YAML of
@@ -621,14 +626,22 @@ TEST(SoleFromGeoms, AFootADegreeOffLevelInTheModelsPose) {
   const RobotModel robot = LoadRobot(WriteBiped("pitched_foot", b));
   ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "pitched 1 degree");
   for (const FootModel& f : robot.feet) EXPECT_TRUE(f.sole_rotation.isIdentity(1e-12));
-  // Pitched 3°, the foot is not taken as level, and the error says why.
+  // Pitched 3°, the foot frame is not taken as level: the sole lies in the
+  // plane the capsules rest on, and the standing pose lays it flat.
   const double half3 = 1.5 * M_PI / 180.0;
   const std::string q3 = fmt::format("{} 0 {} 0", std::cos(half3), std::sin(half3));
   Biped b3{"<frame quat='" + q3 + "'>" + std::string(kCapsuleFoot) + "</frame>"};
   b3.foot_quat = q3;
-  const std::string path3 = WriteBiped("pitched_foot_3", b3);
-  const std::string error = LoadError(path3);
-  EXPECT_NE(error.find(path3 + ": feet.left: the lowest points"), std::string::npos) << error;
+  const RobotModel robot3 = LoadRobot(WriteBiped("pitched_foot_3", b3));
+  ExpectSole(robot3, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "pitched 3 degrees");
+  for (const FootModel& f : robot3.feet)
+    EXPECT_NE(f.sole_source.find("in the plane they rest on, tilted 3.0°"), std::string::npos)
+        << f.sole_source;
+  // A foot of one sphere rests on a point: no sole, and the error says why.
+  const std::string path1 =
+      WriteBiped("point_foot", {"<geom type='sphere' pos='0 0 -0.05' size='0.03'/>"});
+  const std::string error = LoadError(path1);
+  EXPECT_NE(error.find(path1 + ": feet.left: the lowest points"), std::string::npos) << error;
   EXPECT_NE(error.find("is the foot flat"), std::string::npos) << error;
 }
 
@@ -656,6 +669,35 @@ TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
   const std::string path = WriteBiped("tilted_mesh_foot", mesh);
   const std::string error = LoadError(path);
   EXPECT_NE(error.find(path + ": feet.left: the lowest points"), std::string::npos) << error;
+}
+
+TEST(SoleFromGeoms, CapsulesAndSpheresTiltedInTheModelsPoseRestOnTheirPlane) {
+  // As dm_control's CMU humanoid in qpos0, whose foot capsules and toe
+  // spheres are pitched: two capsules and a larger toe sphere, all their
+  // bottoms in one plane, pitched 10°. Measured level, only their toe ends
+  // are lowest; the sole lies in the plane tangent to all three from below,
+  // and the standing pose lays it flat.
+  const double half = 5.0 * M_PI / 180.0;
+  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+  Biped b{"<frame quat='" + q + "'>" + std::string(kCapsuleFoot) +
+          "<geom type='sphere' pos='0.2 0 -0.04' size='0.03' mass='0.1'/></frame>"};
+  const RobotModel robot = LoadRobot(WriteBiped("tilted_capsule_foot", b));
+  ExpectSole(robot, 0.25, 0.06, Eigen::Vector3d(0.075, 0, -0.07), "capsules pitched 10 degrees");
+  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
+  for (const FootModel& f : robot.feet) {
+    EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-9);
+    EXPECT_NE(f.sole_source.find("3 geoms"), std::string::npos) << f.sole_source;
+    EXPECT_NE(f.sole_source.find("in the plane they rest on, tilted 10.0° in the model's pose"),
+              std::string::npos)
+        << f.sole_source;
+  }
+  // Without the frame's pitch the same foot is level, measured as it stands.
+  const RobotModel level = LoadRobot(WriteBiped(
+      "level_capsule_foot",
+      {std::string(kCapsuleFoot) + "<geom type='sphere' pos='0.2 0 -0.04' size='0.03'/>"}));
+  for (const FootModel& f : level.feet)
+    EXPECT_EQ(f.sole_source.find("rest on"), std::string::npos) << f.sole_source;
+  ExpectSole(level, 0.25, 0.06, Eigen::Vector3d(0.075, 0, -0.07), "level capsules");
 }
 
 TEST(SoleFromGeoms, FootOfTwoBodies) {
@@ -877,6 +919,85 @@ TEST(StandingPose, LegsHangingFromABodyOfTheirOwn) {
     EXPECT_NEAR(s.center.z(), -0.0005, 1e-6);
   }
   EXPECT_EQ(robot.default_qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "hips_yaw")]], 0.0);
+}
+
+TEST(StandingPose, LegsSpreadInTheModelsPoseWithoutAnkleRollStandAsTheHipsAre) {
+  // Legs spread 0.3 rad each way in the model's pose, the feet rolled with
+  // them, and ankles that only pitch (as dm_control's CMU humanoid): no pose
+  // keeps the soles flat that far apart, and the soles stand as far apart
+  // as the hips, the legs upright in the frontal plane.
+  const std::string path = WriteBiped("spread_legs", {kBoxFoot});
+  {
+    // The thighs' bodies rolled outward, so that the legs spread in qpos0,
+    // the hip's roll joint before its pitch, so that rolling it back leaves
+    // the pitch about the lateral axis.
+    const std::filesystem::path mjcf = std::filesystem::path(path).parent_path() / "biped.xml";
+    std::ifstream in(mjcf);
+    std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const std::string side : {"left", "right"}) {
+      const std::string thigh = "name='thigh_" + side + "'";
+      xml.replace(xml.find(thigh), thigh.size(),
+                  thigh + (side == "left" ? " euler='0.3 0 0'" : " euler='-0.3 0 0'"));
+      const std::size_t pitch = xml.find("<joint name='hip_pitch_" + side + "'");
+      const std::size_t roll = xml.find("<joint name='hip_roll_" + side + "'");
+      const std::size_t end = xml.find("/>", roll) + 2;
+      const std::string pitch_joint = xml.substr(pitch, roll - pitch);
+      const std::string roll_joint = xml.substr(roll, end - roll);
+      xml.replace(pitch, end - pitch, roll_joint + pitch_joint);
+    }
+    std::ofstream(mjcf) << xml;
+  }
+  const RobotModel robot = LoadRobot(path);
+  EXPECT_NE(robot.default_pose_source.find(", the soles 0.200 m apart as the hips are"),
+            std::string::npos)
+      << robot.default_pose_source;
+  const auto soles = SolesStanding(robot);
+  EXPECT_NEAR(soles[0].center.y() - soles[1].center.y(), 0.2, 1e-6);
+  for (const WorldSole& s : soles) {
+    EXPECT_LT((s.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-6);
+    EXPECT_TRUE(s.contact);
+  }
+}
+
+TEST(StandingPose, ARobotInOtherAxesFacingElsewhereIsTurnedToFaceForward) {
+  // The biped's pelvis frame turned as dm_control's CMU humanoid's (its y
+  // up, z forward: 90° about x), what it carries turned back and then a
+  // quarter about the vertical, so that the robot faces -y, its left foot at
+  // +x. It is turned to face +x, its frames' axes are found, and it stands
+  // as the biped authored x forward, z up (Simulation's tests push
+  // humanoid56 so authored).
+  const Eigen::Quaterniond pelvis(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond content = pelvis.conjugate() * Eigen::Quaterniond(Eigen::AngleAxisd(
+                                                              -M_PI / 2, Eigen::Vector3d::UnitZ()));
+  auto quat = [](const Eigen::Quaterniond& q) {
+    return fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}", q.w(), q.x(), q.y(), q.z());
+  };
+  Biped other{kBoxFoot};
+  other.pelvis_quat = quat(pelvis);
+  other.content_quat = quat(content);
+  const std::string other_path = WriteBiped("other_axes", other);
+  const std::string plain_path = WriteBiped("plain_axes", {kBoxFoot});
+  const RobotModel robot = LoadRobot(other_path), plain = LoadRobot(plain_path);
+  EXPECT_NEAR(robot.turned, M_PI / 2, 1e-9);
+  Eigen::Matrix3d axes;
+  axes.col(0) = Eigen::Vector3d::UnitZ();  // forward
+  axes.col(1) = Eigen::Vector3d::UnitX();  // left
+  axes.col(2) = Eigen::Vector3d::UnitY();  // up
+  EXPECT_EQ(robot.pelvis_axes, axes);
+  EXPECT_EQ(robot.trunk_axes, Eigen::Matrix3d::Identity());  // the torso is upright
+  EXPECT_EQ(plain.pelvis_axes, Eigen::Matrix3d::Identity());
+  EXPECT_EQ(plain.turned, 0.0);
+  // Standing, the pelvis's forward axis points +x and its up axis up.
+  const mjModel* m = robot.m();
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  mj_forward(m, d.get());
+  const Eigen::Matrix3d R = robot.PelvisFrame(
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * robot.pelvis));
+  EXPECT_LT((R - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_LT((robot.default_stance - plain.default_stance).norm(), 1e-9);
+  EXPECT_NEAR(robot.standing_com_height, plain.standing_com_height, 1e-9);
+  EXPECT_NEAR(robot.leg_length, plain.leg_length, 1e-9);
 }
 
 TEST(Description, AFloorOfUnevenGroundIsAnError) {

@@ -1,5 +1,6 @@
 // The simulation harness: instability and time limits end a run, bad models are
 // refused at load, a caller's own loop gives the harness's results, resets.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -68,6 +69,62 @@ TEST(Simulation, BadNumbersInTheModelAreRefusedAtLoadOnOneLine) {
       ADD_FAILURE() << c.name << ": " << e.what();
     }
   }
+}
+
+TEST(Simulation, ARobotAuthoredInOtherAxesIsPushedAsTheSameRobot) {
+  // humanoid56 authored as dm_control's CMU humanoid is: its pelvis frame y
+  // up and z forward (90° about x), the robot facing -y in its keyframe. It
+  // is turned to face +x, and a push forward is a push to its front.
+  const Eigen::Quaterniond pelvis(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond content = pelvis.conjugate() * Eigen::Quaterniond(Eigen::AngleAxisd(
+                                                              -M_PI / 2, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond facing_y =
+      Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ())) *
+      content.conjugate();
+  auto quat = [](const Eigen::Quaterniond& q) {
+    return fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}", q.w(), q.x(), q.y(), q.z());
+  };
+  const std::string robot = EditedRobot("other_axes", [&](std::string xml) {
+    auto replace = [&](const std::string& from, const std::string& to) {
+      const std::size_t at = xml.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) xml.replace(at, from.size(), to);
+    };
+    replace("<body name=\"pelvis\" pos=\"0 0 0.9\">",
+            "<body name=\"pelvis\" pos=\"0 0 0.9\" quat=\"" + quat(pelvis) + "\">");
+    replace("<freejoint name=\"root\"/>",
+            "<freejoint name=\"root\"/><frame quat=\"" + quat(content) + "\">");
+    replace("    </body>\n  </worldbody>", "    </frame></body>\n  </worldbody>");
+    replace("0 0 0.85443149 1 0 0 0", "0 0 0.85443149 " + quat(facing_y));
+    return xml;
+  });
+  const RobotModel turned = LoadRobot(robot);
+  EXPECT_NEAR(turned.turned, M_PI / 2, 1e-9);
+  // Within postural balance (40 N for 0.5 s, no step), the same motion.
+  {
+    Scenario a = test::PushScenario(40, 0.5, 0, true, 3.0), b = a;
+    a.robot = robot;
+    Simulation sa(a), sb(b);
+    double apart = 0.0;
+    while (sa.d()->time < a.sim_time - 1e-9) {
+      sa.Step();
+      sb.Step();
+      apart = std::max(apart, (sa.state().com - sb.state().com).norm());
+    }
+    EXPECT_LT(apart, 1e-6);
+    EXPECT_TRUE(sa.Summary().recovered);
+    EXPECT_TRUE(sa.Summary().steps.empty());
+  }
+  // Beyond it (150 N), steps forward. (Its steps are not compared with
+  // humanoid56's: the rounding of the frames' quaternions alone moves them.)
+  Scenario a = test::PushScenario(150, 0.5, 0, true, 5.0);
+  a.robot = robot;
+  const RunSummary r = Simulation(a).Run();
+  EXPECT_TRUE(r.recovered);
+  ASSERT_FALSE(r.steps.empty());
+  const StepRecord& first = r.steps.front();
+  EXPECT_GT(first.land_pos.x() - first.lift_pos.x(), 0.2);
+  EXPECT_LT(std::abs(first.land_pos.y() - first.lift_pos.y()), 0.1);
 }
 
 TEST(Simulation, MujocoLoadErrorsAreOneLine) {

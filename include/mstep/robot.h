@@ -103,6 +103,21 @@ struct RobotModel {
   // The pelvis frame's axis that points up in the standing pose (its z when
   // the pelvis frame stands upright).
   Eigen::Vector3d pelvis_up = Eigen::Vector3d::UnitZ();
+  // The pelvis's and the trunk's frame axes that point the robot's forward,
+  // left and up, as columns: the identity for frames x forward, z up, as
+  // Menagerie's; dm_control's CMU humanoid's stand y up, z forward.
+  Eigen::Matrix3d pelvis_axes = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d trunk_axes = Eigen::Matrix3d::Identity();
+  // How far the reference pose was turned about the vertical to face +x
+  // (rad; 0 for a robot that faces +x in it).
+  double turned = 0.0;
+  // The pelvis's and the trunk's rotations, world from the robot's axes
+  // (forward, left, up).
+  Eigen::Matrix3d PelvisFrame(const Eigen::Matrix3d& R) const { return InAxes(R, pelvis_axes); }
+  Eigen::Matrix3d TrunkFrame(const Eigen::Matrix3d& R) const { return InAxes(R, trunk_axes); }
+  static Eigen::Matrix3d InAxes(const Eigen::Matrix3d& R, const Eigen::Matrix3d& axes) {
+    return axes == Eigen::Matrix3d::Identity() ? R : Eigen::Matrix3d(R * axes);
+  }
   std::vector<int> actuator_dof;      // nu: the dof each motor drives
   std::vector<double> actuator_gear;  // nu
   Eigen::VectorXd torque_limit;       // nv; 0 for the free root
@@ -181,8 +196,11 @@ std::string PlaygroundDir();
 // facing forward, side by side as in start, the knees bent by knee_bend
 // (rad), the CoM over the middle of the soles. Gauss-Newton on the legs'
 // joints, within their ranges. Throws Error if the legs cannot reach it.
+// Where the soles cannot stand flat as far apart as in start (legs spread
+// in the model's pose, ankles that do not roll), they stand as far apart as
+// the hip joints, and *how says so.
 Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
-                                    const Eigen::VectorXd& start);
+                                    const Eigen::VectorXd& start, std::string* how = nullptr);
 
 // Per-foot kinematics at the sole centre.
 struct FootState {

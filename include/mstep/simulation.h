@@ -125,6 +125,7 @@ class Simulation {
   bool RunOver() const;
   // The run cannot go on: fallen, or the simulation went unstable.
   bool unstable() const { return unstable_; }
+  Eigen::Matrix3d TrunkFrame() const;  // world from the trunk's axes (forward, left, up)
   // Trunk pitch (forward +) from the vertical, and roll (leftward +) out of
   // the sagittal plane (rad).
   Eigen::Vector2d TrunkTilt() const;
