@@ -452,6 +452,10 @@ NB_MODULE(_core, m) {
       .def_prop_ro("equality_constraints",
                    [](const RobotModel& r) { return r.equality_constraints; })
       .def_prop_ro("floor_added", [](const RobotModel& r) { return r.floor_added; })
+      .def_prop_ro("pelvis_axes",
+                   [](const RobotModel& r) { return Eigen::Matrix3d(r.pelvis_axes); })
+      .def_prop_ro("trunk_axes", [](const RobotModel& r) { return Eigen::Matrix3d(r.trunk_axes); })
+      .def_prop_ro("turned", [](const RobotModel& r) { return r.turned; })
       .def(
           "sole_reach",
           [](const RobotModel& r, int samples, int climbs, int iterations, std::uint64_t seed) {

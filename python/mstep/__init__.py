@@ -278,6 +278,23 @@ class Robot:
         return self._core.hip_width
 
     @property
+    def pelvis_axes(self) -> np.ndarray:
+        """The pelvis frame's axes that point the robot's forward, left and up, as columns
+        (3 x 3): the identity for a frame x forward, z up."""
+        return np.array(self._core.pelvis_axes)
+
+    @property
+    def trunk_axes(self) -> np.ndarray:
+        """The trunk frame's axes that point forward, left and up, as ``pelvis_axes``."""
+        return np.array(self._core.trunk_axes)
+
+    @property
+    def turned(self) -> float:
+        """How far the reference pose was turned about the vertical to face +x (rad): 0 for
+        a robot that faces +x in it."""
+        return self._core.turned
+
+    @property
     def default_stance(self) -> np.ndarray:
         """The left sole's centre minus the right's, standing, on the floor (m)."""
         return np.array(self._core.default_stance)

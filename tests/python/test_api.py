@@ -518,6 +518,36 @@ def test_a_robot_whose_feet_are_tilted_in_its_model_stands_from_its_feet_alone(t
     assert result.summary.recovered and not result.summary.fell
 
 
+def test_a_robot_authored_in_other_axes_is_turned_to_face_forward(tmp_path):
+    # humanoid56 authored as dm_control's CMU humanoid is: its pelvis frame y up, z forward,
+    # the robot facing -y in its keyframe. It is turned to face +x, and heading 0 pushes its
+    # front: it steps forward.
+    c = math.sqrt(0.5)
+    xml = (ROOT / "models" / "humanoid56.xml").read_text()
+    edits = [('<body name="pelvis" pos="0 0 0.9">',
+              f'<body name="pelvis" pos="0 0 0.9" quat="{c!r} {c!r} 0 0">'),
+             ('<freejoint name="root"/>', '<freejoint name="root"/><frame quat="0.5 -0.5 -0.5 -0.5">'),
+             ("    </body>\n  </worldbody>", "    </frame></body>\n  </worldbody>"),
+             ("0 0 0.85443149 1 0 0 0", f"0 0 0.85443149 {c!r} {c!r} 0 0")]
+    for old, new in edits:
+        assert old in xml
+        xml = xml.replace(old, new, 1)
+    (tmp_path / "robot.xml").write_text(xml)
+    description = tmp_path / "robot.yaml"
+    description.write_text((ROOT / "models" / "humanoid56.yaml").read_text().replace(
+        "humanoid56.xml", "robot.xml"))
+    robot = mstep.load_robot(description)
+    assert robot.turned == pytest.approx(math.pi / 2)
+    np.testing.assert_array_equal(robot.pelvis_axes, [[0, 1, 0], [0, 0, 1], [1, 0, 0]])
+    np.testing.assert_array_equal(menagerie_robot("humanoid56").pelvis_axes, np.eye(3))
+    assert "turned 90.0° about the vertical to face +x" in robot.check()
+    result = mstep.push(150, 0.5, 0, sim_time=4.0, robot=description)
+    assert result.summary.recovered
+    first = result.summary.steps[0]
+    assert first.land_pos[0] - first.lift_pos[0] > 0.2
+    assert abs(first.land_pos[1] - first.lift_pos[1]) < 0.1
+
+
 def test_a_robots_check_is_what_mstep_check_prints():
     for name in ("humanoid56", "robotis_op3"):
         robot = menagerie_robot(name)
