@@ -90,6 +90,11 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     out += fmt::format("pelvis frame: {}\n", axes(robot.pelvis_axes));
   if (robot.trunk_axes != Eigen::Matrix3d::Identity())
     out += fmt::format("trunk frame: {}\n", axes(robot.trunk_axes));
+  if (robot.stood_up != 0.0)
+    out += fmt::format(
+        "stood up: it lies in the model's pose, turned {:.1f}° about the pelvis to bring its "
+        "frame's axis nearest the line from its feet to its pelvis vertical\n",
+        robot.stood_up * 180.0 / M_PI);
   if (robot.turned != 0.0)
     out += fmt::format(
         "turned {:.1f}° about the vertical to face +x (forward, from its feet, as pushes' headings "

@@ -616,23 +616,26 @@ Eigen::Matrix3d Heading(const mjData* d, int pelvis, const Eigen::Vector3d& forw
 // world's `forward` (horizontal) and up, and up × forward: the identity for
 // a frame x forward, z up. One of its own axes each, so that a frame within
 // 45° of x forward, z up gives the identity exactly.
-Eigen::Matrix3d BodyAxes(const Eigen::Matrix3d& R, const Eigen::Vector3d& forward) {
-  auto nearest = [&](const Eigen::Vector3d& w) {
-    Eigen::Vector3d best = Eigen::Vector3d::Zero();
-    double best_dot = -2.0;
-    for (int k = 0; k < 3; ++k)
-      for (double sign : {1.0, -1.0}) {
-        const double dot = sign * R.col(k).dot(w);
-        if (dot > best_dot + 1e-12) {
-          best_dot = dot;
-          best = sign * Eigen::Vector3d::Unit(k);
-        }
+// The axis of a body frame R (±x, ±y or ±z, in the body frame) nearest the
+// world direction w.
+Eigen::Vector3d NearestAxis(const Eigen::Matrix3d& R, const Eigen::Vector3d& w) {
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_dot = -2.0;
+  for (int k = 0; k < 3; ++k)
+    for (double sign : {1.0, -1.0}) {
+      const double dot = sign * R.col(k).dot(w);
+      if (dot > best_dot + 1e-12) {
+        best_dot = dot;
+        best = sign * Eigen::Vector3d::Unit(k);
       }
-    return best;
-  };
+    }
+  return best;
+}
+
+Eigen::Matrix3d BodyAxes(const Eigen::Matrix3d& R, const Eigen::Vector3d& forward) {
   Eigen::Matrix3d axes;
-  axes.col(0) = nearest(forward);
-  axes.col(2) = nearest(Eigen::Vector3d::UnitZ());
+  axes.col(0) = NearestAxis(R, forward);
+  axes.col(2) = NearestAxis(R, Eigen::Vector3d::UnitZ());
   if (std::abs(axes.col(0).dot(axes.col(2))) > 0.5) return Eigen::Matrix3d::Identity();
   axes.col(1) = axes.col(2).cross(axes.col(0));
   return axes;
@@ -1271,10 +1274,36 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   // axes of its frame nearest them. A robot that faces elsewhere than +x in
   // that pose (dm_control's CMU humanoid faces -y in qpos0, its frames y up)
   // is turned about the vertical through its pelvis to face +x, as pushes'
-  // headings take it.
+  // headings take it. One lying in the model's own pose (the CMU humanoid
+  // of dm_control's walkers, authored y up with a root unturned) is first
+  // stood up: turned about the pelvis so that the pelvis frame's axis
+  // nearest the line from its feet to its pelvis is vertical.
   const int feet_bodies[2] = {mj_name2id(m, mjOBJ_BODY, desc.feet.left.body.c_str()),
                               mj_name2id(m, mjOBJ_BODY, desc.feet.right.body.c_str())};
   if (feet_bodies[0] > 0 && feet_bodies[1] > 0 && feet_bodies[0] != feet_bodies[1]) {
+    const int q = m->jnt_qposadr[m->body_jntadr[robot.pelvis]];
+    auto turn_root = [&](const Eigen::Quaterniond& turn) {
+      const Eigen::Quaterniond root =
+          turn * Eigen::Quaterniond(pose[q + 3], pose[q + 4], pose[q + 5], pose[q + 6]);
+      pose.segment<4>(q + 3) << root.w(), root.x(), root.y(), root.z();
+      set_ref();
+    };
+    const Eigen::Vector3d feet_to_pelvis =
+        BodyPosition(ref.get(), robot.pelvis) -
+        0.5 * (BodyPosition(ref.get(), feet_bodies[0]) + BodyPosition(ref.get(), feet_bodies[1]));
+    if (feet_to_pelvis.norm() > 1e-6 && feet_to_pelvis.normalized().z() < std::cos(M_PI / 4)) {
+      if (given.size() > 0)
+        throw Error(file + ": " +
+                    (desc.default_pose_key.empty() ? "stand_pose" : "default_pose_key") + ": " +
+                    robot.default_pose_source +
+                    " is not a standing pose: the pelvis is not above the feet");
+      const Eigen::Matrix3d R = BodyRotation(ref.get(), robot.pelvis);
+      const Eigen::Vector3d up = R * NearestAxis(R, feet_to_pelvis.normalized());
+      const Eigen::Quaterniond stand =
+          Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ());
+      turn_root(stand);
+      robot.stood_up = Eigen::AngleAxisd(stand).angle();
+    }
     const Eigen::Vector3d lateral =
         BodyPosition(ref.get(), feet_bodies[0]) - BodyPosition(ref.get(), feet_bodies[1]);
     const Eigen::Vector3d forward(lateral.y(), -lateral.x(), 0.0);  // lateral × z
@@ -1283,12 +1312,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
       const Eigen::Vector3d x = BodyRotation(ref.get(), robot.pelvis) * robot.pelvis_axes.col(0);
       const double yaw = std::atan2(x.y(), x.x());
       if (std::abs(yaw) > kTurnTolerance) {
-        const int q = m->jnt_qposadr[m->body_jntadr[robot.pelvis]];
-        const Eigen::Quaterniond turn(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()));
-        const Eigen::Quaterniond root =
-            turn * Eigen::Quaterniond(pose[q + 3], pose[q + 4], pose[q + 5], pose[q + 6]);
-        pose.segment<4>(q + 3) << root.w(), root.x(), root.y(), root.z();
-        set_ref();
+        turn_root(Eigen::Quaterniond(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ())));
         robot.turned = -yaw;
       }
       robot.trunk_axes = BodyAxes(BodyRotation(ref.get(), robot.trunk), Eigen::Vector3d::UnitX());

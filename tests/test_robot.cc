@@ -1000,6 +1000,47 @@ TEST(StandingPose, ARobotInOtherAxesFacingElsewhereIsTurnedToFaceForward) {
   EXPECT_NEAR(robot.leg_length, plain.leg_length, 1e-9);
 }
 
+TEST(StandingPose, ARobotLyingInTheModelsPoseIsStoodUp) {
+  // The biped authored y up in a root frame left unturned (as dm_control's
+  // walkers' CMU humanoid): it lies in qpos0, its head toward +y.
+  // It is stood up about the pelvis, the pelvis frame's +y vertical, and
+  // then stands as the biped authored z up.
+  Biped lying{kBoxFoot};
+  lying.content_quat = fmt::format("{:.17g} {:.17g} 0 0", std::cos(-M_PI / 4), std::sin(-M_PI / 4));
+  const std::string path = WriteBiped("lying", lying);
+  const RobotModel robot = LoadRobot(path), plain = LoadRobot(WriteBiped("standing", {kBoxFoot}));
+  EXPECT_NEAR(robot.stood_up, M_PI / 2, 1e-9);
+  EXPECT_EQ(robot.turned, 0.0);
+  EXPECT_EQ(plain.stood_up, 0.0);
+  Eigen::Matrix3d axes;
+  axes.col(0) = Eigen::Vector3d::UnitX();   // forward
+  axes.col(1) = -Eigen::Vector3d::UnitZ();  // left
+  axes.col(2) = Eigen::Vector3d::UnitY();   // up
+  EXPECT_EQ(robot.pelvis_axes, axes);
+  const mjModel* m = robot.m();
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  mj_forward(m, d.get());
+  const Eigen::Matrix3d R = robot.PelvisFrame(
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * robot.pelvis));
+  EXPECT_LT((R - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_LT((robot.default_stance - plain.default_stance).norm(), 1e-9);
+  EXPECT_NEAR(robot.standing_com_height, plain.standing_com_height, 1e-9);
+  for (const WorldSole& s : SolesStanding(robot)) EXPECT_TRUE(s.contact);
+  // A standing pose given lying is an error, not stood up.
+  const std::string given = std::filesystem::path(path).parent_path() / "lying_pose.yaml";
+  std::string qpos = "[0, 0, 1, 1, 0, 0, 0";
+  for (int i = 7; i < m->nq; ++i) qpos += ", 0";
+  std::ofstream(given) << "robot: biped.yaml\nknee_bend: 0.3\nqpos: " << qpos << "]\n";
+  const std::string with_pose =
+      WriteBiped("lying_given", lying, "{body: foot_%s}", "stand_pose: " + given + "\n");
+  const std::string error = LoadError(with_pose);
+  EXPECT_NE(error.find(with_pose + ": stand_pose: "), std::string::npos) << error;
+  EXPECT_NE(error.find("is not a standing pose: the pelvis is not above the feet"),
+            std::string::npos)
+      << error;
+}
+
 TEST(Description, AFloorOfUnevenGroundIsAnError) {
   // A height field for a floor (Playground's rough-terrain scenes): the
   // controller balances on flat ground, and a plane added under the bumps

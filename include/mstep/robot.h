@@ -111,6 +111,9 @@ struct RobotModel {
   // How far the reference pose was turned about the vertical to face +x
   // (rad; 0 for a robot that faces +x in it).
   double turned = 0.0;
+  // How far a robot lying in the model's pose was turned to stand it up
+  // (rad; 0 for one standing in it).
+  double stood_up = 0.0;
   // The pelvis's and the trunk's rotations, world from the robot's axes
   // (forward, left, up).
   Eigen::Matrix3d PelvisFrame(const Eigen::Matrix3d& R) const { return InAxes(R, pelvis_axes); }
