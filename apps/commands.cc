@@ -68,8 +68,14 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     return n ? std::string(n) : "#" + std::to_string(m->dof_jntid[dof]);
   };
   std::string out;
-  out += fmt::format("robot: {}\nmjcf: {}{}\n", robot.description_path, robot.mjcf_path,
-                     robot.floor_added ? " (it has no floor: mstep adds one)" : "");
+  out += fmt::format(
+      "robot: {}\nmjcf: {}{}\n", robot.description_path, robot.mjcf_path,
+      robot.floor_added ? " (it has no floor: mstep adds one)"
+      : robot.floor_moved != 0.0
+          ? fmt::format(" (its floor is at z = {:.3f} m: mstep moves the world {:.3f} m "
+                        "up, to bring it to z = 0)",
+                        -robot.floor_moved, robot.floor_moved)
+          : "");
   out += fmt::format("mass: {:.2f} kg\nheight: {:.3f} m (top of its highest geom, standing)\n",
                      robot.mass, top);
   out += fmt::format("standing CoM height: {:.3f} m\nnq: {}  nv: {}  nu: {}\n",

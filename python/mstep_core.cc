@@ -456,6 +456,8 @@ NB_MODULE(_core, m) {
                    [](const RobotModel& r) { return Eigen::Matrix3d(r.pelvis_axes); })
       .def_prop_ro("trunk_axes", [](const RobotModel& r) { return Eigen::Matrix3d(r.trunk_axes); })
       .def_prop_ro("turned", [](const RobotModel& r) { return r.turned; })
+      .def_prop_ro("stood_up", [](const RobotModel& r) { return r.stood_up; })
+      .def_prop_ro("floor_moved", [](const RobotModel& r) { return r.floor_moved; })
       .def(
           "sole_reach",
           [](const RobotModel& r, int samples, int climbs, int iterations, std::uint64_t seed) {

@@ -229,6 +229,7 @@ std::vector<std::string> RobotEqualities(const mjModel* m, int pelvis) {
 struct SpecChanges {
   std::vector<std::string> converted_actuators;
   bool floor_added = false;
+  double floor_moved = 0.0;  // how far the world was moved up to bring its floor to z = 0 (m)
 };
 
 bool Limited(mjtLimited limited, const double range[2]) {
@@ -246,6 +247,67 @@ const char* ActuatorKind(const mjsActuator* a) {
     default:
       return "servo";
   }
+}
+
+// A floor off z = 0 (robosuite's GR1 lays its plane at z = -0.97 m): the
+// world moves, everything in it, so that its floor is at z = 0, where the
+// controller takes the ground to be. The floor is the world's plane that
+// faces up (within 45°; steeper planes are walls); one tilted from level is
+// an error. Floors at several heights, or in a <frame>, stay as they are.
+void MoveFloorToZero(mjSpec* spec, const std::string& mjcf_path, SpecChanges* changes) {
+  mjsBody* world = mjs_findBody(spec, "world");
+  double height = 0.0;
+  bool found = false;
+  for (mjsElement* g = mjs_firstChild(world, mjOBJ_GEOM, 0); g; g = mjs_nextChild(world, g, 0)) {
+    const mjsGeom* geom = mjs_asGeom(g);
+    if (geom->type != mjGEOM_PLANE) continue;
+    if (mjs_getFrame(g)) return;
+    double q[4] = {geom->quat[0], geom->quat[1], geom->quat[2], geom->quat[3]};
+    if (geom->alt.type != mjORIENTATION_QUAT) {
+      const char sequence[4] = {spec->compiler.eulerseq[0], spec->compiler.eulerseq[1],
+                                spec->compiler.eulerseq[2], '\0'};
+      if (mjs_resolveOrientation(q, spec->compiler.degree, sequence, &geom->alt)) return;
+    }
+    mju_normalize4(q);
+    double R[9];
+    mju_quat2Mat(R, q);
+    if (R[8] < std::cos(M_PI / 4)) continue;  // a wall
+    if (R[8] < 1.0 - 1e-9) {
+      const std::string name = mjs_getString(mjs_getName(g));
+      throw Error(mjcf_path + fmt::format(": the floor (geom '{}') is tilted {:.2f}° from level: "
+                                          "expected a level plane, the flat ground mstep "
+                                          "balances on",
+                                          name.empty() ? "unnamed" : name,
+                                          std::acos(std::min(R[8], 1.0)) * 180.0 / M_PI));
+    }
+    if (found && geom->pos[2] != height) return;
+    height = geom->pos[2];
+    found = true;
+  }
+  if (!found || height == 0.0) return;
+  // The free joints' qpos in the keyframes, by their addresses in the model.
+  std::vector<int> free_z;
+  if (MjModelPtr m{mj_compile(spec, nullptr)}) {
+    for (int j = 0; j < m->njnt; ++j)
+      if (m->jnt_type[j] == mjJNT_FREE) free_z.push_back(m->jnt_qposadr[j] + 2);
+    for (mjsElement* k = mjs_firstElement(spec, mjOBJ_KEY); k; k = mjs_nextElement(spec, k)) {
+      std::vector<double>& qpos = *mjs_asKey(k)->qpos;
+      if (static_cast<int>(qpos.size()) != m->nq) continue;
+      for (int adr : free_z) qpos[adr] -= height;
+    }
+  }
+  for (mjtObj type : {mjOBJ_BODY, mjOBJ_GEOM, mjOBJ_SITE, mjOBJ_CAMERA, mjOBJ_LIGHT, mjOBJ_FRAME})
+    for (mjsElement* e = mjs_firstChild(world, type, 0); e; e = mjs_nextChild(world, e, 0)) {
+      if (type != mjOBJ_FRAME && mjs_getFrame(e)) continue;  // it moves with its frame
+      double* pos = type == mjOBJ_BODY     ? mjs_asBody(e)->pos
+                    : type == mjOBJ_GEOM   ? mjs_asGeom(e)->pos
+                    : type == mjOBJ_SITE   ? mjs_asSite(e)->pos
+                    : type == mjOBJ_CAMERA ? mjs_asCamera(e)->pos
+                    : type == mjOBJ_LIGHT  ? mjs_asLight(e)->pos
+                                           : mjs_asFrame(e)->pos;
+      pos[2] -= height;
+    }
+  changes->floor_moved = -height;
 }
 
 // The robot's MJCF as mstep runs it: position and velocity servos (a fixed
@@ -279,6 +341,8 @@ void PrepareSpec(mjSpec* spec, const RobotDescription& desc, const std::string& 
     g->size[0] = g->size[1] = 0;
     g->size[2] = 0.05;
     changes->floor_added = true;
+  } else {
+    MoveFloorToZero(spec, mjcf_path, changes);
   }
   for (mjsElement* e = mjs_firstElement(spec, mjOBJ_ACTUATOR); e; e = mjs_nextElement(spec, e)) {
     mjsActuator* a = mjs_asActuator(e);
@@ -1241,6 +1305,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   robot.model = std::move(model);
   robot.converted_actuators = changes.converted_actuators;
   robot.floor_added = changes.floor_added;
+  robot.floor_moved = changes.floor_moved;
   robot.knee_bend = desc.knee_bend;
   const mjModel* m = robot.model.get();
   CheckModelNumbers(m, robot.mjcf_path);

@@ -1065,6 +1065,43 @@ TEST(Description, AFloorOfUnevenGroundIsAnError) {
   EXPECT_FALSE(LoadRobot(path).floor_added);
 }
 
+TEST(Description, AFloorOffZeroMovesTheWorldToBringItToZero) {
+  // robosuite's GR1 lays its floor plane at z = -0.97 m. The world moves up,
+  // everything in it (here a box on the floor, and the keyframe's root), and
+  // the robot stands on the floor as on one at z = 0.
+  const RobotModel plain = LoadRobot(WriteBiped("floor_at_zero", {kBoxFoot}));
+  const std::string path =
+      WriteBiped("floor_below", {kBoxFoot}, "{body: foot_%s}", "default_pose_key: stand\n");
+  std::string xml = BipedXml({kBoxFoot});
+  const std::string plane = "<geom name='floor' type='plane' size='0 0 0.05'/>";
+  xml.replace(xml.find(plane), plane.size(),
+              "<geom name='floor' type='plane' pos='0 0 -0.5' size='0 0 0.05'/>"
+              "<geom name='block' type='box' pos='1 0 -0.4' size='0.1 0.1 0.1'/>");
+  std::string qpos;
+  for (int i = 0; i < plain.m()->nq; ++i)
+    qpos += fmt::format("{:.17g} ", plain.default_qpos[i] - (i == 2 ? 0.5 : 0.0));
+  xml.replace(xml.find("</mujoco>"), 9,
+              "<keyframe><key name='stand' qpos='" + qpos + "'/></keyframe></mujoco>");
+  std::ofstream(std::filesystem::path(path).parent_path() / "biped.xml") << xml;
+  const RobotModel robot = LoadRobot(path);
+  EXPECT_DOUBLE_EQ(robot.floor_moved, 0.5);
+  const mjModel* m = robot.m();
+  EXPECT_DOUBLE_EQ(m->geom_pos[3 * mj_name2id(m, mjOBJ_GEOM, "floor") + 2], 0.0);
+  EXPECT_NEAR(m->geom_pos[3 * mj_name2id(m, mjOBJ_GEOM, "block") + 2], 0.1, 1e-12);
+  EXPECT_NEAR(robot.default_qpos[2], plain.default_qpos[2], 1e-12);
+  for (const WorldSole& s : SolesStanding(robot)) {
+    EXPECT_NEAR(s.center.z(), -0.0005, 1e-9);
+    EXPECT_TRUE(s.contact);
+  }
+  // A floor tilted from level is an error naming it.
+  xml.replace(xml.find("pos='0 0 -0.5'"), 14, "pos='0 0 -0.5' euler='0.1 0 0'");
+  std::ofstream(std::filesystem::path(path).parent_path() / "biped.xml") << xml;
+  const std::string what = LoadError(path);
+  EXPECT_NE(what.find("floor_below/biped.xml: the floor (geom 'floor') is tilted 5.73° from level"),
+            std::string::npos)
+      << what;
+}
+
 TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
   // Position servos limited by forcerange or by their joint's actuatorfrcrange,
   // a velocity servo, a motor; the waist left without an actuator.

@@ -114,6 +114,9 @@ struct RobotModel {
   // How far a robot lying in the model's pose was turned to stand it up
   // (rad; 0 for one standing in it).
   double stood_up = 0.0;
+  // How far the world was moved up to bring its floor to z = 0 (m; 0 for a
+  // floor at z = 0).
+  double floor_moved = 0.0;
   // The pelvis's and the trunk's rotations, world from the robot's axes
   // (forward, left, up).
   Eigen::Matrix3d PelvisFrame(const Eigen::Matrix3d& R) const { return InAxes(R, pelvis_axes); }

@@ -295,6 +295,17 @@ class Robot:
         return self._core.turned
 
     @property
+    def stood_up(self) -> float:
+        """How far a robot lying in the model's pose was turned to stand it up (rad)."""
+        return self._core.stood_up
+
+    @property
+    def floor_moved(self) -> float:
+        """How far the world was moved up to bring its floor to z = 0 (m): the MJCF as mstep
+        runs it (``mjcf_xml``, ``make_model``) has it there."""
+        return self._core.floor_moved
+
+    @property
     def default_stance(self) -> np.ndarray:
         """The left sole's centre minus the right's, standing, on the floor (m)."""
         return np.array(self._core.default_stance)

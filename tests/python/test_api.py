@@ -548,6 +548,27 @@ def test_a_robot_authored_in_other_axes_is_turned_to_face_forward(tmp_path):
     assert abs(first.land_pos[1] - first.lift_pos[1]) < 0.1
 
 
+def test_a_floor_off_zero_moves_the_world_and_the_model_mstep_runs_has_it_at_zero(tmp_path):
+    # humanoid56 with its floor 0.5 m down and its keyframe with it: mstep moves the world up.
+    xml = (ROOT / "models" / "humanoid56.xml").read_text()
+    for old, new in [('<geom name="floor" type="plane"', '<geom name="floor" type="plane" pos="0 0 -0.5"'),
+                     ("0 0 0.85443149 1 0 0 0", "0 0 0.35443149 1 0 0 0")]:
+        assert old in xml
+        xml = xml.replace(old, new, 1)
+    (tmp_path / "robot.xml").write_text(xml)
+    description = tmp_path / "robot.yaml"
+    description.write_text((ROOT / "models" / "humanoid56.yaml").read_text().replace(
+        "humanoid56.xml", "robot.xml"))
+    robot = mstep.load_robot(description)
+    assert robot.floor_moved == pytest.approx(0.5)
+    assert menagerie_robot("humanoid56").floor_moved == 0.0
+    model = robot.make_model()
+    assert model.geom("floor").pos[2] == pytest.approx(0.0)
+    assert robot.default_qpos[2] == pytest.approx(0.85443149)
+    result = mstep.push(40, 0.5, 0, sim_time=3.0, robot=description)
+    assert result.summary.recovered
+
+
 def test_a_robots_check_is_what_mstep_check_prints():
     for name in ("humanoid56", "robotis_op3"):
         robot = menagerie_robot(name)
