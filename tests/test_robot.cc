@@ -959,6 +959,20 @@ TEST(StandingPose, LegsSpreadInTheModelsPoseWithoutAnkleRollStandAsTheHipsAre) {
   }
 }
 
+// Standing, the robot's pelvis faces +x, its up axis up, and it stands as
+// `plain` (the same robot authored x forward, z up) does.
+void ExpectStandsAs(const RobotModel& robot, const RobotModel& plain) {
+  const mjModel* m = robot.m();
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  mj_forward(m, d.get());
+  const Eigen::Matrix3d R = robot.PelvisFrame(
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * robot.pelvis));
+  EXPECT_LT((R - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_LT((robot.default_stance - plain.default_stance).norm(), 1e-9);
+  EXPECT_NEAR(robot.standing_com_height, plain.standing_com_height, 1e-9);
+}
+
 TEST(StandingPose, ARobotInOtherAxesFacingElsewhereIsTurnedToFaceForward) {
   // The biped's pelvis frame turned as dm_control's CMU humanoid's (its y
   // up, z forward: 90° about x), what it carries turned back and then a
@@ -987,16 +1001,7 @@ TEST(StandingPose, ARobotInOtherAxesFacingElsewhereIsTurnedToFaceForward) {
   EXPECT_EQ(robot.trunk_axes, Eigen::Matrix3d::Identity());  // the torso is upright
   EXPECT_EQ(plain.pelvis_axes, Eigen::Matrix3d::Identity());
   EXPECT_EQ(plain.turned, 0.0);
-  // Standing, the pelvis's forward axis points +x and its up axis up.
-  const mjModel* m = robot.m();
-  MjDataPtr d(mj_makeData(m));
-  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
-  mj_forward(m, d.get());
-  const Eigen::Matrix3d R = robot.PelvisFrame(
-      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * robot.pelvis));
-  EXPECT_LT((R - Eigen::Matrix3d::Identity()).norm(), 1e-9);
-  EXPECT_LT((robot.default_stance - plain.default_stance).norm(), 1e-9);
-  EXPECT_NEAR(robot.standing_com_height, plain.standing_com_height, 1e-9);
+  ExpectStandsAs(robot, plain);
   EXPECT_NEAR(robot.leg_length, plain.leg_length, 1e-9);
 }
 
@@ -1017,16 +1022,9 @@ TEST(StandingPose, ARobotLyingInTheModelsPoseIsStoodUp) {
   axes.col(1) = -Eigen::Vector3d::UnitZ();  // left
   axes.col(2) = Eigen::Vector3d::UnitY();   // up
   EXPECT_EQ(robot.pelvis_axes, axes);
-  const mjModel* m = robot.m();
-  MjDataPtr d(mj_makeData(m));
-  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
-  mj_forward(m, d.get());
-  const Eigen::Matrix3d R = robot.PelvisFrame(
-      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * robot.pelvis));
-  EXPECT_LT((R - Eigen::Matrix3d::Identity()).norm(), 1e-9);
-  EXPECT_LT((robot.default_stance - plain.default_stance).norm(), 1e-9);
-  EXPECT_NEAR(robot.standing_com_height, plain.standing_com_height, 1e-9);
+  ExpectStandsAs(robot, plain);
   for (const WorldSole& s : SolesStanding(robot)) EXPECT_TRUE(s.contact);
+  const mjModel* m = robot.m();
   // A standing pose given lying is an error, not stood up.
   const std::string given = std::filesystem::path(path).parent_path() / "lying_pose.yaml";
   std::string qpos = "[0, 0, 1, 1, 0, 0, 0";

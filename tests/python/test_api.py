@@ -518,24 +518,30 @@ def test_a_robot_whose_feet_are_tilted_in_its_model_stands_from_its_feet_alone(t
     assert result.summary.recovered and not result.summary.fell
 
 
+def edited_humanoid56(folder: Path, edits: list[tuple[str, str]]) -> Path:
+    """humanoid56's MJCF with each (old, new) replaced once, and its description, in folder."""
+    xml = (ROOT / "models" / "humanoid56.xml").read_text()
+    for old, new in edits:
+        assert old in xml
+        xml = xml.replace(old, new, 1)
+    (folder / "robot.xml").write_text(xml)
+    description = folder / "robot.yaml"
+    description.write_text((ROOT / "models" / "humanoid56.yaml").read_text().replace(
+        "humanoid56.xml", "robot.xml"))
+    return description
+
+
 def test_a_robot_authored_in_other_axes_is_turned_to_face_forward(tmp_path):
     # humanoid56 authored as dm_control's CMU humanoid is: its pelvis frame y up, z forward,
     # the robot facing -y in its keyframe. It is turned to face +x, and heading 0 pushes its
     # front: it steps forward.
     c = math.sqrt(0.5)
-    xml = (ROOT / "models" / "humanoid56.xml").read_text()
     edits = [('<body name="pelvis" pos="0 0 0.9">',
               f'<body name="pelvis" pos="0 0 0.9" quat="{c!r} {c!r} 0 0">'),
              ('<freejoint name="root"/>', '<freejoint name="root"/><frame quat="0.5 -0.5 -0.5 -0.5">'),
              ("    </body>\n  </worldbody>", "    </frame></body>\n  </worldbody>"),
              ("0 0 0.85443149 1 0 0 0", f"0 0 0.85443149 {c!r} {c!r} 0 0")]
-    for old, new in edits:
-        assert old in xml
-        xml = xml.replace(old, new, 1)
-    (tmp_path / "robot.xml").write_text(xml)
-    description = tmp_path / "robot.yaml"
-    description.write_text((ROOT / "models" / "humanoid56.yaml").read_text().replace(
-        "humanoid56.xml", "robot.xml"))
+    description = edited_humanoid56(tmp_path, edits)
     robot = mstep.load_robot(description)
     assert robot.turned == pytest.approx(math.pi / 2)
     np.testing.assert_array_equal(robot.pelvis_axes, [[0, 1, 0], [0, 0, 1], [1, 0, 0]])
@@ -550,15 +556,9 @@ def test_a_robot_authored_in_other_axes_is_turned_to_face_forward(tmp_path):
 
 def test_a_floor_off_zero_moves_the_world_and_the_model_mstep_runs_has_it_at_zero(tmp_path):
     # humanoid56 with its floor 0.5 m down and its keyframe with it: mstep moves the world up.
-    xml = (ROOT / "models" / "humanoid56.xml").read_text()
-    for old, new in [('<geom name="floor" type="plane"', '<geom name="floor" type="plane" pos="0 0 -0.5"'),
-                     ("0 0 0.85443149 1 0 0 0", "0 0 0.35443149 1 0 0 0")]:
-        assert old in xml
-        xml = xml.replace(old, new, 1)
-    (tmp_path / "robot.xml").write_text(xml)
-    description = tmp_path / "robot.yaml"
-    description.write_text((ROOT / "models" / "humanoid56.yaml").read_text().replace(
-        "humanoid56.xml", "robot.xml"))
+    description = edited_humanoid56(tmp_path, [
+        ('<geom name="floor" type="plane"', '<geom name="floor" type="plane" pos="0 0 -0.5"'),
+        ("0 0 0.85443149 1 0 0 0", "0 0 0.35443149 1 0 0 0")])
     robot = mstep.load_robot(description)
     assert robot.floor_moved == pytest.approx(0.5)
     assert menagerie_robot("humanoid56").floor_moved == 0.0
