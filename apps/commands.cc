@@ -167,8 +167,12 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     lo = std::min(lo, robot.torque_limit[j]);
     hi = std::max(hi, robot.torque_limit[j]);
   }
-  out += fmt::format("actuators: {} motors, one per actuated dof; torque limits {:g} to {:g} N m\n",
-                     m->nu, lo, hi);
+  out += fmt::format(
+      "actuators: {} motors, one per actuated dof; torque limits {:g} to {:g} N m{}\n", m->nu, lo,
+      hi,
+      robot.torque_capped > 0
+          ? fmt::format(" ({} lowered to the description's max_torque)", robot.torque_capped)
+          : "");
   // How fast the legs can move: a motor at its limit turns its joint no
   // faster than the speed at which the joint's damping takes all its torque.
   // The robots that recover twice standing by stepping swing their hips and

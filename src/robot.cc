@@ -99,6 +99,7 @@ struct RobotDescription {
   std::string stand_pose;  // a file of `mstep stand-pose --out`
   double knee_bend = 0.3;  // rad, for a standing pose found in code
   double timestep = 0;     // 0: the MJCF's
+  double max_torque = 0;   // N m, every motor's limit at most this; 0: the MJCF's
   std::string pelvis;
   std::string trunk;
   FeetDescription feet;
@@ -132,6 +133,7 @@ void Serialize(A* a, RobotDescription* r) {
   a->Visit("stand_pose", &r->stand_pose);
   a->Visit("knee_bend", &r->knee_bend, Bound::kNonNegative);
   a->Visit("timestep", &r->timestep, Bound::kNonNegative);
+  a->Visit("max_torque", &r->max_torque, Bound::kNonNegative);
   a->Visit("pelvis", &r->pelvis);
   a->Visit("trunk", &r->trunk);
   a->Visit("feet", &r->feet);
@@ -230,6 +232,7 @@ struct SpecChanges {
   std::vector<std::string> converted_actuators;
   bool floor_added = false;
   double floor_moved = 0.0;  // how far the world was moved up to bring its floor to z = 0 (m)
+  int torque_capped = 0;     // motors whose limit the description's max_torque lowered
 };
 
 bool Limited(mjtLimited limited, const double range[2]) {
@@ -388,6 +391,21 @@ void PrepareSpec(mjSpec* spec, const RobotDescription& desc, const std::string& 
     changes->converted_actuators.push_back(
         fmt::format("{}: {} -> motor, ±{:g} N m", name, kind, limit));
   }
+  // The description's max_torque: a model's motors stronger than the robot's
+  // (robosuite's GR1 gives every joint ±20000 N m) limited to it.
+  if (desc.max_torque > 0)
+    for (mjsElement* e = mjs_firstElement(spec, mjOBJ_ACTUATOR); e; e = mjs_nextElement(spec, e)) {
+      mjsActuator* a = mjs_asActuator(e);
+      const double gear = std::abs(a->gear[0]);
+      if (a->type != mjACTUATOR_MOTOR || !(gear > 0)) continue;
+      const double cap = desc.max_torque / gear;
+      const bool limited = Limited(a->ctrllimited, a->ctrlrange);
+      if (limited && a->ctrlrange[0] >= -cap && a->ctrlrange[1] <= cap) continue;
+      a->ctrllimited = mjLIMITED_TRUE;
+      a->ctrlrange[0] = limited ? std::max(a->ctrlrange[0], -cap) : -cap;
+      a->ctrlrange[1] = limited ? std::min(a->ctrlrange[1], cap) : cap;
+      ++changes->torque_capped;
+    }
 }
 
 MjSpecPtr ParseMjcf(const std::string& path) {
@@ -1306,6 +1324,7 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   robot.converted_actuators = changes.converted_actuators;
   robot.floor_added = changes.floor_added;
   robot.floor_moved = changes.floor_moved;
+  robot.torque_capped = changes.torque_capped;
   robot.knee_bend = desc.knee_bend;
   const mjModel* m = robot.model.get();
   CheckModelNumbers(m, robot.mjcf_path);

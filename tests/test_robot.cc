@@ -1100,6 +1100,27 @@ TEST(Description, AFloorOffZeroMovesTheWorldToBringItToZero) {
       << what;
 }
 
+TEST(Actuators, MaxTorqueLowersTheMotorsStrongerThanIt) {
+  // The biped's leg motors give ±200 N m, its waist ±100 N m; max_torque 150
+  // lowers the legs' and leaves the waist's, in the model mstep runs.
+  const RobotModel robot =
+      LoadRobot(WriteBiped("max_torque", {kBoxFoot}, "{body: foot_%s}", "max_torque: 150\n"));
+  const mjModel* m = robot.m();
+  int legs = 0;
+  for (int a = 0; a < m->nu; ++a) {
+    const bool waist = std::string(mj_id2name(m, mjOBJ_ACTUATOR, a)) == "waist";
+    EXPECT_DOUBLE_EQ(m->actuator_ctrlrange[2 * a + 1], waist ? 100.0 : 150.0);
+    EXPECT_DOUBLE_EQ(m->actuator_ctrlrange[2 * a], waist ? -100.0 : -150.0);
+    EXPECT_DOUBLE_EQ(robot.torque_limit[robot.actuator_dof[a]], waist ? 100.0 : 150.0);
+    legs += !waist;
+  }
+  EXPECT_EQ(robot.torque_capped, legs);
+  EXPECT_EQ(LoadRobot(WriteBiped("no_max_torque", {kBoxFoot})).torque_capped, 0);
+  const std::string bad =
+      WriteBiped("bad_max_torque", {kBoxFoot}, "{body: foot_%s}", "max_torque: -1\n");
+  EXPECT_NE(LoadError(bad).find(bad + ": max_torque"), std::string::npos) << LoadError(bad);
+}
+
 TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
   // Position servos limited by forcerange or by their joint's actuatorfrcrange,
   // a velocity servo, a motor; the waist left without an actuator.
