@@ -729,15 +729,31 @@ void SetCorners(FootModel* f) {
   for (int c = 0; c < 4; ++c) f->corners[c] = f->sole_center + f->sole_rotation * offsets[c];
 }
 
-// A plane a foot can rest on: its upward normal, tangent from below to three
-// of the foot's spheres (sphere geoms, capsules' ends, boxes' corners of
-// radius 0, in the pose of d) whose centres are not in a line, with none of
-// them below it, facing within 45° of `up`.
-struct RestingPlane {
-  Eigen::Vector3d up;
-};
-std::vector<RestingPlane> RestingPlanes(const mjModel* m, const mjData* d,
-                                        const std::vector<int>& geoms, const Eigen::Vector3d& up) {
+// Corner i (0 to 7) of a box at c, turned R, its centre and half sizes in
+// its own frame.
+Eigen::Vector3d BoxCorner(const Eigen::Vector3d& c, const Eigen::Matrix3d& R,
+                          const Eigen::Vector3d& center, const Eigen::Vector3d& half, int i) {
+  return c + R * (center + Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(), (i & 2 ? 1 : -1) * half.y(),
+                                           (i & 4 ? 1 : -1) * half.z()));
+}
+
+// The sole frame of a plane whose upward normal is `up`: z along it, x the
+// robot's forward (upright's x) in the plane.
+Eigen::Matrix3d SoleFrameFacing(const Eigen::Vector3d& up, const Eigen::Matrix3d& upright) {
+  Eigen::Matrix3d S;
+  S.col(2) = up.normalized();
+  S.col(0) = (upright.col(0) - upright.col(0).dot(S.col(2)) * S.col(2)).normalized();
+  S.col(1) = S.col(2).cross(S.col(0));
+  return S;
+}
+
+// The planes a foot can rest on, as their upward normals: tangent from below
+// to three of the foot's spheres (sphere geoms, capsules' ends, boxes'
+// corners of radius 0, in the pose of d) whose centres are not in a line,
+// with none of them below it, facing within 45° of `up`.
+std::vector<Eigen::Vector3d> RestingPlanes(const mjModel* m, const mjData* d,
+                                           const std::vector<int>& geoms,
+                                           const Eigen::Vector3d& up) {
   struct Ball {
     Eigen::Vector3d c;
     double r;
@@ -757,15 +773,14 @@ std::vector<RestingPlane> RestingPlanes(const mjModel* m, const mjData* d,
       case mjGEOM_BOX:
         for (int i = 0; i < 8; ++i)
           balls.push_back(
-              {c + R * Eigen::Vector3d((i & 1 ? 1 : -1) * size[0], (i & 2 ? 1 : -1) * size[1],
-                                       (i & 4 ? 1 : -1) * size[2]),
+              {BoxCorner(c, R, Eigen::Vector3d::Zero(), Eigen::Map<const Eigen::Vector3d>(size), i),
                0.0});
         break;
       default:
         break;
     }
   }
-  std::vector<RestingPlane> planes;
+  std::vector<Eigen::Vector3d> planes;
   const int n = static_cast<int>(balls.size());
   if (n > 64) return planes;  // a foot of that many parts is not searched
   for (int i = 0; i < n; ++i)
@@ -789,7 +804,7 @@ std::vector<RestingPlane> RestingPlanes(const mjModel* m, const mjData* d,
           const double h = u.dot(balls[i].c) - balls[i].r;
           bool below = false;
           for (const Ball& ball : balls) below = below || u.dot(ball.c) - ball.r < h - 1e-9;
-          if (!below) planes.push_back({u});
+          if (!below) planes.push_back(u);
         }
       }
   return planes;
@@ -907,10 +922,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
           [[fallthrough]];
         case mjGEOM_BOX:
           box_of(g, &box_center, &half);
-          for (int i = 0; i < 8; ++i)
-            pts.push_back(c + R * (box_center + Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(),
-                                                                (i & 2 ? 1 : -1) * half.y(),
-                                                                (i & 4 ? 1 : -1) * half.z())));
+          for (int i = 0; i < 8; ++i) pts.push_back(BoxCorner(c, R, box_center, half, i));
           break;
         default:
           continue;
@@ -979,7 +991,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   // level, only one edge of it is lowest. The sole then lies in the plane of
   // the largest box face that faces down (within 45°), and the standing pose
   // lays that face flat.
-  bool in_face = false;  // the sole lies in a plane the foot rests on, not in S as chosen above
+  bool in_plane = false;  // the sole lies in a plane the foot rests on, not in S as chosen above
   if (sole.degenerate()) {
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
@@ -1003,17 +1015,12 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       }
     }
     if (face_geom >= 0) {
-      // x: the robot's forward in that plane.
-      Eigen::Matrix3d S_face;
-      S_face.col(2) = up_face.normalized();
-      S_face.col(0) =
-          (upright.col(0) - upright.col(0).dot(S_face.col(2)) * S_face.col(2)).normalized();
-      S_face.col(1) = S_face.col(2).cross(S_face.col(0));
+      const Eigen::Matrix3d S_face = SoleFrameFacing(up_face, upright);
       const SoleInS face = sole_in(S_face);
       if (!face.degenerate()) {
         sole = face;
         S = S_face;
-        in_face = true;
+        in_plane = true;
         const double angle = std::acos(std::clamp(up_face.dot(upright.col(2)), -1.0, 1.0));
         how = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
                           label(face_geom), angle * 180.0 / M_PI);
@@ -1025,22 +1032,17 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   // foot rests on is tangent to three of its spheres (a sphere geom, a
   // capsule's end, a box's corner of radius 0) with none below it; of those
   // facing within 45° of down, the one of the largest sole.
-  if (sole.degenerate() && !in_face) {
-    const std::vector<RestingPlane> planes = RestingPlanes(m, d, foot_geoms, upright.col(2));
+  if (sole.degenerate() && !in_plane) {
     double best_area = 0.0;
-    for (const RestingPlane& plane : planes) {
-      Eigen::Matrix3d S_rest;
-      S_rest.col(2) = plane.up;
-      S_rest.col(0) =
-          (upright.col(0) - upright.col(0).dot(S_rest.col(2)) * S_rest.col(2)).normalized();
-      S_rest.col(1) = S_rest.col(2).cross(S_rest.col(0));
+    for (const Eigen::Vector3d& up : RestingPlanes(m, d, foot_geoms, upright.col(2))) {
+      const Eigen::Matrix3d S_rest = SoleFrameFacing(up, upright);
       const SoleInS rest = sole_in(S_rest);
       if (rest.degenerate() || rest.length() * rest.width() <= best_area + 1e-12) continue;
       best_area = rest.length() * rest.width();
       sole = rest;
       S = S_rest;
-      in_face = true;
-      const double angle = std::acos(std::clamp(plane.up.dot(upright.col(2)), -1.0, 1.0));
+      in_plane = true;
+      const double angle = std::acos(std::clamp(up.dot(upright.col(2)), -1.0, 1.0));
       how = fmt::format(", in the plane they rest on, tilted {:.1f}° in the model's pose",
                         angle * 180.0 / M_PI);
     }
@@ -1059,7 +1061,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   f->sole_rotation = R_foot.transpose() * S;
   f->sole_center = f->sole_rotation * center_s;
   // A foot frame aligned with the sole, up to rounding or as its frame, is.
-  if ((aligned || nearly_level) && !in_face) f->sole_rotation.setIdentity();
+  if ((aligned || nearly_level) && !in_plane) f->sole_rotation.setIdentity();
   std::string bodies;
   for (int b : f->bodies) bodies += (bodies.empty() ? "" : ", ") + Name(m, mjOBJ_BODY, b);
   f->sole_source = fmt::format("from the lowest points of {} geom{} of {}: {}{}", sole.used,
