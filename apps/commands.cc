@@ -125,6 +125,27 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     std::string roll;
     for (int dof : f.ankle_roll_dofs) roll += (roll.empty() ? "" : ", ") + dof_joint(dof);
     out += "  ankle roll: " + (roll.empty() ? std::string("none") : roll) + "\n";
+    if (!f.toe_dofs.empty()) {
+      std::string toes;
+      for (int dof : f.toe_dofs)
+        if (dof == f.toe_dofs[0] || m->dof_jntid[dof] != m->dof_jntid[dof - 1])
+          toes += (toes.empty() ? "" : ", ") + dof_joint(dof);
+      out += "  toes: " + toes + " (the foot body carries them: held at the standing pose)\n";
+      std::string unnamed;
+      for (int b = 1; b < m->nbody; ++b)
+        for (int p = m->body_parentid[b]; p > 0; p = m->body_parentid[p])
+          if (p == f.body) {
+            if (m->body_geomnum[b] > 0 &&
+                std::find(f.bodies.begin(), f.bodies.end(), b) == f.bodies.end())
+              unnamed += (unnamed.empty() ? "" : ", ") + body(b);
+            break;
+          }
+      if (!unnamed.empty())
+        out += fmt::format(
+            "warning: {} carried by {} on a joint but not among feet.{}.bodies: its contact with "
+            "the ground is not the foot's, and is taken for a fall\n",
+            unnamed, f.body_name, SideName(Side(side)));
+    }
   }
   if (robot.feet[0].ankle_roll_dofs.empty() || robot.feet[1].ankle_roll_dofs.empty())
     out +=
@@ -255,6 +276,24 @@ std::string CheckReport(const RobotModel& robot) {
       robot.standing_com_height, config.reference_com_height, timed.stepping.max_lift_time,
       timed.stepping.max_landing_time, timed.stepping.recovery_time, timed.tasks.swing_kp,
       timed.momentum.gamma_lp.x());
+  for (const FootModel& f : robot.feet)
+    for (std::size_t k = 0; k < f.toe_dofs.size(); ++k) {
+      const int dof = f.toe_dofs[k];
+      const ToeServo servo = ToeServoGains(robot, f, k, timed.tasks);
+      const std::string joint = mj_id2name(robot.m(), mjOBJ_JOINT, robot.m()->dof_jntid[dof]);
+      out +=
+          fmt::format("toe servo ({}): {} {:.4g} N m/rad, {:.3g} N m s/rad\n",
+                      fs::path(gains).filename().string(), joint, servo.stiffness, servo.damping);
+      if (servo.stiffness < servo.load_stiffness)
+        out += fmt::format(
+            "warning: {}'s inertia ({:.3g}, with its armature) keeps its servo stable at the "
+            "{:g} s time step only up to {:.4g} N m/rad, under the {:.4g} that holds the robot's "
+            "weight at its lever ({:.3f} m) within toe_give ({:g} rad): under load the toe bends, "
+            "and the sole is not the rigid one the plan takes (the armature of its motor, the "
+            "reflected inertia, raises it)\n",
+            joint, f.toe_inertia[k], robot.m()->opt.timestep, servo.stiffness, servo.load_stiffness,
+            f.toe_lever[k], timed.tasks.toe_give);
+    }
   return out;
 }
 

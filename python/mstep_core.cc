@@ -499,6 +499,14 @@ NB_MODULE(_core, m) {
             roll.push_back(name ? name : "#" + std::to_string(r.m()->dof_jntid[dof]));
           }
           d["ankle_roll_joints"] = roll;
+          std::vector<std::string> toes;
+          for (int dof : f.toe_dofs) {
+            const int j = r.m()->dof_jntid[dof];
+            const char* name = mj_id2name(r.m(), mjOBJ_JOINT, j);
+            const std::string joint = name ? name : "#" + std::to_string(j);
+            if (toes.empty() || toes.back() != joint) toes.push_back(joint);
+          }
+          d["toe_joints"] = toes;
           feet.append(d);
         }
         return feet;

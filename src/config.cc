@@ -56,6 +56,7 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("torque_limits", &c->torque_limits);
   a->Visit("joint_limit_time", &c->joint_limit_time, Bound::kNonNegative);
   a->Visit("friction_velocity", &c->friction_velocity, Bound::kNonNegative);
+  a->Visit("toe_give", &c->toe_give, Bound::kPositive);
   a->Visit("momentum_constraint", &c->momentum_constraint);
 }
 

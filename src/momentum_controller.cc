@@ -60,6 +60,23 @@ void BackSolve(const double* l, int n, int ld, double* b) {
 
 }  // namespace
 
+ToeServo ToeServoGains(const RobotModel& robot, const FootModel& foot, std::size_t k,
+                       const TaskConfig& tasks) {
+  const mjModel* m = robot.m();
+  const double g = mju_norm3(m->opt.gravity), dt = m->opt.timestep;
+  const double inertia = foot.toe_inertia[k];
+  ToeServo servo;
+  // The stiffness that turns the toe toe_give under the robot's weight at
+  // its lever (the sole beyond the joint): at most what its inertia keeps
+  // stable at the time step (ω dt = 0.5), critically damped on that inertia
+  // (2 ω dt = 1).
+  servo.load_stiffness = robot.mass * g * foot.toe_lever[k] / tasks.toe_give;
+  const double stable = 0.25 * inertia / (dt * dt);
+  servo.stiffness = std::min(servo.load_stiffness, stable);
+  servo.damping = 2.0 * std::sqrt(servo.stiffness * inertia);
+  return servo;
+}
+
 MomentumController::MomentumController(const RobotModel& robot, const ControllerConfig& config)
     : robot_(robot),
       config_(config),
@@ -88,6 +105,9 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
       B_(nv_, 19),
       Mqacc_(robot.m()->nv) {
   swing_cols_.reserve(nv_);
+  for (int side = 0; side < 2; ++side)
+    for (std::size_t k = 0; k < robot.feet[side].toe_dofs.size(); ++k)
+      toe_servo_[side].push_back(ToeServoGains(robot, robot.feet[side], k, config_.tasks));
   H2_.setZero();
   B_.setZero();
   S2_.setZero();
@@ -282,6 +302,13 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     dH_[j] += t.upper_body_weight;
     gH_[j] -= t.upper_body_weight * pd_[j];
   }
+  // Toes: the plan takes each sole as rigid; they hold the standing pose as
+  // the upper body does (and stage 3's servo holds them under load).
+  for (const FootModel& f : robot_.feet)
+    for (int j : f.toe_dofs) {
+      dH_[j] += t.upper_body_weight;
+      gH_[j] -= t.upper_body_weight * pd_[j];
+    }
 
   // Swing leg twist: with the swing foot's pose a task, the leg's swivel
   // about the vertical is redundant; left to the weak posture it drifts until
@@ -660,6 +687,17 @@ void MomentumController::GeneralisedForces(const mjData* d, const Eigen::VectorX
 // joints' friction if asked, motors clamped.
 bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
   GeneralisedForces(d, out->qacc, &out->tau);
+  // Toes: the plan carries the ground's force on the whole sole through
+  // the foot body, so nothing above holds a toe against the part of it that
+  // bears on the toe. A stiff servo does, as a rigid sole's (ToeServo).
+  for (const FootModel& f : robot_.feet)
+    for (std::size_t k = 0; k < f.toe_dofs.size(); ++k) {
+      const int j = f.toe_dofs[k];
+      const int adr = robot_.m()->jnt_qposadr[robot_.m()->dof_jntid[j]];
+      const ToeServo& servo = toe_servo_[&f - robot_.feet.data()][k];
+      out->tau[j] +=
+          servo.stiffness * (robot_.default_qpos[adr] - d->qpos[adr]) - servo.damping * d->qvel[j];
+    }
   // MuJoCo's joint friction is a constraint force, not in qfrc_passive: a
   // joint asked to move meets up to its frictionloss, which the plan left out.
   const double v_f = config_.tasks.friction_velocity;

@@ -1463,17 +1463,29 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   for (int b = 1; b < m->nbody; ++b)
     if (m->body_rootid[b] == robot.pelvis) robot.mass += m->body_mass[b];
 
+  for (FootModel& f : robot.feet)
+    for (int b = 1; b < m->nbody; ++b)
+      if (b != f.body && IsAncestor(m, f.body, b))
+        for (int k = 0; k < m->body_dofnum[b]; ++k) f.toe_dofs.push_back(m->body_dofadr[b] + k);
   for (const std::string& name : desc.upper_body_joints) {
     const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
     if (j < 0) throw Error(file + ": upper_body_joints: no joint named '" + name + "'");
+    for (int s = 0; s < 2; ++s)
+      if (IsAncestor(m, robot.feet[s].body, m->jnt_bodyid[j]) &&
+          m->jnt_bodyid[j] != robot.feet[s].body)
+        throw Error(file + ": upper_body_joints: '" + name + "' is carried by feet." +
+                    SideName(Side(s)) + "'s body '" + robot.feet[s].body_name +
+                    "': a foot's joints are held at the standing pose (tasks.toe_give)");
     int n = m->jnt_type[j] == mjJNT_BALL ? 3 : m->jnt_type[j] == mjJNT_FREE ? 6 : 1;
     for (int k = 0; k < n; ++k) robot.upper_body_dofs.push_back(m->jnt_dofadr[j] + k);
   }
   if (desc.upper_body_joints.empty()) {
-    // By default, every joint of the robot that is in neither leg.
+    // By default, every joint of the robot that is in neither leg nor foot.
     std::vector<int> legs = LegDofs(m, robot.feet[0].body, robot.feet[1].body, robot.pelvis);
     for (int dof : LegDofs(m, robot.feet[1].body, robot.feet[0].body, robot.pelvis))
       legs.push_back(dof);
+    for (const FootModel& f : robot.feet)
+      legs.insert(legs.end(), f.toe_dofs.begin(), f.toe_dofs.end());
     for (int dof = 6; dof < nv_robot; ++dof)
       if (std::find(legs.begin(), legs.end(), dof) == legs.end())
         robot.upper_body_dofs.push_back(dof);
@@ -1493,6 +1505,26 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
   mj_forward(m, d.get());
   robot.standing_com_height = d->subtree_com[3 * robot.pelvis + 2];
+  for (FootModel& f : robot.feet)
+    for (int dof : f.toe_dofs) {
+      // M's diagonal: the last entry of its sparse row.
+      f.toe_inertia.push_back(d->M[m->M_rowadr[dof] + m->M_rownnz[dof] - 1]);
+      // The lever: how far the sole reaches beyond the joint, along the
+      // sole's forward axis, on the toe's side of it (at least 1 mm).
+      const int b = m->dof_bodyid[dof];
+      const Eigen::Vector3d anchor(
+          Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * m->dof_jntid[dof]));
+      const Eigen::Matrix3d R = BodyRotation(d.get(), f.body);
+      const Eigen::Vector3d forward = R * f.sole_rotation.col(0);
+      const double side =
+          (Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * b) - anchor).dot(forward) < 0 ? -1
+                                                                                                : 1;
+      double lever = 1e-3;
+      for (const Eigen::Vector3d& c : f.corners)
+        lever =
+            std::max(lever, side * (BodyPosition(d.get(), f.body) + R * c - anchor).dot(forward));
+      f.toe_lever.push_back(lever);
+    }
   robot.standing_pelvis_height = d->xpos[3 * robot.pelvis + 2];
 
   // Leg length: hip joint to sole centre with the joints at zero (straight

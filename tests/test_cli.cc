@@ -327,6 +327,46 @@ TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {
   EXPECT_EQ(r.out.find("warning: joint chest"), std::string::npos) << r.out;
 }
 
+TEST(Cli, CheckPrintsTheToesAndWarnsOfAToeTooLightToHold) {
+  // humanoid56 with a toe on each foot (test::WithToes), the feet named by
+  // their foot bodies alone: the toes are the feet's, held by a servo as
+  // stiff as the robot's weight at their 3 cm lever asks (0.02 rad), and
+  // without armature too light to be held so at the 1 ms time step.
+  for (const double armature : {0.01, 0.0}) {
+    const std::string dir = Temp(armature > 0 ? "toes" : "light_toes");
+    std::filesystem::create_directories(dir);
+    const std::string xml =
+        mstep::test::WithToes(Read(MSTEP_SOURCE_DIR "/models/humanoid56.xml"), true, armature);
+    const mstep::test::CliResult r = RunCli("check " + WriteHumanoid56(dir, xml));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("  toes: toe_left (the foot body carries them: held at the standing "
+                         "pose)\n"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("warning: toe_left carried by foot_left on a joint but not among "
+                         "feet.left.bodies: its contact with the ground is not the foot's, and "
+                         "is taken for a fall\n"),
+              std::string::npos)
+        << r.out;
+    EXPECT_EQ(r.out.find("upper body: waist, chest, neck, shoulder_left, elbow_left, wrist_left, "
+                         "shoulder_right, elbow_right, wrist_right (19 dofs)\n"),
+              r.out.find("upper body:"))
+        << r.out;
+    const std::size_t warning = r.out.find("warning: toe_right's inertia");
+    if (armature > 0) {
+      // 56 kg x 9.81 m/s² x 0.03 m / 0.02 rad.
+      EXPECT_NE(r.out.find("toe servo (paper.yaml): toe_right 824 N m/rad"), std::string::npos)
+          << r.out;
+      EXPECT_EQ(warning, std::string::npos) << r.out;
+    } else {
+      EXPECT_NE(warning, std::string::npos) << r.out;
+      EXPECT_NE(r.out.find("under the 824 that holds the robot's weight at its lever (0.030 m)"),
+                std::string::npos)
+          << r.out;
+    }
+  }
+}
+
 TEST(Cli, CheckWarnsOfEqualityConstraintsOnTheRobot) {
   // humanoid56 with its elbows coupled and its hands joined (closed loops the
   // controller does not plan for), a weld switched off, and a box welded to

@@ -763,6 +763,26 @@ TEST(SoleFromGeoms, ABodyWeldedToTheFootIsPartOfIt) {
   Biped toe{kBoxFoot, "<geom type='box' pos='0.04 0 -0.05' size='0.04 0.04 0.02' mass='0.1'/>"};
   const RobotModel jointed = LoadRobot(WriteBiped("jointed_toe", toe, "{body: foot_%s}"));
   EXPECT_EQ(jointed.feet[0].bodies.size(), 1u);
+  // Its joint is the foot's all the same (a toe), not the upper body's, and
+  // naming it as the upper body's is an error.
+  const mjModel* m = jointed.m();
+  for (int side = 0; side < 2; ++side) {
+    const std::string name = std::string("toe_") + SideName(Side(side));
+    const int dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, name.c_str())];
+    EXPECT_EQ(jointed.feet[side].toe_dofs, std::vector<int>{dof});
+    EXPECT_EQ(std::count(jointed.upper_body_dofs.begin(), jointed.upper_body_dofs.end(), dof), 0);
+  }
+  const std::string named = WriteBiped("toe_as_upper_body", toe, "{body: foot_%s}",
+                                       "upper_body_joints: [waist, toe_left]\n");
+  try {
+    LoadRobot(named);
+    ADD_FAILURE() << "a toe held as the upper body";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              named +
+                  ": upper_body_joints: 'toe_left' is carried by feet.left's body 'foot_left': a "
+                  "foot's joints are held at the standing pose (tasks.toe_give)");
+  }
 }
 
 TEST(SoleFromGeoms, ASoleGivenIsKeptAndAFootWithoutGeomsIsAnError) {

@@ -127,6 +127,77 @@ TEST(Simulation, ARobotAuthoredInOtherAxesIsPushedAsTheSameRobot) {
   EXPECT_LT(std::abs(first.land_pos.y() - first.lift_pos.y()), 0.1);
 }
 
+// humanoid56 with toes (test::WithToes), its feet named with them.
+std::string RobotWithToes(const std::string& name, bool jointed) {
+  const std::string robot =
+      EditedRobot(name, [&](const std::string& xml) { return test::WithToes(xml, jointed, 0.01); });
+  std::string desc = ReadText(robot);
+  for (const std::string side : {"left", "right"})
+    desc = std::regex_replace(desc, std::regex("body: foot_" + side),
+                              "bodies: [foot_" + side + ", toe_" + side + "]");
+  std::ofstream(robot) << desc;
+  return robot;
+}
+
+TEST(Simulation, ToesAreHeldAsTheRigidSoleThePlanTakes) {
+  // The toes are the feet's: neither the legs' nor the upper body's. Held by
+  // their servo, a robot with toes moves as its twin whose toes are welded
+  // on; without it (toe_give so large that it does nothing) a toe folds
+  // under the foot's load and the same push fells the robot.
+  const std::string jointed = RobotWithToes("toes", true);
+  const std::string welded = RobotWithToes("welded_toes", false);
+  const RobotModel toes = LoadRobot(jointed);
+  const mjModel* m = toes.m();
+  int toe_qpos[2];
+  for (int side = 0; side < 2; ++side) {
+    const int toe =
+        mj_name2id(m, mjOBJ_JOINT, (std::string("toe_") + SideName(Side(side))).c_str());
+    ASSERT_GE(toe, 0);
+    toe_qpos[side] = m->jnt_qposadr[toe];
+    const FootModel& f = toes.feet[side];
+    EXPECT_EQ(f.toe_dofs, std::vector<int>{m->jnt_dofadr[toe]});
+    EXPECT_EQ(std::count(toes.upper_body_dofs.begin(), toes.upper_body_dofs.end(), f.toe_dofs[0]),
+              0);
+    EXPECT_EQ(std::count(f.leg_dofs.begin(), f.leg_dofs.end(), f.toe_dofs[0]), 0);
+    // Its inertia is its armature and its body's; its lever the 3 cm of
+    // sole in front of the hinge.
+    EXPECT_GT(f.toe_inertia[0], 0.01);
+    EXPECT_LT(f.toe_inertia[0], 0.0103);
+    EXPECT_NEAR(f.toe_lever[0], 0.03, 1e-9);
+  }
+  const ToeServo servo =
+      ToeServoGains(toes, toes.feet[0], 0, LoadControllerConfig(test::ConfigPath()).tasks);
+  EXPECT_NEAR(servo.stiffness, toes.mass * 9.81 * 0.03 / 0.02, 1.0);
+
+  auto run = [&](const std::string& robot, const char* give, double* toe_bend,
+                 std::vector<Eigen::Vector3d>* com) {
+    Scenario push = test::PushScenario(60, 0.5, 0, false, 4.0);
+    push.robot = robot;
+    if (give) push.gains = {{"tasks.toe_give", give}};
+    Simulation sim(push);
+    while (sim.d()->time < push.sim_time - 1e-9 && !sim.RunOver()) {
+      sim.Step();
+      if (toe_bend)
+        for (int adr : toe_qpos) *toe_bend = std::max(*toe_bend, std::abs(sim.d()->qpos[adr]));
+      if (com) com->push_back(sim.state().com);
+    }
+    return sim.Summary();
+  };
+  double bend = 0;
+  std::vector<Eigen::Vector3d> com_toes, com_welded;
+  EXPECT_TRUE(run(jointed, nullptr, &bend, &com_toes).recovered);
+  EXPECT_TRUE(run(welded, nullptr, nullptr, &com_welded).recovered);
+  EXPECT_LT(bend, 0.05);
+  ASSERT_EQ(com_toes.size(), com_welded.size());
+  double apart = 0;
+  for (std::size_t i = 0; i < com_toes.size(); ++i)
+    apart = std::max(apart, (com_toes[i] - com_welded[i]).norm());
+  EXPECT_LT(apart, 0.005);
+  double loose_bend = 0;
+  EXPECT_FALSE(run(jointed, "1000", &loose_bend, nullptr).recovered);
+  EXPECT_GT(loose_bend, 0.2);
+}
+
 TEST(Simulation, MujocoLoadErrorsAreOneLine) {
   const std::string robot =
       EditedRobot("broken_xml", [](std::string xml) { return xml.replace(xml.find("<geom"), 5, "<goem"); });

@@ -15,6 +15,48 @@
 
 namespace mstep::test {
 
+// humanoid56's MJCF `xml` with toes: each sole box split 3 cm behind its
+// front, the front part on a body of its own (`toe_left`, `toe_right`), on
+// a pitch hinge of that name with a motor and `armature` (its reflected
+// inertia) if `jointed`, else welded to the foot; the keyframe to match.
+inline std::string WithToes(std::string xml, bool jointed, double armature) {
+  auto replace = [&](const std::string& from, const std::string& to, int count) {
+    for (std::size_t at = 0; count-- > 0;) {
+      at = xml.find(from, at);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at == std::string::npos) return;
+      xml.replace(at, from.size(), to);
+      at += to.size();
+    }
+  };
+  for (const std::string side : {"left", "right"}) {
+    const std::string joint = "<joint name=\"toe_" + side +
+                              "\" type=\"hinge\" axis=\"0 1 0\" range=\"-0.5 0.5\" "
+                              "damping=\"0.2\" armature=\"" +
+                              std::to_string(armature) + "\"/>";
+    replace("<geom name=\"sole_" + side +
+                "\" class=\"sole\" pos=\"0.05 0 -0.0335\" size=\"0.11 0.045 0.025\"\n"
+                "                  mass=\"0.784\"/>",
+            "<geom name=\"sole_" + side +
+                "\" class=\"sole\" pos=\"0.035 0 -0.0335\" size=\"0.095 0.045 0.025\" "
+                "mass=\"0.68\"/><body name=\"toe_" +
+                side + "\" pos=\"0.13 0 0\">" + (jointed ? joint : "") + "<geom name=\"toe_" +
+                side +
+                "\" class=\"sole\" pos=\"0.015 0 -0.0335\" size=\"0.015 0.045 0.025\" "
+                "mass=\"0.104\"/></body>",
+            1);
+  }
+  if (jointed) {
+    replace("  </actuator>",
+            "    <motor name=\"toe_left\" joint=\"toe_left\" ctrlrange=\"-30 30\"/>\n"
+            "    <motor name=\"toe_right\" joint=\"toe_right\" ctrlrange=\"-30 30\"/>\n"
+            "  </actuator>",
+            1);
+    replace("0.99567862 0 -0.092865998 0", "0.99567862 0 -0.092865998 0 0", 2);
+  }
+  return xml;
+}
+
 // A temporary folder of this test process's own, removed when it ends.
 inline std::string TempDir() { return OwnTempDir(::testing::TempDir(), "mstep-test-"); }
 

@@ -118,6 +118,11 @@ struct TaskConfig {
   // with v the joint's velocity one time step on under the planned q̈
   // (rad/s or m/s; 0: off, the friction left to resist the motion planned).
   double friction_velocity = 0.0;
+  // The joints a foot body carries (toes) are held at the standing pose by a
+  // servo stiff enough that the robot's weight at the toe's lever (the sole
+  // beyond the joint) turns them this far (rad), or as stiff as the toe's
+  // inertia lets it be at the time step (MomentumController's ToeServoGains).
+  double toe_give = 0.02;
 };
 
 // A desired-CoP indicator's gains (eq. 9-10).

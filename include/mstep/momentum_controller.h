@@ -56,6 +56,19 @@ struct MomentumOutputs {
   bool ok = false;                          // false: a stage failed and ctrl holds the fallback
 };
 
+// The servo stage 3 holds a toe (a dof a foot body carries) with: τ = K (q₀
+// - q) - D q̇ on top of the inverse dynamics. K turns it TaskConfig::toe_give
+// under the robot's weight at the toe's lever (FootModel::toe_lever; that
+// stiffness is load_stiffness), but is at most what the toe's inertia keeps
+// stable at the time step; D damps that inertia critically.
+struct ToeServo {
+  double stiffness = 0.0;       // N m/rad
+  double damping = 0.0;         // N m s/rad
+  double load_stiffness = 0.0;  // N m/rad: the stiffness the weight asks
+};
+ToeServo ToeServoGains(const RobotModel& robot, const FootModel& foot, std::size_t k,
+                       const TaskConfig& tasks);
+
 // Workspace and the three stages. Holds no state between ticks: every member
 // but the configuration is scratch, sized at construction.
 class MomentumController {
@@ -147,7 +160,8 @@ class MomentumController {
   Eigen::MatrixXd H2_, B_;
   std::vector<int> swing_cols_;  // columns of the swing foot's Jacobian that are not zero
 
-  // Stage 3 scratch.
+  // Stage 3: each foot's toe servos (one per toe dof), and scratch.
+  std::array<std::vector<ToeServo>, 2> toe_servo_;
   Eigen::VectorXd Mqacc_;
 };
 

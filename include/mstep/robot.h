@@ -70,6 +70,16 @@ struct FootModel {
   std::vector<int> ankle_roll_dofs;
   // The leg's dofs, from the hip down to the foot body, sorted.
   std::vector<int> leg_dofs;
+  // The dofs of the bodies the foot body carries (toes), sorted: the
+  // controller plans the sole as rigid, and holds them at the standing pose
+  // (tasks.toe_weight); they are neither the leg's nor the upper body's.
+  std::vector<int> toe_dofs;
+  // Each toe dof's inertia, standing (the mass matrix's diagonal, with its
+  // armature: kg m², or kg for a slide).
+  std::vector<double> toe_inertia;
+  // And its lever: how far the sole reaches beyond its joint on the toe's
+  // side, along the sole's forward axis, standing (m).
+  std::vector<double> toe_lever;
   // Radius of the leg segment the foot hangs from (the largest capsule,
   // cylinder or sphere of the foot's parent body; half the sole width if it
   // has none): what a swing foot passing in front of this one must clear.

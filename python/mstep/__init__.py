@@ -221,6 +221,9 @@ class Foot:
     # The joints below the knee that roll the sole; () for a pitch-only ankle,
     # whose sole lies flat only with the leg upright in the frontal plane.
     ankle_roll_joints: tuple[str, ...] = ()
+    # The joints the foot body carries (toes), held at the standing pose by a
+    # servo (``tasks.toe_give``); neither the leg's nor the upper body's.
+    toe_joints: tuple[str, ...] = ()
 
 
 class Robot:
@@ -390,7 +393,7 @@ class Robot:
         """(left, right)."""
         left, right = (Foot(f["body"], np.asarray(f["sole_center"]), np.asarray(f["sole_size"]),
                             np.asarray(f["sole_rotation"]), f["sole_source"], tuple(f["bodies"]),
-                            tuple(f["ankle_roll_joints"]))
+                            tuple(f["ankle_roll_joints"]), tuple(f["toe_joints"]))
                        for f in self._core.feet)
         return left, right
 

@@ -531,6 +531,46 @@ def edited_humanoid56(folder: Path, edits: list[tuple[str, str]]) -> Path:
     return description
 
 
+def test_toes_are_the_feet_and_are_held_in_your_own_loop(tmp_path):
+    # humanoid56 with a toe on each foot, on a pitch hinge with a motor: the toes are the
+    # feet's, and in a loop of your own, standing and pushed 40 N, they stay at their pose.
+    edits = []
+    for side in ("left", "right"):
+        edits.append((f'<geom name="sole_{side}" class="sole" pos="0.05 0 -0.0335" '
+                      f'size="0.11 0.045 0.025"\n                  mass="0.784"/>',
+                      f'<geom name="sole_{side}" class="sole" pos="0.035 0 -0.0335" '
+                      f'size="0.095 0.045 0.025" mass="0.68"/><body name="toe_{side}" '
+                      f'pos="0.13 0 0"><joint name="toe_{side}" type="hinge" axis="0 1 0" '
+                      f'range="-0.5 0.5" armature="0.01"/><geom name="toe_{side}" class="sole" '
+                      f'pos="0.015 0 -0.0335" size="0.015 0.045 0.025" mass="0.104"/></body>'))
+    edits += [("  </actuator>", '<motor name="toe_left" joint="toe_left" ctrlrange="-30 30"/>'
+               '<motor name="toe_right" joint="toe_right" ctrlrange="-30 30"/></actuator>'),
+              ("0.99567862 0 -0.092865998 0\n", "0.99567862 0 -0.092865998 0 0\n"),
+              ('0.99567862 0 -0.092865998 0"', '0.99567862 0 -0.092865998 0 0"')]
+    description = edited_humanoid56(tmp_path, edits)
+    text = description.read_text()
+    for side in ("left", "right"):  # the toes' contacts with the ground are the feet's
+        text = text.replace(f"body: foot_{side}", f"bodies: [foot_{side}, toe_{side}]")
+    description.write_text(text)
+    robot = mstep.load_robot(description)
+    assert [f.toe_joints for f in robot.feet] == [("toe_left",), ("toe_right",)]
+    assert [f.toe_joints for f in menagerie_robot("humanoid56").feet] == [(), ()]
+    model = robot.make_model()
+    data = mujoco.MjData(model)
+    controller = mstep.Controller(model, data, description,
+                                  pushes=[mstep.Push(force=40, duration=0.5, time=0.5)],
+                                  stepping=False)
+    controller.reset()
+    toes = [model.joint(f"toe_{side}").qposadr[0] for side in ("left", "right")]
+    bend = 0.0
+    while data.time < 2.0:
+        controller.step()
+        mujoco.mj_step(model, data)
+        bend = max(bend, float(np.abs(data.qpos[toes]).max()))
+    assert not controller.fallen
+    assert bend < 0.02
+
+
 def test_a_robot_authored_in_other_axes_is_turned_to_face_forward(tmp_path):
     # humanoid56 authored as dm_control's CMU humanoid is: its pelvis frame y up, z forward,
     # the robot facing -y in its keyframe. It is turned to face +x, and heading 0 pushes its
