@@ -192,7 +192,8 @@ std::string DescribeRobotModel(const RobotModel& robot) {
       "actuators: {} motors, one per actuated dof; torque limits {:g} to {:g} N m{}\n", m->nu, lo,
       hi,
       robot.torque_capped > 0
-          ? fmt::format(" ({} lowered to the description's max_torque)", robot.torque_capped)
+          ? fmt::format(" ({} lowered to the description's max_torque or joint_max_torque)",
+                        robot.torque_capped)
           : "");
   // How fast the legs can move: a motor at its limit turns its joint no
   // faster than the speed at which the joint's damping takes all its torque.

@@ -100,6 +100,9 @@ struct RobotDescription {
   double knee_bend = 0.3;  // rad, for a standing pose found in code
   double timestep = 0;     // 0: the MJCF's
   double max_torque = 0;   // N m, every motor's limit at most this; 0: the MJCF's
+  // N m: the limit of the motors on each named joint at most this.
+  std::vector<std::pair<std::string, double>> joint_max_torque;
+  std::string file;  // the description's path, for errors
   std::string pelvis;
   std::string trunk;
   FeetDescription feet;
@@ -232,7 +235,7 @@ struct SpecChanges {
   std::vector<std::string> converted_actuators;
   bool floor_added = false;
   double floor_moved = 0.0;  // how far the world was moved up to bring its floor to z = 0 (m)
-  int torque_capped = 0;     // motors whose limit the description's max_torque lowered
+  int torque_capped = 0;     // motors whose limit max_torque or joint_max_torque lowered
 };
 
 bool Limited(mjtLimited limited, const double range[2]) {
@@ -391,21 +394,38 @@ void PrepareSpec(mjSpec* spec, const RobotDescription& desc, const std::string& 
     changes->converted_actuators.push_back(
         fmt::format("{}: {} -> motor, ±{:g} N m", name, kind, limit));
   }
-  // The description's max_torque: a model's motors stronger than the robot's
-  // (robosuite's GR1 gives every joint ±20000 N m) limited to it.
-  if (desc.max_torque > 0)
-    for (mjsElement* e = mjs_firstElement(spec, mjOBJ_ACTUATOR); e; e = mjs_nextElement(spec, e)) {
-      mjsActuator* a = mjs_asActuator(e);
-      const double gear = std::abs(a->gear[0]);
-      if (a->type != mjACTUATOR_MOTOR || !(gear > 0)) continue;
-      const double cap = desc.max_torque / gear;
-      const bool limited = Limited(a->ctrllimited, a->ctrlrange);
-      if (limited && a->ctrlrange[0] >= -cap && a->ctrlrange[1] <= cap) continue;
-      a->ctrllimited = mjLIMITED_TRUE;
-      a->ctrlrange[0] = limited ? std::max(a->ctrlrange[0], -cap) : -cap;
-      a->ctrlrange[1] = limited ? std::min(a->ctrlrange[1], cap) : cap;
-      ++changes->torque_capped;
-    }
+  // The description's max_torque and joint_max_torque: a model's motors
+  // stronger than the robot's (robosuite's GR1 gives every joint ±20000 N m)
+  // limited to them. A motor's torque is its control times its gear's
+  // rotation part (a ball joint's motors turn it about x, y, z).
+  std::vector<int> capped(desc.joint_max_torque.size(), 0);
+  for (const auto& [joint, cap] : desc.joint_max_torque)
+    if (!mjs_findElement(spec, mjOBJ_JOINT, joint.c_str()))
+      throw Error(desc.file + ": joint_max_torque: no joint named '" + joint + "' in the MJCF");
+  for (mjsElement* e = mjs_firstElement(spec, mjOBJ_ACTUATOR); e; e = mjs_nextElement(spec, e)) {
+    mjsActuator* a = mjs_asActuator(e);
+    const double gear = Eigen::Vector3d(a->gear[0], a->gear[1], a->gear[2]).norm();
+    if (a->type != mjACTUATOR_MOTOR || !(gear > 0)) continue;
+    double limit = desc.max_torque > 0 ? desc.max_torque : std::numeric_limits<double>::infinity();
+    if (a->trntype == mjTRN_JOINT)
+      for (std::size_t i = 0; i < desc.joint_max_torque.size(); ++i)
+        if (mjs_getString(a->target) == desc.joint_max_torque[i].first) {
+          limit = std::min(limit, desc.joint_max_torque[i].second);
+          ++capped[i];
+        }
+    if (!std::isfinite(limit)) continue;
+    const double cap = limit / gear;
+    const bool limited = Limited(a->ctrllimited, a->ctrlrange);
+    if (limited && a->ctrlrange[0] >= -cap && a->ctrlrange[1] <= cap) continue;
+    a->ctrllimited = mjLIMITED_TRUE;
+    a->ctrlrange[0] = limited ? std::max(a->ctrlrange[0], -cap) : -cap;
+    a->ctrlrange[1] = limited ? std::min(a->ctrlrange[1], cap) : cap;
+    ++changes->torque_capped;
+  }
+  for (std::size_t i = 0; i < capped.size(); ++i)
+    if (capped[i] == 0)
+      throw Error(desc.file + ": joint_max_torque." + desc.joint_max_torque[i].first +
+                  ": no motor drives that joint");
 }
 
 MjSpecPtr ParseMjcf(const std::string& path) {
@@ -470,8 +490,30 @@ RobotDescription ReadDescription(const std::string& file) {
         GainsOf(root["controller"], file + ": controller", "stepping.landing_depth", "0.09");
     root.remove("controller");
   }
+  // `joint_max_torque:`, a mapping of joint names to torques.
+  std::vector<std::pair<std::string, double>> joint_max_torque;
+  if (root.IsMap() && root["joint_max_torque"]) {
+    const YAML::Node caps = root["joint_max_torque"];
+    if (!caps.IsMap())
+      throw Error(file + ": joint_max_torque: expected a mapping of joint names to torques (N m)");
+    for (const auto& kv : caps) {
+      const std::string joint = kv.first.as<std::string>();
+      double cap = 0;
+      try {
+        cap = kv.second.as<double>();
+      } catch (const YAML::Exception&) {
+        cap = -1;
+      }
+      if (!(cap > 0) || !std::isfinite(cap))
+        throw Error(file + ": joint_max_torque." + joint + ": expected a torque (N m) > 0");
+      joint_max_torque.emplace_back(joint, cap);
+    }
+    root.remove("joint_max_torque");
+  }
   RobotDescription desc = LoadStrict<RobotDescription>(root, file);
   desc.controller = std::move(controller);
+  desc.joint_max_torque = std::move(joint_max_torque);
+  desc.file = file;
   for (auto [key, value] :
        {std::pair{"mjcf", &desc.mjcf}, {"pelvis", &desc.pelvis}, {"trunk", &desc.trunk}}) {
     if (value->empty()) throw Error(file + ": " + key + ": required");

@@ -1141,6 +1141,41 @@ TEST(Actuators, MaxTorqueLowersTheMotorsStrongerThanIt) {
   EXPECT_NE(LoadError(bad).find(bad + ": max_torque"), std::string::npos) << LoadError(bad);
 }
 
+TEST(Actuators, JointMaxTorqueLowersTheMotorsOfTheJointsItNames) {
+  // The knees at 120 N m, the waist at 80, over max_torque 150 for the rest;
+  // a cap above a motor's own limit leaves it.
+  const RobotModel robot = LoadRobot(
+      WriteBiped("joint_max_torque", {kBoxFoot}, "{body: foot_%s}",
+                 "max_torque: 150\njoint_max_torque: {knee_left: 120, knee_right: 120, waist: 80, "
+                 "ankle_left: 500}\n"));
+  const mjModel* m = robot.m();
+  for (int a = 0; a < m->nu; ++a) {
+    const std::string name = mj_id2name(m, mjOBJ_ACTUATOR, a);
+    const double limit = name == "waist" ? 80.0 : name.rfind("knee_", 0) == 0 ? 120.0 : 150.0;
+    EXPECT_DOUBLE_EQ(robot.torque_limit[robot.actuator_dof[a]], limit) << name;
+    EXPECT_DOUBLE_EQ(m->actuator_ctrlrange[2 * a], -limit) << name;
+  }
+  EXPECT_EQ(robot.torque_capped, m->nu);
+  const struct {
+    const char* name;
+    const char* yaml;
+    const char* error;
+  } bad[] = {
+      {"unknown_joint", "joint_max_torque: {kneee_left: 100}\n",
+       ": joint_max_torque: no joint named 'kneee_left' in the MJCF"},
+      {"negative_cap", "joint_max_torque: {knee_left: -1}\n",
+       ": joint_max_torque.knee_left: expected a torque (N m) > 0"},
+      {"word_cap", "joint_max_torque: {knee_left: strong}\n",
+       ": joint_max_torque.knee_left: expected a torque (N m) > 0"},
+      {"list_caps", "joint_max_torque: [100]\n",
+       ": joint_max_torque: expected a mapping of joint names to torques (N m)"},
+  };
+  for (const auto& b : bad) {
+    const std::string path = WriteBiped(b.name, {kBoxFoot}, "{body: foot_%s}", b.yaml);
+    EXPECT_EQ(LoadError(path), path + b.error) << b.name;
+  }
+}
+
 TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
   // Position servos limited by forcerange or by their joint's actuatorfrcrange,
   // a velocity servo, a motor; the waist left without an actuator.

@@ -127,7 +127,8 @@ struct RobotModel {
   // How far the world was moved up to bring its floor to z = 0 (m; 0 for a
   // floor at z = 0).
   double floor_moved = 0.0;
-  int torque_capped = 0;  // motors whose limit the description's max_torque lowered
+  // Motors whose limit the description's max_torque or joint_max_torque lowered.
+  int torque_capped = 0;
   // The pelvis's and the trunk's rotations, world from the robot's axes
   // (forward, left, up).
   Eigen::Matrix3d PelvisFrame(const Eigen::Matrix3d& R) const { return InAxes(R, pelvis_axes); }
