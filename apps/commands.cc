@@ -264,10 +264,11 @@ std::string CheckReport(const RobotModel& robot) {
   out += fmt::format(
       "stepping lengths ({}): alpha {:.3f} m, min step width {:.3f} m, crossover depth "
       "{:.3f} m, crossover reach {:.3f} m, max step length {:.3f} m, l0 {:.3f} m, ld {:.3f} m, "
-      "lift clearance {:.3f} m, swing clearance {:.3f} m, landing depth {:.3f} m\n",
+      "lift clearance {:.3f} m, swing clearance {:.3f} m, landing depth {:.3f} m, touchdown depth "
+      "{:.3f} m\n",
       fs::path(gains).filename().string(), l.alpha, l.min_step_width, l.crossover_depth,
       l.crossover_reach, l.max_step_length, l.l0, l.ld, l.lift_clearance, l.swing_clearance,
-      l.landing_depth);
+      l.landing_depth, l.touchdown_depth);
   const ControllerConfig timed = ScaleTimes(config, robot.standing_com_height);
   out += fmt::format(
       "time scale ({}): {:.3f} (standing CoM {:.3f} m against reference_com_height {:.3f} m): "

@@ -84,6 +84,7 @@ void Serialize(A* a, SteppingConfig* c) {
   a->Visit("lift_time_from_clearance", &c->lift_time_from_clearance);
   a->Visit("max_landing_time", &c->max_landing_time, Bound::kPositive);
   a->Visit("landing_depth", &c->landing_depth, Bound::kNonNegative);
+  a->Visit("touchdown_depth", &c->touchdown_depth, Bound::kNonNegative);
   a->Visit("land_on_ground", &c->land_on_ground);
   a->Visit("leg_use", &c->leg_use, Bound::kUnit);
   a->Visit("lift_unloading", &c->lift_unloading, Bound::kUnit);

@@ -223,6 +223,11 @@ void Controller::SteppingInputs(const RobotState& s) {
               : telemetry_.s_proj.z();
       in.swing_position_d =
           LandingAim(sw.position, telemetry_.s_proj.head<2>(), sup.position.z(), depth);
+      // The last of the way down, below the ground, so that the sole touches
+      // it in a time the swing's gains set, not when millimetres decide.
+      const double td = lengths_.touchdown_depth;
+      if (td > 0 && sw.position.z() - sup.position.z() < td)
+        in.swing_position_d.z() = std::min(in.swing_position_d.z(), sup.position.z() - td);
     }
     // Around the support foot, not through it (Sec. III-D): moving s_des
     // alone leaves the straight path to it crossing the support leg.

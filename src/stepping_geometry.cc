@@ -19,6 +19,7 @@ StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& r) {
   s.alpha = c.alpha * 0.5 * r.stance_width;
   s.lift_clearance = c.lift_clearance * r.leg_length;
   s.landing_depth = c.landing_depth * r.leg_length;
+  s.touchdown_depth = c.touchdown_depth * r.leg_length;
   s.swing_height = c.swing_height * r.leg_length;
   s.l0 = c.l0 * r.stance_width;
   s.ld = c.ld * r.leg_length;

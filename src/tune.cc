@@ -114,6 +114,10 @@ const std::vector<GainCandidate>& RobotGainCandidates() {
        "a first step whose sole barely rises: the CoM asked down at once for the stride plans "
        "the support force down to half the weight",
        {{"stepping.lift_unloading", "0.1"}}},
+      {"touchdown_depth",
+       "a landing sole hovers a few mm above the floor for a tenth of a second or more while the "
+       "CoM runs on",
+       {{"stepping.touchdown_depth", "0.02"}}},
   };
   return candidates;
 }

@@ -20,24 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// The project's robot with its MJCF edited by `edit`, in a folder of its own.
-std::string EditedRobot(const std::string& name,
-                        const std::function<std::string(std::string)>& edit) {
-  const std::string dir = test::TempDir() + "/" + name;
-  fs::create_directories(dir);
-  std::ofstream(dir + "/robot.xml") << edit(ReadText(MSTEP_SOURCE_DIR "/models/humanoid56.xml"));
-  std::string desc = ReadText(test::RobotPath());
-  desc = std::regex_replace(desc, std::regex("humanoid56\\.xml"), "robot.xml");
-  std::ofstream(dir + "/robot.yaml") << desc;
-  return dir + "/robot.yaml";
-}
+using test::EditedRobot;
+using test::ReadText;
 
 TEST(Simulation, BadNumbersInTheModelAreRefusedAtLoadOnOneLine) {
   const struct {
@@ -127,17 +111,7 @@ TEST(Simulation, ARobotAuthoredInOtherAxesIsPushedAsTheSameRobot) {
   EXPECT_LT(std::abs(first.land_pos.y() - first.lift_pos.y()), 0.1);
 }
 
-// humanoid56 with toes (test::WithToes), its feet named with them.
-std::string RobotWithToes(const std::string& name, bool jointed) {
-  const std::string robot =
-      EditedRobot(name, [&](const std::string& xml) { return test::WithToes(xml, jointed, 0.01); });
-  std::string desc = ReadText(robot);
-  for (const std::string side : {"left", "right"})
-    desc = std::regex_replace(desc, std::regex("body: foot_" + side),
-                              "bodies: [foot_" + side + ", toe_" + side + "]");
-  std::ofstream(robot) << desc;
-  return robot;
-}
+using test::RobotWithToes;
 
 TEST(Simulation, ToesAreHeldAsTheRigidSoleThePlanTakes) {
   // The toes are the feet's: neither the legs' nor the upper body's. Held by

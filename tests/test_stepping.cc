@@ -757,6 +757,27 @@ TEST(Stepping, ApptronikApolloLandsAtOnceWithItsLandingDepth) {
   EXPECT_GE(hovering.steps.size(), 6u);
 }
 
+TEST(Stepping, ATouchdownDepthLandsAFootThatWouldHover) {
+  // humanoid56 with its soles in two boxes each, the front one on a body
+  // welded to the foot (test::RobotWithToes): 8 contacts in place of 4.
+  // Pushed 120 N forward, its first landing, aimed at the ground, comes down
+  // to it ever more slowly and hovers while the CoM runs on, and the robot
+  // falls; with touchdown_depth the last of the way is aimed below the
+  // ground, the foot lands sooner, and the push is recovered.
+  Scenario s = test::PushScenario(120, 0.5, 0, true, 5.0);
+  s.robot = test::RobotWithToes("split_soles", false);
+  const RunSummary hovering = Simulation(s).Run();
+  s.gains = {{"stepping.touchdown_depth", "0.02"}};
+  const RunSummary landed = Simulation(s).Run();
+  EXPECT_TRUE(hovering.fell);
+  EXPECT_TRUE(landed.recovered) << landed.fall_reason;
+  ASSERT_FALSE(hovering.steps.empty());
+  ASSERT_FALSE(landed.steps.empty());
+  EXPECT_EQ(landed.steps[0].foot, hovering.steps[0].foot);
+  EXPECT_GT(landed.steps[0].land_time, 0);
+  EXPECT_LT(landed.steps[0].land_time, hovering.steps[0].land_time - 0.05);
+}
+
 TEST(Stepping, ApptronikApolloStraightensUpAfterABackwardStep) {
   // 100 N backward for 0.5 s on 80.9 kg (Δv 0.62 m/s): one step back. Its
   // joints' MJCF frictionloss (up to 21 N m at the hips, 13 N m at the

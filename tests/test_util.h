@@ -6,6 +6,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <regex>
+#include <sstream>
 #include <string>
 
 #include "mstep/config.h"
@@ -14,6 +17,32 @@
 #include "temp_dir.h"
 
 namespace mstep::test {
+
+// A temporary folder of this test process's own, removed when it ends.
+inline std::string TempDir() { return OwnTempDir(::testing::TempDir(), "mstep-test-"); }
+
+inline std::string RobotPath() { return MSTEP_SOURCE_DIR "/models/humanoid56.yaml"; }
+inline std::string ConfigPath() { return MSTEP_SOURCE_DIR "/config/paper.yaml"; }
+
+inline std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The project's robot with its MJCF edited by `edit`, in a folder of its own
+// (`name`, in TempDir()); returns its description.
+inline std::string EditedRobot(const std::string& name,
+                               const std::function<std::string(std::string)>& edit) {
+  const std::string dir = TempDir() + "/" + name;
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/robot.xml") << edit(ReadText(MSTEP_SOURCE_DIR "/models/humanoid56.xml"));
+  std::string desc = ReadText(RobotPath());
+  desc = std::regex_replace(desc, std::regex("humanoid56\\.xml"), "robot.xml");
+  std::ofstream(dir + "/robot.yaml") << desc;
+  return dir + "/robot.yaml";
+}
 
 // humanoid56's MJCF `xml` with toes: each sole box split 3 cm behind its
 // front, the front part on a body of its own (`toe_left`, `toe_right`), on
@@ -57,11 +86,17 @@ inline std::string WithToes(std::string xml, bool jointed, double armature) {
   return xml;
 }
 
-// A temporary folder of this test process's own, removed when it ends.
-inline std::string TempDir() { return OwnTempDir(::testing::TempDir(), "mstep-test-"); }
-
-inline std::string RobotPath() { return MSTEP_SOURCE_DIR "/models/humanoid56.yaml"; }
-inline std::string ConfigPath() { return MSTEP_SOURCE_DIR "/config/paper.yaml"; }
+// humanoid56 with toes (WithToes, armature 0.01), its feet named with them.
+inline std::string RobotWithToes(const std::string& name, bool jointed) {
+  const std::string robot =
+      EditedRobot(name, [&](const std::string& xml) { return WithToes(xml, jointed, 0.01); });
+  std::string desc = ReadText(robot);
+  for (const std::string side : {"left", "right"})
+    desc = std::regex_replace(desc, std::regex("body: foot_" + side),
+                              "bodies: [foot_" + side + ", toe_" + side + "]");
+  std::ofstream(robot) << desc;
+  return robot;
+}
 
 // A scenario on the project's robot and the paper's gains.
 inline Scenario BaseScenario(double sim_time) {

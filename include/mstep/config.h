@@ -152,6 +152,10 @@ struct SteppingConfig {
   bool lift_time_from_clearance = false;  // max_lift_time counts from lift_clearance reached
   double max_landing_time = 0.45;     // then the foot is planted where it is (s)
   double landing_depth = 0.0;         // the landing aims at least this far below the sole (× L_leg)
+  // A landing sole within this height of the support sole's is aimed at least
+  // this far below it (× L_leg; 0: off): the last of its way down is not left
+  // to the swing's PD loop closing on the ground, ever more slowly.
+  double touchdown_depth = 0.0;
   // Landing: L at least reaches s_des, and the foot meets the ground under s_proj.
   bool land_on_ground = true;
   double leg_use = 0.85;              // fraction of the leg length a stance leg extends to

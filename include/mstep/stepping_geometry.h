@@ -25,6 +25,7 @@ struct StepLengths {
   double alpha = 0.0;            // × w/2 (eq. 4)
   double lift_clearance = 0.0;   // × L_leg
   double landing_depth = 0.0;    // × L_leg
+  double touchdown_depth = 0.0;  // × L_leg
   double swing_height = 0.0;     // × L_leg
   double l0 = 0.0;               // × w (Sec. III-D)
   double ld = 0.0;               // × L_leg
