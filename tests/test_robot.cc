@@ -1174,6 +1174,15 @@ TEST(Actuators, JointMaxTorqueLowersTheMotorsOfTheJointsItNames) {
     const std::string path = WriteBiped(b.name, {kBoxFoot}, "{body: foot_%s}", b.yaml);
     EXPECT_EQ(LoadError(path), path + b.error) << b.name;
   }
+  // A joint no motor drives: the biped with motors on its legs only.
+  Biped legs_only{kBoxFoot};
+  for (const std::string side : {"left", "right"})
+    for (const std::string joint : {"hip_pitch_", "hip_roll_", "knee_", "ankle_"})
+      legs_only.actuators +=
+          "<motor name='" + joint + side + "' joint='" + joint + side + "' ctrlrange='-200 200'/>";
+  const std::string passive = WriteBiped("passive_waist_cap", legs_only, "{body: foot_%s}",
+                                         "joint_max_torque: {waist: 50}\n");
+  EXPECT_EQ(LoadError(passive), passive + ": joint_max_torque.waist: no motor drives that joint");
 }
 
 TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
