@@ -126,20 +126,16 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     for (int dof : f.ankle_roll_dofs) roll += (roll.empty() ? "" : ", ") + dof_joint(dof);
     out += "  ankle roll: " + (roll.empty() ? std::string("none") : roll) + "\n";
     if (!f.toe_dofs.empty()) {
-      std::string toes;
-      for (int dof : f.toe_dofs)
-        if (dof == f.toe_dofs[0] || m->dof_jntid[dof] != m->dof_jntid[dof - 1])
-          toes += (toes.empty() ? "" : ", ") + dof_joint(dof);
+      // Each toe joint once, and the bodies they turn that are not the foot's.
+      std::string toes, unnamed;
+      for (int dof : f.toe_dofs) {
+        if (dof != f.toe_dofs[0] && m->dof_jntid[dof] == m->dof_jntid[dof - 1]) continue;
+        toes += (toes.empty() ? "" : ", ") + dof_joint(dof);
+        const int b = m->dof_bodyid[dof];
+        if (std::find(f.bodies.begin(), f.bodies.end(), b) == f.bodies.end())
+          unnamed += (unnamed.empty() ? "" : ", ") + body(b);
+      }
       out += "  toes: " + toes + " (the foot body carries them: held at the standing pose)\n";
-      std::string unnamed;
-      for (int b = 1; b < m->nbody; ++b)
-        for (int p = m->body_parentid[b]; p > 0; p = m->body_parentid[p])
-          if (p == f.body) {
-            if (m->body_geomnum[b] > 0 &&
-                std::find(f.bodies.begin(), f.bodies.end(), b) == f.bodies.end())
-              unnamed += (unnamed.empty() ? "" : ", ") + body(b);
-            break;
-          }
       if (!unnamed.empty())
         out += fmt::format(
             "warning: {} carried by {} on a joint but not among feet.{}.bodies: its contact with "

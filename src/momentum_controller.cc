@@ -690,11 +690,11 @@ bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
   // Toes: the plan carries the ground's force on the whole sole through
   // the foot body, so nothing above holds a toe against the part of it that
   // bears on the toe. A stiff servo does, as a rigid sole's (ToeServo).
-  for (const FootModel& f : robot_.feet)
-    for (std::size_t k = 0; k < f.toe_dofs.size(); ++k) {
-      const int j = f.toe_dofs[k];
+  for (int side = 0; side < 2; ++side)
+    for (std::size_t k = 0; k < toe_servo_[side].size(); ++k) {
+      const int j = robot_.feet[side].toe_dofs[k];
       const int adr = robot_.m()->jnt_qposadr[robot_.m()->dof_jntid[j]];
-      const ToeServo& servo = toe_servo_[&f - robot_.feet.data()][k];
+      const ToeServo& servo = toe_servo_[side][k];
       out->tau[j] +=
           servo.stiffness * (robot_.default_qpos[adr] - d->qpos[adr]) - servo.damping * d->qvel[j];
     }

@@ -72,7 +72,7 @@ struct FootModel {
   std::vector<int> leg_dofs;
   // The dofs of the bodies the foot body carries (toes), sorted: the
   // controller plans the sole as rigid, and holds them at the standing pose
-  // (tasks.toe_weight); they are neither the leg's nor the upper body's.
+  // by a servo (tasks.toe_give); they are neither the leg's nor the upper body's.
   std::vector<int> toe_dofs;
   // Each toe dof's inertia, standing (the mass matrix's diagonal, with its
   // armature: kg m², or kg for a slide).
