@@ -369,10 +369,19 @@ void PrepareSpec(mjSpec* spec, const RobotDescription& desc, const std::string& 
       if (Limited(j->actfrclimited, j->actfrcrange))
         limit = std::max(std::abs(j->actfrcrange[0]), std::abs(j->actfrcrange[1]));
     }
+    // A servo the MJCF leaves unlimited (its gain alone bounds it) takes the
+    // description's limit for its joint, else its limit for every motor.
+    if (!(limit > 0)) {
+      for (const auto& [joint_name, cap] : desc.joint_max_torque)
+        if (joint_name == joint) limit = cap;
+      if (!(limit > 0) && desc.max_torque > 0) limit = desc.max_torque;
+    }
     if (!(limit > 0) || !std::isfinite(limit))
       throw Error(what +
                   ": expected a forcerange, or an actuatorfrcrange on its joint, to "
-                  "become a torque motor at that limit");
+                  "become a torque motor at that limit (or the description's "
+                  "joint_max_torque." +
+                  joint + " or max_torque)");
     const double gear = std::abs(a->gear[0]);
     if (!(gear > 0)) throw Error(what + ": expected a gear > 0");
     const std::string kind = ActuatorKind(a);

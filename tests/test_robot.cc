@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "mstep/robot.h"
 #include "test_util.h"
@@ -1251,7 +1252,22 @@ TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
               std::string::npos)
         << what;
     EXPECT_NE(what.find("actuatorfrcrange"), std::string::npos) << what;
+    EXPECT_NE(what.find("joint_max_torque.knee_left or max_torque"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  // The description gives the limit the MJCF does not: its joint's own, else
+  // every motor's.
+  for (const auto& [name, extra, limit] :
+       {std::tuple{"unlimited_joint_cap", "max_torque: 90\njoint_max_torque: {knee_left: 70}\n",
+                   70.0},
+        std::tuple{"unlimited_max_torque", "max_torque: 90\n", 90.0}}) {
+    const RobotModel capped = LoadRobot(WriteBiped(name, unlimited, "{body: foot_%s}", extra));
+    const int a = mj_name2id(capped.m(), mjOBJ_ACTUATOR, "servo");
+    ASSERT_GE(a, 0) << name;
+    EXPECT_EQ(capped.m()->actuator_biastype[a], mjBIAS_NONE) << name;
+    EXPECT_EQ(capped.m()->actuator_ctrlrange[2 * a], -limit) << name;
+    EXPECT_EQ(capped.m()->actuator_ctrlrange[2 * a + 1], limit) << name;
+    EXPECT_EQ(capped.torque_limit[capped.actuator_dof[a]], limit) << name;
   }
 }
 
