@@ -704,6 +704,12 @@ void CheckModelNumbers(const mjModel* m, const std::string& file) {
     fail("option timestep", m->opt.timestep);
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(m->opt.gravity[i])) fail("option gravity", m->opt.gravity[i]);
+  // The robot stands on level ground: gravity down the world's -z.
+  const Eigen::Vector3d g(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+  if (!(-g.z() > 0.1) || g.head<2>().norm() > 0.02 * g.norm())
+    throw Error(file +
+                ": option gravity: expected gravity down the world's -z (as '0 0 -9.81'), got '" +
+                fmt::format("{:g} {:g} {:g}", g.x(), g.y(), g.z()) + "'");
   for (int b = 1; b < m->nbody; ++b) {
     if (!std::isfinite(m->body_mass[b]) || m->body_mass[b] < 0)
       fail("body " + name(mjOBJ_BODY, b) + " mass", m->body_mass[b]);
@@ -1708,11 +1714,22 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
           "motors when it loads the MJCF itself (in Python: load_robot(path).make_model())");
     robot.actuator_dof.push_back(dof);
     robot.actuator_gear.push_back(gear);
+    // The least of what MuJoCo clamps the torque to: the control range times
+    // the gear, the actuator's force range, its joint's actuator force range.
+    auto bound = [](const double* range) {
+      return std::max(std::abs(range[0]), std::abs(range[1]));
+    };
     double limit = std::numeric_limits<double>::infinity();
-    if (m->actuator_ctrllimited[a])
-      limit = std::max(std::abs(m->actuator_ctrlrange[2 * a]),
-                       std::abs(m->actuator_ctrlrange[2 * a + 1])) *
-              std::abs(gear);
+    if (m->actuator_ctrllimited[a]) limit = bound(m->actuator_ctrlrange + 2 * a) * std::abs(gear);
+    if (m->actuator_forcelimited[a]) limit = std::min(limit, bound(m->actuator_forcerange + 2 * a));
+    const int joint = m->dof_jntid[dof];
+    if (m->jnt_actfrclimited[joint]) limit = std::min(limit, bound(m->jnt_actfrcrange + 2 * joint));
+    if (!std::isfinite(limit))
+      throw Error(robot.mjcf_path + ": actuator '" + (name ? name : "?") + "' (motor on joint '" +
+                  Name(m, mjOBJ_JOINT, joint) +
+                  "'): expected a torque limit (a ctrlrange, a forcerange, or an actuatorfrcrange "
+                  "on its joint; or the description's joint_max_torque or max_torque): the "
+                  "controller would ask it for any torque");
     robot.torque_limit[dof] = limit;
   }
   robot.damped_speed_limit =
@@ -1728,6 +1745,17 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     for (int k = 0; k < n; ++k) driven &= robot.torque_limit[dof + k] != 0;
     if (!driven) robot.unactuated_joints.push_back(Name(m, mjOBJ_JOINT, j));
   }
+  // The legs carry the robot and take its steps: each of their joints needs a
+  // motor (a passive joint of the upper body is only reported).
+  for (const FootModel& f : robot.feet)
+    for (int dof : f.leg_dofs)
+      if (robot.torque_limit[dof] == 0)
+        throw Error(
+            robot.mjcf_path + ": leg joint '" + Name(m, mjOBJ_JOINT, m->dof_jntid[dof]) +
+            "' (between the pelvis and foot body '" + f.body_name +
+            "'): expected an actuator driving it; the controller moves the legs by their "
+            "motors" +
+            (m->nu == 0 ? " (the model has none: a scene of the robot with its actuators?)" : ""));
   robot.equality_constraints = RobotEqualities(m, robot.pelvis);
   return robot;
 }

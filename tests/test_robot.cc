@@ -256,6 +256,7 @@ struct Biped {
   std::string range = "-1.5 1.5";     // of every leg joint
   bool ankle_roll = false;            // an ankle roll joint below the ankle's pitch
   std::string assets;                 // MJCF for <asset>
+  std::string option;                 // attributes of <option> beside the time step
   // If not empty: the pelvis body's quat, and that of a frame holding all it
   // carries (a robot authored in other axes, as dm_control's CMU humanoid).
   std::string pelvis_quat, content_quat;
@@ -306,7 +307,8 @@ std::string BipedXml(const Biped& b) {
         legs + "</body>";
     motors += "<motor name='hips_yaw' joint='hips_yaw' ctrlrange='-100 100'/>";
   }
-  return "<mujoco><compiler angle='radian'/><option timestep='0.001'/><asset>" + b.assets +
+  return "<mujoco><compiler angle='radian'/><option timestep='0.001' " + b.option + "/><asset>" +
+         b.assets +
          "</asset><worldbody>"
          "<geom name='floor' type='plane' size='0 0 0.05'/>"
          "<body name='pelvis' pos='0 0 1'" +
@@ -1242,6 +1244,13 @@ TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
   // A servo with no limit to become a motor at: an error naming it.
   Biped unlimited{kBoxFoot};
   unlimited.actuators = "<position name='servo' joint='knee_left' kp='100'/>";
+  for (const char* side : {"left", "right"})
+    for (const char* joint : {"hip_pitch", "hip_roll", "knee", "ankle"}) {
+      const std::string name = std::string(joint) + "_" + side;
+      if (name != "knee_left")
+        unlimited.actuators +=
+            "<motor name='" + name + "' joint='" + name + "' ctrlrange='-200 200'/>";
+    }
   const std::string bad = WriteBiped("unlimited", unlimited);
   try {
     LoadRobot(bad);
@@ -1269,6 +1278,82 @@ TEST(Actuators, ServosBecomeMotorsAtTheEffortLimitAndTheFileIsUntouched) {
     EXPECT_EQ(capped.m()->actuator_ctrlrange[2 * a + 1], limit) << name;
     EXPECT_EQ(capped.torque_limit[capped.actuator_dof[a]], limit) << name;
   }
+}
+
+TEST(Actuators, AMotorIsLimitedByTheLeastOfItsRangesAndAnUnlimitedOneIsAnError) {
+  // MuJoCo clamps a motor's torque to its control range times its gear, to its
+  // force range and to its joint's actuator force range: the least is its limit.
+  Biped b{kBoxFoot};
+  b.joint_attrs = "actuatorfrcrange='-120 120'";
+  for (const char* side : {"left", "right"})
+    for (const char* joint : {"hip_pitch", "hip_roll", "knee", "ankle"}) {
+      const std::string name = std::string(joint) + "_" + side;
+      b.actuators += "<motor name='" + name + "' joint='" + name + "' gear='2' " +
+                     (std::string(joint) == "knee"    ? "ctrlrange='-40 40'"
+                      : std::string(joint) == "ankle" ? "forcerange='-60 60'"
+                                                      : "") +
+                     "/>";
+    }
+  b.actuators += "<motor name='waist' joint='waist' ctrlrange='-100 100'/>";
+  const RobotModel robot = LoadRobot(WriteBiped("motor_ranges", b));
+  for (int a = 0; a < robot.m()->nu; ++a) {
+    const std::string name = mj_id2name(robot.m(), mjOBJ_ACTUATOR, a);
+    const double limit = name.rfind("knee", 0) == 0    ? 80.0
+                         : name.rfind("ankle", 0) == 0 ? 60.0
+                         : name == "waist"             ? 100.0
+                                                       : 120.0;
+    EXPECT_EQ(robot.torque_limit[robot.actuator_dof[a]], limit) << name;
+  }
+
+  // A motor with none of them: the controller would ask it for any torque.
+  Biped unlimited{kBoxFoot};
+  unlimited.actuators = b.actuators;
+  const std::string bad = WriteBiped("motor_unlimited", unlimited);
+  const std::string what = LoadError(bad);
+  EXPECT_NE(what.find("biped.xml: actuator 'hip_pitch_left' (motor on joint 'hip_pitch_left'): "
+                      "expected a torque limit"),
+            std::string::npos)
+      << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  // The description's max_torque gives it one.
+  const RobotModel capped = LoadRobot(
+      WriteBiped("motor_unlimited_capped", unlimited, "{body: foot_%s}", "max_torque: 90\n"));
+  const int hip = mj_name2id(capped.m(), mjOBJ_ACTUATOR, "hip_pitch_left");
+  EXPECT_EQ(capped.torque_limit[capped.actuator_dof[hip]], 90.0);
+}
+
+TEST(Actuators, ALegJointWithoutAMotorIsAnError) {
+  // The waist may be passive (reported); a knee may not: the legs take the steps.
+  Biped b{kBoxFoot};
+  for (const char* side : {"left", "right"})
+    for (const char* joint : {"hip_pitch", "hip_roll", "knee", "ankle"}) {
+      const std::string name = std::string(joint) + "_" + side;
+      if (name != "knee_left")
+        b.actuators += "<motor name='" + name + "' joint='" + name + "' ctrlrange='-200 200'/>";
+    }
+  const std::string bad = WriteBiped("leg_unactuated", b);
+  EXPECT_NE(LoadError(bad).find(
+                "/biped.xml: leg joint 'knee_left' (between the pelvis and foot body 'foot_left'): "
+                "expected an actuator driving it; the controller moves the legs by their motors"),
+            std::string::npos)
+      << LoadError(bad);
+}
+
+TEST(RobotModel, GravityMustPointDown) {
+  for (const char* gravity : {"0 0 0.0001", "0 0 0", "0 -9.81 0", "1 0 -9.81"}) {
+    Biped b{kBoxFoot};
+    b.option = std::string("gravity='") + gravity + "'";
+    const std::string bad = WriteBiped("gravity", b);
+    const std::string what = LoadError(bad);
+    EXPECT_NE(what.find("biped.xml: option gravity: expected gravity down the world's -z"),
+              std::string::npos)
+        << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  // The Moon's is down.
+  Biped moon{kBoxFoot};
+  moon.option = "gravity='0 0 -1.62'";
+  EXPECT_EQ(LoadRobot(WriteBiped("gravity_moon", moon)).m()->opt.gravity[2], -1.62);
 }
 
 // With `env` naming an empty folder, loading the description that names
