@@ -72,6 +72,7 @@ nb::dict SummaryDict(const RunSummary& s) {
   d["min_com_height"] = s.min_com_height;
   d["mujoco_warnings"] = s.mujoco_warnings;
   d["timed_out"] = s.timed_out;
+  d["unstable"] = s.unstable;
   nb::list steps;
   for (const StepRecord& st : s.steps) steps.append(StepDict(st));
   d["steps"] = steps;
@@ -227,10 +228,11 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
     }
   }
   const std::vector<std::string> columns{
-      "heading_deg",     "force",           "start_time",     "duration",       "stepping",
-      "fell",            "recovered",       "timed_out",      "fall_time",      "steps",
-      "crossovers",      "foot_collisions", "first_step_length", "max_com_speed",
-      "max_trunk_pitch", "max_trunk_roll",  "max_trunk_tilt", "min_com_height", "standing_com_height"};
+      "heading_deg",       "force",          "start_time",          "duration",
+      "stepping",          "fell",           "recovered",           "timed_out",
+      "fall_time",         "steps",          "crossovers",          "foot_collisions",
+      "first_step_length", "max_com_speed",  "max_trunk_pitch",     "max_trunk_roll",
+      "max_trunk_tilt",    "min_com_height", "standing_com_height", "unstable"};
   auto* table = new std::vector<double>;
   for (const EnvelopeRun& r : runs) {
     const double row[] = {r.heading_deg,
@@ -251,7 +253,8 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
                           r.max_trunk_roll,
                           r.max_trunk_tilt,
                           r.min_com_height,
-                          r.standing_com_height};
+                          r.standing_com_height,
+                          double(r.unstable)};
     table->insert(table->end(), std::begin(row), std::end(row));
   }
   nb::capsule owner(table, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });

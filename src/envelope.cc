@@ -50,6 +50,7 @@ EnvelopeRun RunOne(const EnvelopeSpec& spec, const ControllerConfig& config, dou
   e.fell = r.fell;
   e.recovered = r.recovered;
   e.timed_out = r.timed_out;
+  e.unstable = r.unstable;
   e.fall_time = r.fall_time;
   e.steps = static_cast<int>(r.steps.size());
   e.crossovers = static_cast<int>(
@@ -209,15 +210,17 @@ void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
   Check(static_cast<bool>(csv), dir + "/runs.csv: cannot write");
   csv << "heading_deg,force,start_time,duration,stepping,fell,recovered,timed_out,fall_time,"
          "steps,crossovers,foot_collisions,first_step_length,max_com_speed,max_trunk_pitch,"
-         "max_trunk_roll,max_trunk_tilt,min_com_height,com_drop\n";
+         "max_trunk_roll,max_trunk_tilt,min_com_height,com_drop,unstable\n";
   for (const EnvelopeRun& r : runs)
     csv << fmt::format(
-        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:."
+        "4f},"
+        "{:d}\n",
         r.heading_deg, r.force, r.start_time, r.duration, r.stepping, r.fell, r.recovered,
         r.timed_out, r.fell ? fmt::format("{:.4f}", r.fall_time) : "", r.steps, r.crossovers,
         r.foot_collisions, r.first_step_length, r.max_com_speed, r.max_trunk_pitch,
         r.max_trunk_roll, r.max_trunk_tilt, r.min_com_height,
-        1.0 - r.min_com_height / r.standing_com_height);
+        1.0 - r.min_com_height / r.standing_com_height, r.unstable);
   std::ofstream env(dir + "/envelope.csv");
   Check(static_cast<bool>(env), dir + "/envelope.csv: cannot write");
   env << "heading_deg,stepping,postural\n";
@@ -306,7 +309,17 @@ std::string LimitsTable(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>
   if (with && without) line += ",";
   if (without)
     line += fmt::format(" postural balance alone {} of {}", totals[1].first, totals[1].second);
-  return out + "\n" + line + ".\n";
+  line += ".";
+  // A simulation MuJoCo reset after a bad number counts as a fall; many of
+  // them point at the model (motors far stronger than the robot's, say).
+  const auto unstable =
+      std::count_if(runs.begin(), runs.end(), [](const EnvelopeRun& r) { return r.unstable; });
+  if (unstable > 0)
+    line += fmt::format(
+        " Unstable (MuJoCo reset the simulation after a bad number; counted as falls): {} of {} "
+        "pushes (runs.csv: unstable).",
+        unstable, runs.size());
+  return out + "\n" + line + "\n";
 }
 
 void WriteLimitsTable(const std::string& table, const std::string& dir) {

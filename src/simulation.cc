@@ -400,7 +400,9 @@ RunSummary Simulation::Summary() const {
   s.sim_time = unstable_ ? last_time_ : data_->time;  // MuJoCo resets the time when unstable
   s.final_com = state_.com;
   const Eigen::Vector2d tilt = TrunkTilt();
-  s.upright = std::abs(tilt.x()) < kUprightTilt && std::abs(tilt.y()) < kUprightTilt &&
+  s.unstable = unstable_;
+  s.upright = !unstable_ && std::abs(tilt.x()) < kUprightTilt &&
+              std::abs(tilt.y()) < kUprightTilt &&
               state_.com.z() > kUprightHeight * robot_.standing_com_height;
   s.recovered = !s.fell && measured_[0].contact && measured_[1].contact &&
                 controller_->phase() == Phase::kBalance && state_.com_vel.norm() < kRestSpeed &&
@@ -606,6 +608,7 @@ void WriteSummaryJson(const RunSummary& s, const std::string& path) {
   out << fmt::format("  \"min_com_height\": {:.4f},\n", s.min_com_height);
   out << fmt::format("  \"mujoco_warnings\": {},\n", s.mujoco_warnings);
   out << fmt::format("  \"timed_out\": {},\n", s.timed_out);
+  out << fmt::format("  \"unstable\": {},\n", s.unstable);
   out << fmt::format("  \"sim_time\": {:.4f},\n", s.sim_time);
   out << fmt::format("  \"wall_time\": {:.4f}\n", s.wall_time);
   out << "}\n";

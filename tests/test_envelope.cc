@@ -96,6 +96,17 @@ TEST(Envelope, TheLimitsTableGivesDeltaVTheRatioAndBoundsAtTheLargestForce) {
             std::string::npos)
       << one;
   EXPECT_NE(one.find("Recovered: stepping 6 of 9.\n"), std::string::npos) << one;
+  EXPECT_EQ(one.find("Unstable"), std::string::npos) << one;
+  // Runs MuJoCo reset are counted as falls, and counted.
+  stepping_only[7].fell = true, stepping_only[7].recovered = false,
+  stepping_only[7].unstable = true;
+  stepping_only[8].fell = true, stepping_only[8].recovered = false,
+  stepping_only[8].unstable = true;
+  const std::string reset = LimitsTable(spec, stepping_only, EnvelopeLimits(spec, stepping_only));
+  EXPECT_NE(reset.find("Unstable (MuJoCo reset the simulation after a bad number; counted as "
+                       "falls): 2 of 9 pushes (runs.csv: unstable).\n"),
+            std::string::npos)
+      << reset;
   EXPECT_EQ(one.find("postural"), std::string::npos) << one;
   EXPECT_EQ(one.find("m/s"), std::string::npos) << one;
 }

@@ -201,6 +201,8 @@ TEST(Simulation, AnUnstableSimulationEndsTheRunAsFallen) {
   EXPECT_GT(r.mujoco_warnings, 0);
   EXPECT_LT(r.sim_time, 5.0);  // not 30 s of starting over
   EXPECT_FALSE(r.recovered);
+  EXPECT_TRUE(r.unstable);
+  EXPECT_FALSE(r.upright);  // MuJoCo's reset put the robot back standing
 }
 
 TEST(Simulation, NonFiniteStateIsCaughtAndTheRunEnds) {
@@ -212,6 +214,8 @@ TEST(Simulation, NonFiniteStateIsCaughtAndTheRunEnds) {
   EXPECT_TRUE(r.fell);
   EXPECT_EQ(r.fall_reason, "simulation unstable");
   EXPECT_TRUE(sim.unstable());
+  EXPECT_TRUE(r.unstable);
+  EXPECT_FALSE(r.upright);
   for (int a = 0; a < sim.m()->nu; ++a) EXPECT_TRUE(std::isfinite(sim.d()->ctrl[a])) << a;
 }
 

@@ -35,6 +35,7 @@ struct EnvelopeRun {
   double heading_deg = 0, force = 0, start_time = 0, duration = 0;
   bool stepping = true;
   bool fell = false, recovered = false, timed_out = false;
+  bool unstable = false;  // MuJoCo reset the simulation (counted as a fall)
   double fall_time = -1;
   int steps = 0, crossovers = 0, foot_collisions = 0;
   double first_step_length = 0;

@@ -50,6 +50,9 @@ struct RunSummary {
   double max_trunk_tilt = 0.0;  // the trunk's axis from vertical (rad), whichever way
   double min_com_height = 0.0;
   bool timed_out = false;  // stopped at the scenario's max_wall_time
+  // MuJoCo found a bad number (qpos, qvel, qacc or ctrl) and reset the data:
+  // the run ends there, fallen, and nothing of its end state is upright.
+  bool unstable = false;
 };
 
 // MJCF bodies for the scenario's boxes, to compose into the robot's model.

@@ -553,6 +553,7 @@ class Summary:
     min_com_height: float  # m
     mujoco_warnings: int
     timed_out: bool  # stopped at the scenario's max_wall_time
+    unstable: bool  # MuJoCo reset the simulation after a bad number: a fall
     sim_time: float
     wall_time: float
 
@@ -584,6 +585,7 @@ class Summary:
             min_com_height=d["min_com_height"],
             mujoco_warnings=d["mujoco_warnings"],
             timed_out=d["timed_out"],
+            unstable=d["unstable"],
             sim_time=d["sim_time"],
             wall_time=d["wall_time"],
         )
