@@ -17,7 +17,8 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kBoxLaunchDistance = 1.0;  // m from the trunk at release
 constexpr double kRestSpeed = 0.1;          // CoM speed counted as at rest (m/s)
-// Upright: the trunk within this of vertical, in pitch and in roll (rad), and
+// Upright: the trunk within this of its standing pose's lean (vertical, for
+// most robots), in pitch and in roll (rad), and
 // the CoM above this fraction of its standing height (a split stance lowers
 // it a little, a crouch or a fold more).
 constexpr double kUprightTilt = 0.1;
@@ -25,6 +26,13 @@ constexpr double kUprightHeight = 0.9;
 constexpr double kAfterFall = 0.5;          // simulated after a fall (s)
 
 Eigen::Vector3d Heading(double deg) { return {std::cos(deg * kDeg), std::sin(deg * kDeg), 0.0}; }
+
+// Pitch and roll of a trunk frame R (world from forward, left, up). Roll is
+// the lean out of the sagittal plane, so a trunk pitched past the horizontal
+// (folded forward) reads its small roll, not one near π.
+Eigen::Vector2d Tilt(const Eigen::Matrix3d& R) {
+  return {std::atan2(R(0, 2), R(2, 2)), std::atan2(-R(1, 2), std::hypot(R(0, 2), R(2, 2)))};
+}
 }  // namespace
 
 std::string BoxBodyName(std::size_t i) { return kExtraPrefix + std::string("box") + std::to_string(i); }
@@ -109,6 +117,13 @@ void Simulation::Init() {
     }
   }
   applied_.assign(6 * m->nbody, 0.0);
+
+  MjDataPtr standing(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) standing->qpos[i] = robot_.default_qpos[i];
+  mj_kinematics(m, standing.get());
+  standing_tilt_ =
+      Tilt(robot_.TrunkFrame(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+          standing->xmat + 9 * robot_.trunk)));
 }
 
 void Simulation::Reset() {
@@ -399,10 +414,10 @@ RunSummary Simulation::Summary() const {
   s.solver_failures = controller_->solver_failures();
   s.sim_time = unstable_ ? last_time_ : data_->time;  // MuJoCo resets the time when unstable
   s.final_com = state_.com;
-  const Eigen::Vector2d tilt = TrunkTilt();
+  const Eigen::Vector2d lean = TrunkTilt() - standing_tilt_;
   s.unstable = unstable_;
-  s.upright = !unstable_ && std::abs(tilt.x()) < kUprightTilt &&
-              std::abs(tilt.y()) < kUprightTilt &&
+  s.upright = !unstable_ && std::abs(lean.x()) < kUprightTilt &&
+              std::abs(lean.y()) < kUprightTilt &&
               state_.com.z() > kUprightHeight * robot_.standing_com_height;
   s.recovered = !s.fell && measured_[0].contact && measured_[1].contact &&
                 controller_->phase() == Phase::kBalance && state_.com_vel.norm() < kRestSpeed &&
@@ -499,12 +514,7 @@ Eigen::Matrix3d Simulation::TrunkFrame() const {
       data_->xmat + 9 * robot_.trunk));
 }
 
-Eigen::Vector2d Simulation::TrunkTilt() const {
-  const Eigen::Matrix3d R = TrunkFrame();  // column 2 is the trunk's up axis
-  // Roll is the lean out of the sagittal plane, so a trunk pitched past the
-  // horizontal (folded forward) reads its small roll, not one near π.
-  return {std::atan2(R(0, 2), R(2, 2)), std::atan2(-R(1, 2), std::hypot(R(0, 2), R(2, 2)))};
-}
+Eigen::Vector2d Simulation::TrunkTilt() const { return Tilt(TrunkFrame()); }
 
 void Simulation::FillLogRow(double* row) const {
   const RobotState& s = state_;

@@ -219,6 +219,25 @@ TEST(Simulation, NonFiniteStateIsCaughtAndTheRunEnds) {
   for (int a = 0; a < sim.m()->nu; ++a) EXPECT_TRUE(std::isfinite(sim.d()->ctrl[a])) << a;
 }
 
+TEST(Simulation, UprightIsTheLeanTheRobotStandsWith) {
+  // humanoid56 standing with its chest pitched 0.15 rad forward (as PAL
+  // TALOS's own `walk_pose` stands), quiet: recovered, its trunk as it began.
+  const std::string robot = EditedRobot("leant", [](std::string xml) {
+    const std::string upright = "1 0 0 0  1 0 0 0  1 0 0 0";
+    xml.replace(xml.find(upright), upright.size(), "1 0 0 0  0.99718882 0 0.07492971 0  1 0 0 0");
+    return xml;
+  });
+  Scenario s = test::PushScenario(0, 0, 0, true, 3.0);
+  s.robot = robot;
+  Simulation sim(s);
+  const RunSummary r = sim.Run();
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(sim.TrunkTilt().x(), 0.12);  // leant forward past kUprightTilt
+  EXPECT_LT(r.max_trunk_pitch, 0.2);
+  EXPECT_TRUE(r.upright);
+  EXPECT_TRUE(r.recovered);
+}
+
 TEST(Simulation, AWallClockLimitStopsARun) {
   Scenario s = test::PushScenario(0, 0, 0, true, 1000.0);
   s.options.max_wall_time = 0.2;

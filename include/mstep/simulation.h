@@ -26,7 +26,7 @@ struct RunSummary {
   double fall_time = -1.0;  // < 0: did not fall
   std::string fall_reason;
   // At the end: on both feet, at rest and upright (trunk within 0.1 rad of
-  // vertical, CoM above 90 % of its standing height).
+  // its lean in the standing pose, CoM above 90 % of its standing height).
   bool recovered = false;
   bool upright = false;  // the trunk and the CoM as above, at the end
   std::vector<StepRecord> steps;
@@ -188,6 +188,9 @@ class Simulation {
   bool drive_ = true;            // mstep's controller writes d->ctrl
   bool record_log_ = false;
   bool unstable_ = false;
+  // The trunk's pitch and roll in the standing pose (a robot may stand with
+  // its torso leant): upright is within kUprightTilt of them.
+  Eigen::Vector2d standing_tilt_ = Eigen::Vector2d::Zero();
   std::array<int, mjNWARNING> warnings_seen_{};
   double last_time_ = 0.0;
   std::vector<Push> scenario_pushes_;  // the scenario's own, without AddPush's

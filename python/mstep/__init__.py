@@ -539,7 +539,7 @@ class Summary:
     fall_time: float | None
     fall_reason: str | None
     recovered: bool  # at the end: on both feet, at rest and upright
-    upright: bool  # at the end: trunk within 0.1 rad of vertical, CoM above 90 % of standing
+    upright: bool  # at the end: trunk within 0.1 rad of its standing lean, CoM above 90 % of standing
     steps: tuple[Step, ...]
     foot_collisions: int  # the swing leg touching the other leg
     max_com_speed: float

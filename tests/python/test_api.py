@@ -255,6 +255,7 @@ def test_gains_set_by_key_run_as_the_same_config_and_over_the_robots_own():
     envelope = mstep.sweep(30, "100:100:10", stepping=True, sim_time=2.5, gains=values, workers=1)
     assert envelope.runs["steps"][0] == len(a.summary.steps)
     assert envelope.runs["first_step_length"][0] == pytest.approx(a.summary.steps[0].length)
+    assert envelope.runs["unstable"][0] == a.summary.unstable == 0
 
     apollo = ROOT / "models" / "apptronik_apollo.yaml"
     menagerie_robot("apptronik_apollo")

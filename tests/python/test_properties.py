@@ -38,8 +38,10 @@ def test_any_push_runs_or_is_refused(force, duration, heading, time):
     # it unstable; any other run goes the whole way.
     if result.summary.fall_reason == "simulation unstable":
         assert result.log.ticks <= 30 and result.summary.fell
+        assert result.summary.unstable and not result.summary.upright
     else:
         assert result.log.ticks == 30
+        assert not result.summary.unstable
     numeric = [c for c in result.log.columns if c not in ("phase", "swing_foot")]
     # Values that exist are finite: NaN only marks "no value" columns.
     for name in ("com_x", "com_z", "l_x", "k_z", "root_residual", "ldot_a_z"):
