@@ -47,8 +47,12 @@ int RunScenario(const Scenario& scenario, const std::string& out_dir) {
                     : (s.recovered ? "recovered" : "standing, not yet at rest"),
              s.sim_time, s.steps.size(), s.max_com_speed);
   for (const StepRecord& st : s.steps)
-    fmt::print("  step {:5s} lift {:.3f} s  land {:.3f} s  length {:.3f} m\n", SideName(st.foot),
-               st.lift_time, st.land_time, st.length);
+    if (st.land_time < 0)
+      fmt::print("  step {:5s} lift {:.3f} s  still in the air at the end\n", SideName(st.foot),
+                 st.lift_time);
+    else
+      fmt::print("  step {:5s} lift {:.3f} s  land {:.3f} s  length {:.3f} m\n", SideName(st.foot),
+                 st.lift_time, st.land_time, st.length);
   fmt::print("results in {}/summary.json and {}/log.csv\n", out_dir, out_dir);
   return 0;
 }

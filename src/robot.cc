@@ -1397,9 +1397,15 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   robot.pelvis = BodyId(m, desc.pelvis, file, "pelvis");
   robot.trunk = BodyId(m, desc.trunk, file, "trunk");
   if (m->body_jntnum[robot.pelvis] < 1 || m->jnt_type[m->body_jntadr[robot.pelvis]] != mjJNT_FREE ||
-      m->jnt_dofadr[m->body_jntadr[robot.pelvis]] != 0)
+      m->jnt_dofadr[m->body_jntadr[robot.pelvis]] != 0) {
+    std::string carrier;  // the body that does carry the first free joint
+    for (int j = 0; j < m->njnt && carrier.empty(); ++j)
+      if (m->jnt_type[j] == mjJNT_FREE) carrier = Name(m, mjOBJ_BODY, m->jnt_bodyid[j]);
     throw Error(file + ": pelvis: body '" + desc.pelvis +
-                "' must carry the model's first joint, a free joint");
+                "' must carry the model's first joint, a free joint" +
+                (carrier.empty() ? std::string(" (the model has none)")
+                                 : " (body '" + carrier + "' carries it)"));
+  }
 
   // The reference pose in which soles are found: the given standing pose, or
   // the model's own (qpos0: Menagerie's robots stand straight in it).

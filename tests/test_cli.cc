@@ -48,6 +48,16 @@ TEST(Cli, PushWritesSummaryAndLog) {
   EXPECT_NE(Read(out + "/controller.yaml").find("gamma_lp"), std::string::npos);
 }
 
+TEST(Cli, AStepInTheAirWhenTheRunEndsIsSaidSo) {
+  // 150 N forward lifts the left foot at about 0.43 s; the run ends at 0.75 s.
+  const mstep::test::CliResult r =
+      RunCli("push --force 150 --duration 0.5 --heading 0 --time 0.3 --sim-time 0.75 --out " +
+             Temp("cli_in_the_air"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("still in the air at the end"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("land -1"), std::string::npos) << r.out;
+}
+
 // A gain set on the command line runs, is written into the run's
 // controller.yaml and scenario.yaml, and that scenario runs the same again.
 TEST(Cli, SetGainsRunAndTheWrittenScenarioRunsThemAgain) {

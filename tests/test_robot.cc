@@ -221,6 +221,9 @@ TEST_F(RobotTest, DescriptionErrorsNameFileAndKey) {
   expect_error(good + "extra: 1\n", "extra: unknown key");
   expect_error(std::string(good).replace(good.find("trunk: chest"), 12, "trunk: nope"),
                "trunk: no body named 'nope'");
+  expect_error(std::string(good).replace(good.find("pelvis: pelvis"), 14, "pelvis: chest"),
+               "pelvis: body 'chest' must carry the model's first joint, a free joint (body "
+               "'pelvis' carries it)");
   expect_error(std::string(good).replace(good.find("stand"), 5, "sit"), "default_pose_key");
   expect_error(std::string(good).replace(good.find("0.22"), 4, "-0.2"), "feet.left.sole_size");
   expect_error(std::string(good).replace(good.find("0.22"), 4, "abc"), "expected a number");
