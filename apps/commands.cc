@@ -278,6 +278,14 @@ std::string CheckReport(const RobotModel& robot) {
       robot.standing_com_height, config.reference_com_height, timed.stepping.max_lift_time,
       timed.stepping.max_landing_time, timed.stepping.recovery_time, timed.tasks.swing_kp,
       timed.momentum.gamma_lp.x());
+  // The plan's friction pyramid is the gains file's, not the floor's: the
+  // G1's soles have 0.6, and planning with 0.6 recovered 166 of its 264
+  // compass pushes against 182 with the default 0.8 (docs/robots.md).
+  if (robot.sole_friction >= 0)
+    out += fmt::format(
+        "friction: the soles' on the floor {:g} (the MJCF's geoms, pairs and priorities); the "
+        "plan's contact.friction ({}) {:g}\n",
+        robot.sole_friction, fs::path(gains).filename().string(), config.contact.friction);
   for (const FootModel& f : robot.feet)
     for (std::size_t k = 0; k < f.toe_dofs.size(); ++k) {
       const int dof = f.toe_dofs[k];

@@ -446,6 +446,7 @@ NB_MODULE(_core, m) {
       .def_prop_ro("standing_com_height", [](const RobotModel& r) { return r.standing_com_height; })
       .def_prop_ro("leg_length", [](const RobotModel& r) { return r.leg_length; })
       .def_prop_ro("hip_width", [](const RobotModel& r) { return r.hip_width; })
+      .def_prop_ro("sole_friction", [](const RobotModel& r) { return r.sole_friction; })
       .def_prop_ro("default_stance",
                    [](const RobotModel& r) { return Eigen::Vector2d(r.default_stance); })
       .def_prop_ro("default_pose_source", [](const RobotModel& r) { return r.default_pose_source; })

@@ -867,6 +867,32 @@ std::vector<Eigen::Vector3d> RestingPlanes(const mjModel* m, const mjData* d,
   return planes;
 }
 
+// The sliding friction MuJoCo gives the contacts of geom g with the world's
+// floor planes (the least over them), or -1 where g collides with none: by
+// an explicit <contact><pair>, its own (Apptronik Apollo's scene.xml collides
+// only so), else by contype/conaffinity the geom of higher priority's, else
+// the larger of the two; <option> override's, where it is on.
+double FloorFriction(const mjModel* m, int g) {
+  double mu = -1;
+  for (int p = 0; p < m->ngeom; ++p) {
+    if (m->geom_bodyid[p] != 0 || m->geom_type[p] != mjGEOM_PLANE) continue;
+    double f = -1;
+    for (int i = 0; i < m->npair; ++i)
+      if ((m->pair_geom1[i] == g && m->pair_geom2[i] == p) ||
+          (m->pair_geom1[i] == p && m->pair_geom2[i] == g))
+        f = m->pair_friction[5 * i];
+    const bool filtered = (m->geom_contype[g] & m->geom_conaffinity[p]) ||
+                          (m->geom_contype[p] & m->geom_conaffinity[g]);
+    if (f < 0 && filtered)
+      f = m->geom_priority[g] != m->geom_priority[p]
+              ? m->geom_friction[3 * (m->geom_priority[g] > m->geom_priority[p] ? g : p)]
+              : std::max(m->geom_friction[3 * g], m->geom_friction[3 * p]);
+    if (f >= 0 && (m->opt.enableflags & mjENBL_OVERRIDE)) f = m->opt.o_friction[0];
+    if (f >= 0) mu = mu < 0 ? f : std::min(mu, f);
+  }
+  return mu;
+}
+
 // The sole from the foot bodies' geoms that collide with the floor, in the
 // pose of d: the rectangle of the sole frame S bounding their lowest points,
 // at the height of the lowest. S is `upright` (facing as the pelvis), or the
@@ -886,23 +912,12 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   const bool aligned = (off - Eigen::Matrix3d::Identity()).norm() < 1e-6;
   const bool nearly_level = !aligned && off_angle < kNearlyLevel;
   Eigen::Matrix3d S = nearly_level ? R_foot : upright;
-  std::vector<int> floors;
+  bool floors = false;
   for (int g = 0; g < m->ngeom; ++g)
-    if (m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE) floors.push_back(g);
-  // By their contype/conaffinity, or by an explicit <contact><pair> with a
-  // floor (Apptronik Apollo's scene.xml collides only so).
+    floors |= m->geom_bodyid[g] == 0 && m->geom_type[g] == mjGEOM_PLANE;
   auto collides = [&](int g) {
-    if (floors.empty()) return m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0;
-    for (int p : floors) {
-      if ((m->geom_contype[g] & m->geom_conaffinity[p]) ||
-          (m->geom_contype[p] & m->geom_conaffinity[g]))
-        return true;
-      for (int i = 0; i < m->npair; ++i)
-        if ((m->pair_geom1[i] == g && m->pair_geom2[i] == p) ||
-            (m->pair_geom1[i] == p && m->pair_geom2[i] == g))
-          return true;
-    }
-    return false;
+    if (!floors) return m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0;
+    return FloorFriction(m, g) >= 0;
   };
   const Eigen::Vector3d origin = BodyPosition(d, f->body);
   struct GeomPoints {
@@ -1601,6 +1616,14 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
     hips[s] = HipJoint(m, d.get(), robot, s);
   }
   robot.hip_width = (hips[0] - hips[1]).norm();
+  for (const FootModel& f : robot.feet)
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (std::find(f.bodies.begin(), f.bodies.end(), m->geom_bodyid[g]) == f.bodies.end())
+        continue;
+      const double mu = FloorFriction(m, g);
+      if (mu >= 0)
+        robot.sole_friction = robot.sole_friction < 0 ? mu : std::min(robot.sole_friction, mu);
+    }
   robot.default_stance =
       (SoleCenter(d.get(), robot.feet[0]) - SoleCenter(d.get(), robot.feet[1])).head<2>();
   // The upper body: the robot's bodies (those under the pelvis) outside the

@@ -1342,6 +1342,52 @@ TEST(Actuators, ALegJointWithoutAMotorIsAnError) {
       << LoadError(bad);
 }
 
+TEST(RobotModel, SoleFrictionIsWhatMuJoCoGivesTheFeetOnTheFloor) {
+  // The feet's geoms at μ 0.4 on a floor at MuJoCo's default 1: the larger;
+  // with a priority of their own, theirs; by an explicit pair, the pair's.
+  const std::string sole =
+      "<geom name='sole_%s' type='box' pos='0.05 0 -0.05' size='0.1 0.04 0.02' mass='0.5' "
+      "friction='0.4' %s/>";
+  for (const auto& [name, attrs, pair, expected] :
+       {std::tuple{"friction_max", "", false, 1.0},
+        std::tuple{"friction_priority", "priority='1'", false, 0.4},
+        std::tuple{"friction_pair", "contype='0' conaffinity='0'", true, 0.3}}) {
+    std::string foot = sole;
+    foot.replace(foot.rfind("%s"), 2, attrs);
+    Biped b{foot};
+    std::string xml = BipedXml(b);
+    for (const char* side : {"left", "right"})
+      xml.replace(xml.find("sole_%s"), 7, std::string("sole_") + side);
+    if (pair)
+      xml.replace(xml.find("</mujoco>"), 9,
+                  "<contact><pair geom1='floor' geom2='sole_left' friction='0.3 0.3'/>"
+                  "<pair geom1='floor' geom2='sole_right' friction='0.3 0.3'/></contact></mujoco>");
+    const std::string dir = test::TempDir() + "/" + name;
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "/biped.xml") << xml;
+    std::ofstream(dir + "/biped.yaml")
+        << "mjcf: biped.xml\npelvis: pelvis\ntrunk: torso\nfeet:\n"
+           "  left: {body: foot_left}\n  right: {body: foot_right}\n";
+    const RobotModel robot = LoadRobot(dir + "/biped.yaml");
+    EXPECT_DOUBLE_EQ(robot.sole_friction, expected) << name;
+    // As MuJoCo's contacts of the standing robot have it.
+    MjDataPtr d(mj_makeData(robot.m()));
+    for (int i = 0; i < robot.m()->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+    mj_forward(robot.m(), d.get());
+    int soles = 0;
+    for (int c = 0; c < d->ncon; ++c) {
+      const int b1 = robot.m()->geom_bodyid[d->contact[c].geom[0]];
+      const int b2 = robot.m()->geom_bodyid[d->contact[c].geom[1]];
+      if (b1 != robot.feet[0].body && b1 != robot.feet[1].body && b2 != robot.feet[0].body &&
+          b2 != robot.feet[1].body)
+        continue;
+      ++soles;
+      EXPECT_DOUBLE_EQ(d->contact[c].friction[0], expected) << name;
+    }
+    EXPECT_GE(soles, 8) << name;  // four corners a sole
+  }
+}
+
 TEST(RobotModel, GravityMustPointDown) {
   for (const char* gravity : {"0 0 0.0001", "0 0 0", "0 -9.81 0", "1 0 -9.81"}) {
     Biped b{kBoxFoot};

@@ -148,6 +148,9 @@ struct RobotModel {
   double standing_hip_height = 0.0;  // hip joints above the soles, standing
   double leg_length = 0.0;           // hip joint to sole centre, leg straight
   double hip_width = 0.0;            // between the two hip joints (m), standing
+  // The least sliding friction MuJoCo gives a foot's geom on the floor (the
+  // MJCF's geoms, pairs and priorities); -1: no geom of the feet touches it.
+  double sole_friction = -1.0;
   Eigen::Vector2d default_stance = Eigen::Vector2d::Zero();  // left sole minus right, standing
   // The foot size the controller can scale by: the feet's mean sole length and width (m).
   double foot_length() const { return 0.5 * (feet[0].length + feet[1].length); }

@@ -276,6 +276,13 @@ class Robot:
         return {"left": dict(left), "right": dict(right)}
 
     @property
+    def sole_friction(self) -> float:
+        """The least sliding friction MuJoCo gives a foot's geom on the floor, as the MJCF's
+        geoms, contact pairs and priorities combine (-1: none touches it). The plan's friction
+        pyramid is the gains' ``contact.friction``, not this."""
+        return self._core.sole_friction
+
+    @property
     def hip_width(self) -> float:
         """Between the two hip joints, standing (m)."""
         return self._core.hip_width

@@ -472,6 +472,16 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert g1.hip_width == pytest.approx(0.1289, abs=1e-3)
     # The model mstep runs: torque motors at the joints' effort limits, a floor.
     model = g1.make_model()
+    # Its feet's geoms (priority 1, friction 0.6) set the friction of their
+    # contacts with the floor, as MuJoCo makes them standing.
+    assert g1.sole_friction == pytest.approx(0.6)
+    data = mujoco.MjData(model)
+    data.qpos[:] = g1.default_qpos
+    mujoco.mj_forward(model, data)
+    feet = {model.body(f.body).id for f in g1.feet}
+    frictions = {round(c.friction[0], 12) for c in data.contact[:data.ncon]
+                 if model.geom_bodyid[c.geom[0]] in feet or model.geom_bodyid[c.geom[1]] in feet}
+    assert frictions == {0.6}
     knee = model.actuator("left_knee_joint")
     assert knee.biastype[0] == mujoco.mjtBias.mjBIAS_NONE
     np.testing.assert_array_equal(knee.ctrlrange, [-139, 139])
