@@ -13,6 +13,7 @@
 #include "bench.h"
 #include "commands.h"
 #include "mstep/config.h"
+#include "mstep/envelope.h"
 #include "mstep/simulation.h"
 #include "mstep/stepping_geometry.h"
 #include "mstep/tune.h"
@@ -47,7 +48,11 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
     }
   } restore;
   mju_user_warning = [](const char* msg) {
-    fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessage(msg));
+    const std::string& run = CurrentEnvelopeRun();  // in a sweep, the push it came from
+    if (run.empty())
+      fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessage(msg));
+    else
+      fmt::print(stderr, "mstep: warning: MuJoCo ({}): {}\n", run, MujocoMessage(msg));
   };
   mju_user_error = [](const char* msg) {
     fmt::print(stderr, "mstep: error: MuJoCo: {}\n", MujocoMessage(msg));

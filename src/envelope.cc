@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+thread_local std::string current_run;
+
 void Check(bool ok, const std::string& what) {
   if (!ok) throw Error(what);
 }
@@ -148,8 +150,13 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
     for (std::size_t i = next++; i < jobs.size() && !failed; i = next++) {
       try {
         const Job& j = jobs[i];
+        current_run =
+            fmt::format("push at {:g}°, {:g} N for {:g} s from {:g} s, {}", j.heading, j.force,
+                        j.duration, j.start, j.stepping ? "stepping" : "postural");
         runs[i] = RunOne(spec, config, j.heading, j.force, j.start, j.duration, j.stepping);
+        current_run.clear();
       } catch (...) {
+        current_run.clear();
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
         failed = true;
@@ -167,6 +174,8 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
   if (progress) progress(static_cast<int>(jobs.size()), static_cast<int>(jobs.size()));
   return runs;
 }
+
+const std::string& CurrentEnvelopeRun() { return current_run; }
 
 std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
                                           const std::vector<EnvelopeRun>& runs) {

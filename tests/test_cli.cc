@@ -102,6 +102,25 @@ TEST(Cli, SweepProgressInALogIsALineAtATime) {
   EXPECT_NE(r.out.find(table), std::string::npos) << r.out;
 }
 
+TEST(Cli, AMujocoWarningInASweepNamesThePush) {
+  // A 30 ms step stands still and is unstable under a 300 N push: MuJoCo
+  // warns, and the warning says which of the sweep's pushes it came from.
+  const std::string robot = mstep::test::EditedRobot("cli_coarse", [](std::string xml) {
+    return xml.replace(xml.find("timestep=\"0.001\""), 16, "timestep=\"0.03\"");
+  });
+  const std::string out = Temp("cli_sweep_unstable");
+  const mstep::test::CliResult r =
+      RunCli("sweep --robot " + robot +
+             " --headings 0 --forces 0,300 --times 0.5 --sim-time 5 --workers 2 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("mstep: warning: MuJoCo (push at 0°, 300 N for 0.5 s from 0.5 s, "
+                       "stepping): "),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("MuJoCo (push at 0°, 0 N"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("mstep: warning: MuJoCo: "), std::string::npos) << r.out;
+}
+
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   auto expect_bad = [](const std::string& args, const std::string& needle) {
     const mstep::test::CliResult r = RunCli(args);

@@ -60,6 +60,11 @@ struct EnvelopeLimit {
 std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec,
                                      const std::function<void(int done, int total)>& progress = {});
 
+// The push RunEnvelope is running on the calling thread, as "push at 90°,
+// 120 N for 0.5 s from 1.17 s, stepping", or "" outside one: for the messages
+// of MuJoCo (its warnings), which do not say which run they come from.
+const std::string& CurrentEnvelopeRun();
+
 std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
                                           const std::vector<EnvelopeRun>& runs);
 
