@@ -129,6 +129,20 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     std::string roll;
     for (int dof : f.ankle_roll_dofs) roll += (roll.empty() ? "" : ", ") + dof_joint(dof);
     out += "  ankle roll: " + (roll.empty() ? std::string("none") : roll) + "\n";
+    // Where the ankle's motors hold the CoP with the robot's whole weight on
+    // this sole (contact.ankle_cop_limit plans within it).
+    const double weight = robot.mass * std::abs(m->opt.gravity[2]);
+    const SoleRange hold = PlannedSole(f, 0.0, weight);
+    auto range = [](double lo, double hi, double half) {
+      return std::abs(lo + half) < 5e-4 && std::abs(hi - half) < 5e-4
+                 ? std::string("the whole sole")
+                 : fmt::format("{:.3f} to {:.3f} m of the sole's {:.3f} to {:.3f}", lo, hi, -half,
+                               half);
+    };
+    out += fmt::format(
+        "  ankle's hold on the CoP, the whole weight on this sole: along it {}; across it {}\n",
+        range(hold.lo.x(), hold.hi.x(), 0.5 * f.length),
+        range(hold.lo.y(), hold.hi.y(), 0.5 * f.width));
     if (!f.toe_dofs.empty()) {
       // Each toe joint once, and the bodies they turn that are not the foot's.
       std::string toes, unnamed;

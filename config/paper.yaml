@@ -33,6 +33,7 @@ contact:                     # stage 1: admissible contact forces
   priority_weight: 1000      # weight of the prioritised momentum over the other (≈ strict)
   regularization: 1.0e-2     # ε on the corner forces (weight of the lower-priority rows is 1)
   sole_margin: 0.01          # m: planned CoPs stay this far inside the sole edges; a CoP on the very edge tips the foot in MuJoCo's soft contact
+  ankle_cop_limit: false     # true: a support sole's planned CoP stays where its ankle's motors hold it under the sole's share of the weight (torque limit / weight from the ankle's axes), within the sole
 
 tasks:                       # stage 2: secondary objectives (weights relative to momentum)
   momentum_weight: 1.0        # the momentum rate's weight when it is an objective (momentum_constraint false); with the constraint it is met exactly and this does not matter
@@ -59,6 +60,7 @@ tasks:                       # stage 2: secondary objectives (weights relative t
   contact_kd: 20             # a_c = -K v_c, against MuJoCo's soft-contact slip
   torque_limits: false       # true: stage 2 plans within the motors' torque ranges; false: stage 3 clamps the torques it computes. Measured (README, "Switches beyond the paper"): true recovers 106 / 97 of the tuning / held-out pushes against 119 / 106, and 100 / 180 N forward / backward against 200 / 210 N
   joint_limit_time: 0        # s: stage 2 bounds each limited joint's acceleration so that, held, it stops inside its range within this time (0: off); measured: 0.02 s recovers 117 / 104, 0.05 s 110 / 96
+  knee_limit_time: 0         # s: the same bound on the knees alone (joint_limit_time, if set, bounds them too)
   friction_velocity: 0        # rad/s (0: off): stage 3 adds each joint's MJCF frictionloss f as f·tanh(v / friction_velocity), v the joint's velocity a time step on under the planned q̈; MuJoCo's friction is a constraint force, outside qfrc_bias and qfrc_passive, so the inverse dynamics leaves it out. humanoid56 and the H1 have none. A robot's own gain: the Apollo's joints have up to 21 N m and its description sets 0.05, with which it recovers 196 of its 216 sweep pushes against 168 (0.01: 177, 0.2: 190); on the G1 (0.3 N m), the T1 (0.1 N m) and the Berkeley Humanoid (1 N m, on 5 N m ankle rolls) it lost pushes (139 / 140 / 78 against 160 / 145 / 105): there the friction holds weak joints the motors cannot, and compensating it with the measured velocity feeds their chatter
   toe_give: 0.02             # rad: the joints a foot body carries (toes) are held at the standing pose by a servo that turns 0.02 rad under the robot's weight at the toe's lever (the sole beyond its joint), or as stiff as the toe's inertia allows at the time step (mstep check warns where that is weaker); the plan carries the ground's force on the sole through the foot body alone. Not searched: no shipped robot has toes
 

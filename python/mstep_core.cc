@@ -511,6 +511,8 @@ NB_MODULE(_core, m) {
             if (toes.empty() || toes.back() != joint) toes.push_back(joint);
           }
           d["toe_joints"] = toes;
+          d["ankle_pivot"] = Eigen::Vector2d(f.ankle_pivot);
+          d["ankle_torque"] = Eigen::Vector2d(f.ankle_torque);
           feet.append(d);
         }
         return feet;

@@ -28,6 +28,7 @@ void Serialize(A* a, ContactConfig* c) {
   a->Visit("priority_weight", &c->priority_weight, Bound::kPositive);
   a->Visit("regularization", &c->regularization, Bound::kPositive);
   a->Visit("sole_margin", &c->sole_margin, Bound::kNonNegative);
+  a->Visit("ankle_cop_limit", &c->ankle_cop_limit);
 }
 
 template <class A>
@@ -55,6 +56,7 @@ void Serialize(A* a, TaskConfig* c) {
   a->Visit("contact_kd", &c->contact_kd, Bound::kNonNegative);
   a->Visit("torque_limits", &c->torque_limits);
   a->Visit("joint_limit_time", &c->joint_limit_time, Bound::kNonNegative);
+  a->Visit("knee_limit_time", &c->knee_limit_time, Bound::kNonNegative);
   a->Visit("friction_velocity", &c->friction_velocity, Bound::kNonNegative);
   a->Visit("toe_give", &c->toe_give, Bound::kPositive);
   a->Visit("momentum_constraint", &c->momentum_constraint);
@@ -231,10 +233,12 @@ void ApplyOverrides(YAML::Node root,
 namespace {
 // The checks that concern more than one key.
 ControllerConfig Checked(const ControllerConfig& c, const std::string& where) {
-  if (!c.tasks.momentum_constraint && (c.tasks.torque_limits || c.tasks.joint_limit_time > 0))
+  if (!c.tasks.momentum_constraint &&
+      (c.tasks.torque_limits || c.tasks.joint_limit_time > 0 || c.tasks.knee_limit_time > 0))
     throw Error(where +
                 ": tasks.momentum_constraint: false takes neither tasks.torque_limits nor "
-                "tasks.joint_limit_time (stage 2's bounds need the momentum constraint)");
+                "tasks.joint_limit_time nor tasks.knee_limit_time (stage 2's bounds need the "
+                "momentum constraint)");
   return c;
 }
 }  // namespace
@@ -336,8 +340,9 @@ ControllerConfig ScaleTimes(const ControllerConfig& config, double com_height) {
     g->d_l *= rate;
     g->d_k *= rate;
   }
-  for (double* time : {&k.joint_limit_time, &s.max_lift_time, &s.max_landing_time,
-                       &s.loose_foot_time, &s.settle_time, &s.recovery_time, &s.step_time})
+  for (double* time :
+       {&k.joint_limit_time, &k.knee_limit_time, &s.max_lift_time, &s.max_landing_time,
+        &s.loose_foot_time, &s.settle_time, &s.recovery_time, &s.step_time})
     *time *= t;
   return c;
 }

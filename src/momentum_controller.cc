@@ -180,19 +180,28 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
       m * Eigen::Vector3d(robot_.m()->opt.gravity[0], robot_.m()->opt.gravity[1],
                           robot_.m()->opt.gravity[2]);
   n_beta_ = 0;
+  const int supports = in.support[0] + in.support[1];
   for (int side = 0; side < 2; ++side) {
     beta_offset_[side] = -1;
     if (!in.support[side]) continue;
     beta_offset_[side] = n_beta_;
-    // The sole shrunk by the margin: a CoP planned on the very edge tips the foot.
+    // The sole shrunk by the margin: a CoP planned on the very edge tips the
+    // foot. And, if asked, to where the ankle holds the CoP under the sole's
+    // share of the weight (at least a fifth of the sole each way).
     const FootState& fs = s.feet[side];
     const FootModel& fm = robot_.feet[side];
     const double m = config_.contact.sole_margin;
+    const double load = config_.contact.ankle_cop_limit ? -mg.z() / supports : 0.0;
+    const SoleRange ankle = PlannedSole(fm, m, load);
     for (int c = 0; c < 4; ++c) {
       // In the sole frame, whose axes FootState::rotation gives in the world.
       Eigen::Vector3d offset = fm.sole_rotation.transpose() * (fm.corners[c] - fm.sole_center);
       offset.x() -= std::copysign(std::min(m, std::abs(offset.x())), offset.x());
       offset.y() -= std::copysign(std::min(m, std::abs(offset.y())), offset.y());
+      if (load > 0) {
+        offset.x() = std::clamp(offset.x(), ankle.lo.x(), ankle.hi.x());
+        offset.y() = std::clamp(offset.y(), ankle.lo.y(), ankle.hi.y());
+      }
       corners_[side][c] = fs.position + fs.rotation * offset;
     }
     for (const Eigen::Vector3d& corner : corners_[side]) {
@@ -503,12 +512,19 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   const int nj = nv_ - 6;
   active_.clear();
   out->bounds_active = 0;
-  const double h = t.joint_limit_time;
-  const bool joints = h > 0;
+  const bool joints = t.joint_limit_time > 0 || t.knee_limit_time > 0;
   if (!t.torque_limits && !joints) return true;
   if (joints) {
+    const double inf = std::numeric_limits<double>::infinity();
     for (int j = 6; j < nv_; ++j) {
       if (dof_qpos_[j] < 0) continue;
+      const bool knee = j == robot_.knee_dofs[0] || j == robot_.knee_dofs[1];
+      const double h = t.joint_limit_time > 0 ? t.joint_limit_time : knee ? t.knee_limit_time : 0.0;
+      if (h <= 0) {
+        qacc_lo_[j] = -inf;
+        qacc_hi_[j] = inf;
+        continue;
+      }
       const double q = d->qpos[dof_qpos_[j]], drift = q + s.qvel[j] * h;
       qacc_lo_[j] = 2.0 * (q_lo_[j] - drift) / (h * h);
       qacc_hi_[j] = 2.0 * (q_hi_[j] - drift) / (h * h);

@@ -1785,11 +1785,65 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
             "'): expected an actuator driving it; the controller moves the legs by their "
             "motors" +
             (m->nu == 0 ? " (the model has none: a scene of the robot with its actuators?)" : ""));
+  // The ankle's hold on the CoP: a vertical force W at c on the sole turns a
+  // hinge of axis a through p by W (c - p)·(z × a); its motor holds that
+  // within its torque limit. Each hinge bounds the sole axis nearest z × a.
+  for (int s = 0; s < 2; ++s) {
+    FootModel& f = robot.feet[s];
+    const int knee = robot.knee_dofs[s];
+    const int top = knee >= 0 ? m->jnt_bodyid[m->dof_jntid[knee]]
+                              : HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
+    const Eigen::Matrix3d sole = BodyRotation(d.get(), f.body) * f.sole_rotation;
+    const Eigen::Vector3d center = SoleCenter(d.get(), f);
+    // A hinge turns about its axis; a ball joint's three dofs about its
+    // body's local axes.
+    auto bound = [&](int dof, const Eigen::Vector3d& axis, const Eigen::Vector3d& anchor) {
+      const Eigen::Vector3d n = sole.transpose() * Eigen::Vector3d::UnitZ().cross(axis);
+      const Eigen::Vector3d p = sole.transpose() * (anchor - center);
+      const int k = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
+      if (std::abs(n[k]) < 0.5) return;  // about the vertical
+      const double torque = robot.torque_limit[dof] / std::abs(n[k]);
+      if (torque < f.ankle_torque[k]) {
+        f.ankle_torque[k] = torque;
+        f.ankle_pivot[k] = p[k];
+      }
+    };
+    for (int j : ChainJoints(m, f.body, top)) {
+      const int dof = m->jnt_dofadr[j], b = m->jnt_bodyid[j];
+      const Eigen::Vector3d anchor = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * j);
+      if (dof == knee) continue;
+      if (m->jnt_type[j] == mjJNT_HINGE) {
+        bound(dof, Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j), anchor);
+      } else if (m->jnt_type[j] == mjJNT_BALL) {
+        const Eigen::Matrix3d R = BodyRotation(d.get(), b);
+        for (int k = 0; k < 3; ++k) bound(dof + k, R.col(k), anchor);
+      }
+    }
+  }
   robot.equality_constraints = RobotEqualities(m, robot.pelvis);
   return robot;
 }
 
 }  // namespace
+
+SoleRange PlannedSole(const FootModel& f, double margin, double load) {
+  const Eigen::Vector2d half(std::max(0.0, 0.5 * f.length - margin),
+                             std::max(0.0, 0.5 * f.width - margin));
+  SoleRange r{-half, half};
+  if (load <= 0) return r;
+  for (int k = 0; k < 2; ++k) {
+    if (!std::isfinite(f.ankle_torque[k])) continue;
+    const double reach = f.ankle_torque[k] / load, least = 0.2 * half[k];
+    r.lo[k] = std::max(r.lo[k], f.ankle_pivot[k] - reach);
+    r.hi[k] = std::min(r.hi[k], f.ankle_pivot[k] + reach);
+    if (r.hi[k] - r.lo[k] < 2 * least) {
+      const double mid = std::clamp(f.ankle_pivot[k], -half[k] + least, half[k] - least);
+      r.lo[k] = mid - least;
+      r.hi[k] = mid + least;
+    }
+  }
+  return r;
+}
 
 RobotState::RobotState(int nv)
     : A(Matrix6Xd::Zero(6, nv)), qvel(Eigen::VectorXd::Zero(nv)), pose_error(Eigen::VectorXd::Zero(nv)) {

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <new>
 #include <vector>
 
@@ -275,6 +276,49 @@ TEST_F(MomentumControllerTest, BoundedStageTwoStopsAJointInsideItsRange) {
   EXPECT_NEAR(held, bound, 0.01 * bound);
 }
 
+TEST_F(MomentumControllerTest, KneeLimitTimeStopsTheKneesAlone) {
+  // The left knee and the left elbow each 0.05 rad from their straight stops,
+  // straightening at 10 and 40 rad/s: knee_limit_time bounds the knee as
+  // joint_limit_time would, and leaves the elbow to the tasks.
+  Settle(0.3);
+  const RobotModel& robot = sim_->robot();
+  const mjModel* m = robot.m();
+  mjData* d = sim_->d();
+  const int knee = robot.knee_dofs[0];
+  const int elbow = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "elbow_left")];
+  ASSERT_GE(knee, 0);
+  const double h = 0.05;
+  std::map<int, double> bound;  // 2 (q_lo - q - q̇ h) / h²
+  for (const auto& [dof, speed] : {std::pair{knee, 10.0}, std::pair{elbow, 40.0}}) {
+    const int jnt = m->dof_jntid[dof];
+    d->qpos[m->jnt_qposadr[jnt]] = m->jnt_range[2 * jnt] + 0.05;
+    d->qvel[dof] = -speed;
+    bound[dof] = 2.0 * (-0.05 + speed * h) / (h * h);
+  }
+  mj_step1(m, d);
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, d, &ws, &s);
+  auto plan = [&](double joint_limit_time, double knee_limit_time) {
+    ControllerConfig config = config_;
+    config.tasks.joint_limit_time = joint_limit_time;
+    config.tasks.knee_limit_time = knee_limit_time;
+    MomentumController mc(robot, config);
+    MomentumOutputs out;
+    EXPECT_TRUE(mc.Compute(d, s, PosturalBalance(robot, s, config, Priority::kAngular), &out));
+    return std::pair{out.qacc[knee], out.qacc[elbow]};
+  };
+  const auto [knee_free, elbow_free] = plan(0, 0);
+  ASSERT_LT(knee_free, 0.9 * bound[knee]);  // the tasks alone would reach the stops
+  ASSERT_LT(elbow_free, 0.9 * bound[elbow]);
+  const auto [knee_held, elbow_left] = plan(0, h);
+  EXPECT_NEAR(knee_held, bound[knee], 0.01 * bound[knee]);
+  EXPECT_LT(elbow_left, 0.9 * bound[elbow]);
+  const auto [knee_all, elbow_all] = plan(h, 0);
+  EXPECT_NEAR(knee_all, bound[knee], 0.01 * bound[knee]);
+  EXPECT_NEAR(elbow_all, bound[elbow], 0.01 * bound[elbow]);
+}
+
 TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
   RobotState s = SettleAndReadState(0.1);
   const RobotModel& robot = sim_->robot();
@@ -297,6 +341,55 @@ TEST_F(MomentumControllerTest, AdmissibleRateKeepsThePriority) {
   EXPECT_LT(ang.hdot_a.tail<3>().norm(), 1.0);  // angular kept
   EXPECT_GT(ang.hdot_a[0], -200);               // linear sacrificed
   (void)ldot_lin;
+}
+
+TEST(MomentumControllerAnkle, PlannedCopsStayWhereTheAnklesHoldThem) {
+  // humanoid56 with ankle motors of 30 N m, asked for 300 N backward: the
+  // CoPs go to the toes, beyond where its ankles hold them, unless stage 1
+  // plans within that (contact.ankle_cop_limit); the linear rate kept (the
+  // priority), the angular rate it gives up is then the larger.
+  const std::string path = test::EditedRobot("weak_ankles_plan", [](std::string xml) {
+    for (const char* motor : {"ankle_left_x", "ankle_left_y", "ankle_left_z", "ankle_right_x",
+                              "ankle_right_y", "ankle_right_z"}) {
+      const std::string strong = "ctrlrange=\"-120 120\"";
+      xml.replace(xml.find(strong, xml.find(motor)), strong.size(), "ctrlrange=\"-30 30\"");
+    }
+    return xml;
+  });
+  Scenario scenario = test::BaseScenario(1.0);
+  scenario.robot = path;
+  Simulation sim(scenario);
+  while (sim.d()->time < 0.3) sim.Step();
+  const RobotModel& robot = sim.robot();
+  mj_step1(robot.m(), sim.d());
+  RobotStateWorkspace ws(robot);
+  RobotState s(robot.nv());
+  ComputeRobotState(robot, sim.d(), &ws, &s);
+  MomentumInputs in;
+  in.ldot_d = Eigen::Vector3d(-300, 0, 0);
+  in.kdot_d.setZero();
+  in.priority = Priority::kLinear;
+  ControllerConfig config = LoadControllerConfig(test::ConfigPath());
+  MomentumOutputs free_out, held_out;
+  ASSERT_TRUE(MomentumController(robot, config).Compute(sim.d(), s, in, &free_out));
+  config.contact.ankle_cop_limit = true;
+  ASSERT_TRUE(MomentumController(robot, config).Compute(sim.d(), s, in, &held_out));
+  const double half_weight = 0.5 * robot.mass * 9.81;
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    const SoleRange held = PlannedSole(f, config.contact.sole_margin, half_weight);
+    auto along = [&](const MomentumOutputs& out) {  // the CoP along the sole, from its centre
+      return (s.feet[side].rotation.transpose() * (out.feet[side].cop - s.feet[side].position)).x();
+    };
+    EXPECT_GT(along(free_out), held.hi.x() + 0.02) << side;
+    EXPECT_LE(along(held_out), held.hi.x() + 1e-9) << side;
+    EXPECT_GE(along(held_out), held.lo.x() - 1e-9) << side;
+    // Where the ankle holds it: the load's moment about the pivot within the motors'.
+    const double moment = (along(held_out) - f.ankle_pivot.x()) * held_out.feet[side].force.z();
+    EXPECT_LT(std::abs(moment), 30.0 * 1.05) << side;
+  }
+  EXPECT_NEAR(held_out.hdot_a[0], -300, 1.0);
+  EXPECT_GT(std::abs(held_out.hdot_a[4]), std::abs(free_out.hdot_a[4]) + 5.0);
 }
 
 TEST_F(MomentumControllerTest, SimulatedAccelerationFollowsCommandWhileStanding) {

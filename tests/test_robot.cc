@@ -1600,4 +1600,57 @@ TEST(Menagerie, EveryPlaygroundHumanoidLoadsFromAShortDescription) {
 }
 
 }  // namespace
+TEST(RobotModel, TheAnkleHoldsTheCopWhereItsMotorsCan) {
+  // humanoid56 with ankle motors of 30 N m: a vertical load W at a point of
+  // the sole turns each ankle dof by the moment MuJoCo's Jacobian gives, and
+  // the sole's range under W ends where the pitch motor reaches its limit.
+  const std::string path = test::EditedRobot("weak_ankles", [](std::string xml) {
+    for (const char* motor : {"ankle_left_x", "ankle_left_y", "ankle_left_z", "ankle_right_x",
+                              "ankle_right_y", "ankle_right_z"}) {
+      const std::string strong = "ctrlrange=\"-120 120\"";
+      xml.replace(xml.find(strong, xml.find(motor)), strong.size(), "ctrlrange=\"-30 30\"");
+    }
+    return xml;
+  });
+  const RobotModel robot = LoadRobot(path);
+  const RobotModel strong = LoadRobot(test::RobotPath());
+  const mjModel* m = robot.m();
+  MjDataPtr d(mj_makeData(m));
+  for (int i = 0; i < m->nq; ++i) d->qpos[i] = robot.default_qpos[i];
+  mj_forward(m, d.get());
+  const double W = 300.0;
+  for (int side = 0; side < 2; ++side) {
+    const FootModel& f = robot.feet[side];
+    EXPECT_NEAR(f.ankle_torque.x(), 30.0, 0.5) << side;  // a pitch axis nearly across the sole
+    EXPECT_TRUE(std::isinf(strong.feet[side].ankle_torque.x()) ||
+                strong.feet[side].ankle_torque.x() > 100.0);
+    const SoleRange r = PlannedSole(f, 0.0, W);
+    EXPECT_NEAR(r.lo.x(), -0.5 * f.length, 1e-9);  // the heel is within reach
+    EXPECT_LT(r.hi.x(), 0.5 * f.length - 0.05);    // the toe is not
+    // The moment of W at a sole point about the ankle's dofs, by MuJoCo.
+    Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * f.body);
+    const Eigen::Matrix3d sole = R * f.sole_rotation;
+    const Eigen::Vector3d center =
+        Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * f.body) + R * f.sole_center;
+    std::vector<double> jacp(3 * m->nv);
+    auto ankle_moment = [&](double x) {
+      const Eigen::Vector3d point = center + sole * Eigen::Vector3d(x, 0, 0);
+      mj_jac(m, d.get(), jacp.data(), nullptr, point.data(), f.body);
+      double most = 0;
+      for (int j = 0; j < m->nv; ++j) {
+        if (m->dof_jntid[j] != mj_name2id(m, mjOBJ_JOINT, side == 0 ? "ankle_left" : "ankle_right"))
+          continue;
+        most = std::max(most, std::abs(W * jacp[2 * m->nv + j]));  // J_zᵀ (0, 0, W)
+      }
+      return most;
+    };
+    EXPECT_NEAR(ankle_moment(r.hi.x()), 30.0, 0.5) << side;
+    EXPECT_GT(ankle_moment(r.hi.x() + 0.01), 32.0) << side;
+    EXPECT_LT(ankle_moment(f.ankle_pivot.x()), 1.0) << side;  // the pivot: no moment
+    // Too heavy a load leaves a fifth of the sole about the pivot.
+    const SoleRange least = PlannedSole(f, 0.0, 1e6);
+    EXPECT_NEAR(least.hi.x() - least.lo.x(), 0.2 * f.length, 1e-9);
+  }
+}
+
 }  // namespace mstep

@@ -83,6 +83,10 @@ struct ContactConfig {
   double priority_weight = 1000.0;  // weight ratio, prioritised : other
   double regularization = 1e-2;     // ε on the corner forces
   double sole_margin = 0.01;        // planned CoPs stay this far inside the sole edges (m)
+  // true: each support sole's planned CoP stays where its ankle's motors can
+  // hold it under the sole's share of the weight (FootModel::ankle_torque),
+  // within the sole; false: anywhere on the sole.
+  bool ankle_cop_limit = false;
 };
 
 // Stage 2: weights and PD gains of the secondary objectives.
@@ -108,6 +112,10 @@ struct TaskConfig {
   // the solve (the motion planned is then not the one the motors make).
   bool torque_limits = false;
   double joint_limit_time = 0.0;
+  // The same bound on the knees alone (s; 0: none; joint_limit_time, if set,
+  // bounds them too): a knee driven against its straight stop stalls the
+  // legs there, the trunk left pitched, as the plan does not know the stop.
+  double knee_limit_time = 0.0;
   // true: stage 2 meets the admissible momentum rate exactly (A q̈ = ḣ_a, a
   // hard constraint), so stage 3's torques agree with stage 1's contact
   // forces. false: the rate is an objective of weight momentum_weight, as the

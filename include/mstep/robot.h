@@ -70,6 +70,15 @@ struct FootModel {
   std::vector<int> ankle_roll_dofs;
   // The leg's dofs, from the hip down to the foot body, sorted.
   std::vector<int> leg_dofs;
+  // Where the ankle can hold the CoP. For the sole frame's x and y: the point
+  // (from the sole centre, in the sole frame, standing) about which the
+  // hinges below the knee turn the sole that way, and the least of their
+  // torque limits over the lever they turn it with (N m): under a vertical
+  // load W the ankle holds the CoP within ankle_torque / W of that point.
+  // Infinite where no hinge below the knee turns the sole that way (the
+  // Unitree H1's roll).
+  Eigen::Vector2d ankle_pivot = Eigen::Vector2d::Zero();
+  Eigen::Vector2d ankle_torque = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   // The dofs of the bodies the foot body carries (toes), sorted: the
   // controller plans the sole as rigid, and holds them at the standing pose
   // by a servo (tasks.toe_give); they are neither the leg's nor the upper body's.
@@ -222,6 +231,15 @@ std::string PlaygroundDir();
 // the hip joints, and *how says so.
 Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
                                     const Eigen::VectorXd& start, std::string* how = nullptr);
+
+// The rectangle of the sole frame (from the sole centre) in which stage 1
+// plans a support sole's CoP: the sole shrunk by margin on each side and,
+// for load > 0 (N), cut to where the ankle holds the CoP under that vertical
+// load (FootModel::ankle_torque), to no less than a fifth of the sole each way.
+struct SoleRange {
+  Eigen::Vector2d lo, hi;
+};
+SoleRange PlannedSole(const FootModel& f, double margin, double load);
 
 // Per-foot kinematics at the sole centre.
 struct FootState {

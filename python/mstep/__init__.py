@@ -224,6 +224,13 @@ class Foot:
     # The joints the foot body carries (toes), held at the standing pose by a
     # servo (``tasks.toe_give``); neither the leg's nor the upper body's.
     toe_joints: tuple[str, ...] = ()
+    # Where the ankle's motors hold the CoP, along the sole frame's x and y:
+    # the point about which the joints below the knee turn the sole (from the
+    # sole centre, m) and their torque limit over their lever (N m; inf where
+    # none turns it so). Under a vertical load W the CoP is held within
+    # ankle_torque / W of ankle_pivot (``contact.ankle_cop_limit`` plans so).
+    ankle_pivot: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    ankle_torque: np.ndarray = field(default_factory=lambda: np.full(2, np.inf))
 
 
 class Robot:
@@ -400,7 +407,8 @@ class Robot:
         """(left, right)."""
         left, right = (Foot(f["body"], np.asarray(f["sole_center"]), np.asarray(f["sole_size"]),
                             np.asarray(f["sole_rotation"]), f["sole_source"], tuple(f["bodies"]),
-                            tuple(f["ankle_roll_joints"]), tuple(f["toe_joints"]))
+                            tuple(f["ankle_roll_joints"]), tuple(f["toe_joints"]),
+                            np.asarray(f["ankle_pivot"]), np.asarray(f["ankle_torque"]))
                        for f in self._core.feet)
         return left, right
 

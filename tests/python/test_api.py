@@ -493,6 +493,15 @@ def test_menagerie_robots_load_with_their_soles_motors_and_pose_found():
     assert (left.ankle_roll_joints, right.ankle_roll_joints) == (
         ("left_ankle_roll_joint",), ("right_ankle_roll_joint",))
     assert [f.ankle_roll_joints for f in h1.feet] == [(), ()]
+    # Where the ankle's motors hold the CoP: the H1's pitch motor over a lever of 1 (its axis
+    # across the sole) along the sole, and nothing across it, which no ankle joint turns.
+    h1_ankle = h1.make_model().actuator("left_ankle")
+    for foot in h1.feet:
+        assert foot.ankle_torque[0] == pytest.approx(abs(h1_ankle.ctrlrange[1] * h1_ankle.gear[0]),
+                                                     rel=1e-3)
+        assert np.isinf(foot.ankle_torque[1])
+        assert -foot.sole_size[0] / 2 < foot.ankle_pivot[0] < foot.sole_size[0] / 2
+    assert np.all(np.isfinite(left.ankle_torque))
     # A motor at its limit turns a damped joint no faster than limit / damping: the H1's
     # knee 300 / 1 rad/s; the G1's joints carry no damping.
     h1_model = h1.make_model()
