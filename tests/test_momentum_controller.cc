@@ -348,14 +348,7 @@ TEST(MomentumControllerAnkle, PlannedCopsStayWhereTheAnklesHoldThem) {
   // CoPs go to the toes, beyond where its ankles hold them, unless stage 1
   // plans within that (contact.ankle_cop_limit); the linear rate kept (the
   // priority), the angular rate it gives up is then the larger.
-  const std::string path = test::EditedRobot("weak_ankles_plan", [](std::string xml) {
-    for (const char* motor : {"ankle_left_x", "ankle_left_y", "ankle_left_z", "ankle_right_x",
-                              "ankle_right_y", "ankle_right_z"}) {
-      const std::string strong = "ctrlrange=\"-120 120\"";
-      xml.replace(xml.find(strong, xml.find(motor)), strong.size(), "ctrlrange=\"-30 30\"");
-    }
-    return xml;
-  });
+  const std::string path = test::WeakAnkleRobot("weak_ankles_plan", 30.0);
   Scenario scenario = test::BaseScenario(1.0);
   scenario.robot = path;
   Simulation sim(scenario);

@@ -1599,19 +1599,11 @@ TEST(Menagerie, EveryPlaygroundHumanoidLoadsFromAShortDescription) {
   }
 }
 
-}  // namespace
 TEST(RobotModel, TheAnkleHoldsTheCopWhereItsMotorsCan) {
   // humanoid56 with ankle motors of 30 N m: a vertical load W at a point of
   // the sole turns each ankle dof by the moment MuJoCo's Jacobian gives, and
   // the sole's range under W ends where the pitch motor reaches its limit.
-  const std::string path = test::EditedRobot("weak_ankles", [](std::string xml) {
-    for (const char* motor : {"ankle_left_x", "ankle_left_y", "ankle_left_z", "ankle_right_x",
-                              "ankle_right_y", "ankle_right_z"}) {
-      const std::string strong = "ctrlrange=\"-120 120\"";
-      xml.replace(xml.find(strong, xml.find(motor)), strong.size(), "ctrlrange=\"-30 30\"");
-    }
-    return xml;
-  });
+  const std::string path = test::WeakAnkleRobot("weak_ankles", 30.0);
   const RobotModel robot = LoadRobot(path);
   const RobotModel strong = LoadRobot(test::RobotPath());
   const mjModel* m = robot.m();
@@ -1653,4 +1645,5 @@ TEST(RobotModel, TheAnkleHoldsTheCopWhereItsMotorsCan) {
   }
 }
 
+}  // namespace
 }  // namespace mstep

@@ -44,6 +44,20 @@ inline std::string EditedRobot(const std::string& name,
   return dir + "/robot.yaml";
 }
 
+// The project's robot with every ankle motor limited to ±torque (N m) in
+// place of its ±120 N m, in a folder of its own; returns its description.
+inline std::string WeakAnkleRobot(const std::string& name, double torque) {
+  return EditedRobot(name, [torque](std::string xml) {
+    for (const char* motor : {"ankle_left_x", "ankle_left_y", "ankle_left_z", "ankle_right_x",
+                              "ankle_right_y", "ankle_right_z"}) {
+      const std::string strong = "ctrlrange=\"-120 120\"";
+      xml.replace(xml.find(strong, xml.find(motor)), strong.size(),
+                  "ctrlrange=\"" + std::to_string(-torque) + " " + std::to_string(torque) + "\"");
+    }
+    return xml;
+  });
+}
+
 // humanoid56's MJCF `xml` with toes: each sole box split 3 cm behind its
 // front, the front part on a body of its own (`toe_left`, `toe_right`), on
 // a pitch hinge of that name with a motor and `armature` (its reflected
