@@ -144,7 +144,10 @@ void Controller::SteppingInputs(const RobotState& s) {
   in.priority = config_.stepping_priority;
   // k_d: the paper's 0 for the body as a whole, but the upper body turning
   // back to its default pose (as in postural balance): with the momentum met
-  // exactly, k_d = 0 leaves a trunk that a swing has bent bent.
+  // exactly, k_d = 0 leaves a trunk that a swing has bent bent. Not the
+  // pelvis turning back upright, as postural balance adds: measured with it
+  // (8 headings, 3 start times), humanoid56 recovered 368 of 576 pushes
+  // against 406 (forward 110 N against 200 N), the H1 227 of 456 against 243.
   in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s,
                                          UprightAngularMomentum(robot_, s, config_.momentum));
 
