@@ -25,15 +25,6 @@ namespace fs = std::filesystem;
 
 namespace mstep {
 
-namespace {
-std::string MujocoMessage(const char* msg) {
-  std::string text = msg ? msg : "";
-  for (char& c : text)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
-}
-}  // namespace
 
 int CliMain(int argc, const char* const* argv, bool parse_only) {
   // MuJoCo's messages on one line each; its errors (which end the process)
@@ -47,15 +38,9 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       mju_user_error = error;
     }
   } restore;
-  mju_user_warning = [](const char* msg) {
-    const std::string& run = CurrentEnvelopeRun();  // in a sweep, the push it came from
-    if (run.empty())
-      fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessage(msg));
-    else
-      fmt::print(stderr, "mstep: warning: MuJoCo ({}): {}\n", run, MujocoMessage(msg));
-  };
+  mju_user_warning = PrintMujocoWarning;  // in a sweep, naming the push
   mju_user_error = [](const char* msg) {
-    fmt::print(stderr, "mstep: error: MuJoCo: {}\n", MujocoMessage(msg));
+    fmt::print(stderr, "mstep: error: MuJoCo: {}\n", MujocoMessageLine(msg));
     std::fflush(stderr);
     std::_Exit(2);
   };

@@ -217,6 +217,14 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
   std::vector<EnvelopeLimit> limits;
   {
     nb::gil_scoped_release release;
+    // MuJoCo's warnings on stderr naming the push, as from the command line
+    // (its own handler prints them to stdout unnamed and appends them to
+    // MUJOCO_LOG.TXT in the working folder); the caller's handler is put back.
+    struct NamedWarnings {
+      void (*before)(const char*) = mju_user_warning;
+      NamedWarnings() { mju_user_warning = PrintMujocoWarning; }
+      ~NamedWarnings() { mju_user_warning = before; }
+    } named;
     runs = RunEnvelope(spec);
     limits = EnvelopeLimits(spec, runs);
     if (!out.empty()) {

@@ -177,6 +177,21 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
 
 const std::string& CurrentEnvelopeRun() { return current_run; }
 
+std::string MujocoMessageLine(const char* msg) {
+  std::string text = msg ? msg : "";
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+void PrintMujocoWarning(const char* msg) {
+  if (current_run.empty())
+    fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessageLine(msg));
+  else
+    fmt::print(stderr, "mstep: warning: MuJoCo ({}): {}\n", current_run, MujocoMessageLine(msg));
+}
+
 std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
                                           const std::vector<EnvelopeRun>& runs) {
   std::vector<EnvelopeLimit> limits;

@@ -65,6 +65,14 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec,
 // of MuJoCo (its warnings), which do not say which run they come from.
 const std::string& CurrentEnvelopeRun();
 
+// MuJoCo's message as one line (its line breaks turned into spaces).
+std::string MujocoMessageLine(const char* msg);
+
+// A mju_user_warning handler: MuJoCo's warning as one line on stderr,
+// "mstep: warning: MuJoCo (push at 0°, 300 N ...): ...", naming the push
+// when RunEnvelope runs it on the calling thread.
+void PrintMujocoWarning(const char* msg);
+
 std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
                                           const std::vector<EnvelopeRun>& runs);
 

@@ -874,3 +874,22 @@ def test_sole_reach_finds_the_g1s_legs_barely_cross_and_humanoid56s_do():
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert "| " + str(ROOT / "models" / "unitree_g1.yaml") in done.stdout, done.stdout
+
+
+def test_a_mujoco_warning_in_a_sweep_names_the_push(tmp_path, monkeypatch, capfd):
+    # A 30 ms step stands still and is unstable under 300 N: MuJoCo's warning goes to stderr
+    # naming that push, as from the command line, and not to MUJOCO_LOG.TXT.
+    xml = (ROOT / "models" / "humanoid56.xml").read_text()
+    assert 'timestep="0.001"' in xml
+    (tmp_path / "coarse.xml").write_text(xml.replace('timestep="0.001"', 'timestep="0.03"'))
+    description = (ROOT / "models" / "humanoid56.yaml").read_text()
+    (tmp_path / "coarse.yaml").write_text(description.replace("humanoid56.xml", "coarse.xml"))
+    monkeypatch.chdir(tmp_path)
+    envelope = mstep.sweep(0, [0, 300], start_times=0.5, stepping=True, sim_time=5,
+                           robot=tmp_path / "coarse.yaml", workers=2)
+    assert list(envelope.runs["unstable"]) == [0, 1]
+    err = capfd.readouterr().err
+    assert ("mstep: warning: MuJoCo (push at 0°, 300 N for 0.5 s from 0.5 s, stepping): "
+            "Nan, Inf or huge value in QACC") in err
+    assert "push at 0°, 0 N" not in err
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
