@@ -25,7 +25,6 @@ namespace fs = std::filesystem;
 
 namespace mstep {
 
-
 int CliMain(int argc, const char* const* argv, bool parse_only) {
   // MuJoCo's messages on one line each; its errors (which end the process)
   // exit with 2, as bad input does. The handlers before are put back on

@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The push RunEnvelope is running on this thread ("" outside one), for
+// PrintMujocoWarning: MuJoCo's warnings do not say which run they come from.
 thread_local std::string current_run;
 
 void Check(bool ok, const std::string& what) {
@@ -175,8 +177,6 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
   return runs;
 }
 
-const std::string& CurrentEnvelopeRun() { return current_run; }
-
 std::string MujocoMessageLine(const char* msg) {
   std::string text = msg ? msg : "";
   for (char& c : text)
@@ -237,9 +237,8 @@ void WriteEnvelopeCsv(const std::vector<EnvelopeRun>& runs,
          "max_trunk_roll,max_trunk_tilt,min_com_height,com_drop,unstable\n";
   for (const EnvelopeRun& r : runs)
     csv << fmt::format(
-        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:."
-        "4f},"
-        "{:d}\n",
+        "{},{},{},{},{:d},{:d},{:d},{:d},{},{},{},{},"
+        "{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:d}\n",
         r.heading_deg, r.force, r.start_time, r.duration, r.stepping, r.fell, r.recovered,
         r.timed_out, r.fell ? fmt::format("{:.4f}", r.fall_time) : "", r.steps, r.crossovers,
         r.foot_collisions, r.first_step_length, r.max_com_speed, r.max_trunk_pitch,

@@ -1388,6 +1388,19 @@ Eigen::VectorXd ComputeStandingPose(const RobotModel& robot, double knee_bend,
 
 namespace {
 
+// The joints of a leg's chain below its knee (below its hip, if no knee
+// was found), the knee's own excluded: the ankle's.
+std::vector<int> AnkleJoints(const mjModel* m, const RobotModel& robot, int side) {
+  const FootModel& f = robot.feet[side];
+  const int knee = robot.knee_dofs[side];
+  const int top = knee >= 0 ? m->jnt_bodyid[m->dof_jntid[knee]]
+                            : HipBody(m, f.body, robot.feet[1 - side].body, robot.pelvis);
+  std::vector<int> joints;
+  for (int j : ChainJoints(m, f.body, top))
+    if (m->jnt_dofadr[j] != knee) joints.push_back(j);
+  return joints;
+}
+
 RobotModel Describe(const RobotDescription& desc, const std::string& file,
                     const std::string& mjcf_path, MjModelPtr model, const SpecChanges& changes) {
   RobotModel robot;
@@ -1687,12 +1700,8 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   const Eigen::Vector3d forward = across.cross(Eigen::Vector3d::UnitZ());
   for (int s = 0; s < 2; ++s) {
     FootModel& f = robot.feet[s];
-    const int knee = robot.knee_dofs[s];
-    const int top = knee >= 0 ? m->jnt_bodyid[m->dof_jntid[knee]]
-                              : HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
-    for (int j : ChainJoints(m, f.body, top)) {
+    for (int j : AnkleJoints(m, robot, s)) {
       const int dof = m->jnt_dofadr[j];
-      if (dof == knee) continue;
       if (m->jnt_type[j] == mjJNT_HINGE) {
         if (std::abs(forward.dot(Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j))) >
             std::cos(M_PI / 4))
@@ -1790,9 +1799,6 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
   // within its torque limit. Each hinge bounds the sole axis nearest z × a.
   for (int s = 0; s < 2; ++s) {
     FootModel& f = robot.feet[s];
-    const int knee = robot.knee_dofs[s];
-    const int top = knee >= 0 ? m->jnt_bodyid[m->dof_jntid[knee]]
-                              : HipBody(m, f.body, robot.feet[1 - s].body, robot.pelvis);
     const Eigen::Matrix3d sole = BodyRotation(d.get(), f.body) * f.sole_rotation;
     const Eigen::Vector3d center = SoleCenter(d.get(), f);
     // A hinge turns about its axis; a ball joint's three dofs about its
@@ -1808,10 +1814,9 @@ RobotModel Describe(const RobotDescription& desc, const std::string& file,
         f.ankle_pivot[k] = p[k];
       }
     };
-    for (int j : ChainJoints(m, f.body, top)) {
+    for (int j : AnkleJoints(m, robot, s)) {
       const int dof = m->jnt_dofadr[j], b = m->jnt_bodyid[j];
       const Eigen::Vector3d anchor = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * j);
-      if (dof == knee) continue;
       if (m->jnt_type[j] == mjJNT_HINGE) {
         bound(dof, Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3 * j), anchor);
       } else if (m->jnt_type[j] == mjJNT_BALL) {

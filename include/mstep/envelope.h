@@ -60,17 +60,13 @@ struct EnvelopeLimit {
 std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec,
                                      const std::function<void(int done, int total)>& progress = {});
 
-// The push RunEnvelope is running on the calling thread, as "push at 90°,
-// 120 N for 0.5 s from 1.17 s, stepping", or "" outside one: for the messages
-// of MuJoCo (its warnings), which do not say which run they come from.
-const std::string& CurrentEnvelopeRun();
-
 // MuJoCo's message as one line (its line breaks turned into spaces).
 std::string MujocoMessageLine(const char* msg);
 
 // A mju_user_warning handler: MuJoCo's warning as one line on stderr,
-// "mstep: warning: MuJoCo (push at 0°, 300 N ...): ...", naming the push
-// when RunEnvelope runs it on the calling thread.
+// "mstep: warning: MuJoCo (push at 0°, 300 N for 0.5 s from 0.5 s,
+// stepping): ...", naming the push when RunEnvelope runs it on the calling
+// thread.
 void PrintMujocoWarning(const char* msg);
 
 std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
