@@ -398,6 +398,7 @@ NB_MODULE(_core, m) {
         }
         d["chosen"] = chosen;
         d["skipped"] = r.skipped;
+        d["not_for_robot"] = r.not_for_robot;
         d["gains"] = r.gains;
         d["trials"] = trials;
         d["tuning"] = nb::make_tuple(RecoveredCount(r.tuning_before),

@@ -118,8 +118,37 @@ const std::vector<GainCandidate>& RobotGainCandidates() {
        "a landing sole hovers a few mm above the floor for a tenth of a second or more while the "
        "CoM runs on",
        {{"stepping.touchdown_depth", "0.02"}}},
+      {"knee_limit_time",
+       "pushed, the knees run onto their straight stops and the trunk stays pitched at rest",
+       {{"tasks.knee_limit_time", "0.02"}}},
+      {"ankle_cop_limit",
+       "on one foot the ankle motors saturate: the plan puts the CoP where they cannot hold it, "
+       "and the robot tips about the sole's edge",
+       {{"contact.ankle_cop_limit", "true"}}},
+      {"sole_friction",
+       "the soles slip: MuJoCo gives them less friction on the floor than the plan's "
+       "contact.friction",
+       {{"contact.friction", kSoleFriction}}},
   };
   return candidates;
+}
+
+GainCandidate CandidateForRobot(const GainCandidate& candidate, double sole_friction,
+                                double plan_friction, std::string* not_for_robot) {
+  GainCandidate out = candidate;
+  not_for_robot->clear();
+  for (auto& [key, value] : out.gains) {
+    if (value != kSoleFriction) continue;
+    if (sole_friction < 0) {
+      *not_for_robot = "the soles' friction on the floor is not known";
+    } else if (sole_friction >= plan_friction) {
+      *not_for_robot =
+          fmt::format("the soles' friction on the floor ({:g}) is not below the plan's ({:g})",
+                      sole_friction, plan_friction);
+    }
+    value = fmt::format("{:g}", sole_friction);
+  }
+  return out;
 }
 
 std::vector<double> ForcesForSpeeds(double mass, double duration,
@@ -160,6 +189,7 @@ std::vector<int> SelectForward(int n, int min_gain,
       std::vector<int> set = chosen;
       set.push_back(i);
       const int score = recovered(set);
+      if (score < 0) continue;  // cannot be run with those chosen
       trials->push_back({set, score});
       if (pick < 0 || score > pick_score) {
         pick = i;
@@ -220,10 +250,22 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
       for (const GainCandidate& c : all) known += (known.empty() ? "" : ", ") + c.name;
       throw Error("tune: --candidates: unknown candidate '" + name + "' (expected " + known + ")");
     }
-    if (ToYaml(WithOverrides(own, it->gains, "tune")) == own_yaml)
+    std::string why;
+    const GainCandidate c = CandidateForRobot(*it, robot.sole_friction, own.contact.friction, &why);
+    std::string with;
+    if (why.empty()) {
+      try {
+        with = ToYaml(WithOverrides(own, c.gains, "candidate " + name));
+      } catch (const Error& e) {
+        why = std::string("the robot's own gains refuse it: ") + e.what();
+      }
+    }
+    if (!why.empty())
+      result.not_for_robot.push_back(name + ": " + why);
+    else if (with == own_yaml)
       result.skipped.push_back(name);
     else
-      result.candidates.push_back(*it);
+      result.candidates.push_back(c);
   }
 
   auto make_spec = [&](const std::vector<double>& speeds, const std::vector<double>& headings,
@@ -251,7 +293,13 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
 
   std::map<std::vector<int>, std::vector<EnvelopeRun>> scored;
   auto recovered = [&](const std::vector<int>& set) {
-    std::vector<EnvelopeRun> runs = RunEnvelope(with_gains(result.tuning, set));
+    const EnvelopeSpec e = with_gains(result.tuning, set);
+    try {
+      WithOverrides(own, e.gains, "tune");
+    } catch (const Error&) {
+      return -1;  // gains that contradict each other
+    }
+    std::vector<EnvelopeRun> runs = RunEnvelope(e);
     const int n = RecoveredCount(runs);
     if (progress)
       progress(fmt::format("{}: {} of {}", Names(result.candidates, set), n, runs.size()));
@@ -296,6 +344,7 @@ std::string TuneReport(const TuneResult& r) {
     for (const std::string& s : r.skipped) skipped += (skipped.empty() ? "" : ", ") + s;
     out += "Already set by the robot's own gains, not tried: " + skipped + ".\n\n";
   }
+  for (const std::string& s : r.not_for_robot) out += "Not tried on this robot: " + s + ".\n\n";
   out +=
       "Each round adds the candidate that recovers the most tuning pushes, while it adds\n"
       "at least the minimum gain.\n\n| candidates | recovered of " +

@@ -2,6 +2,7 @@
 // real choice, the H1's deeper landing found from its description without it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -49,6 +50,52 @@ TEST(SelectForward, TiesGoToTheEarlierCandidateAndNothingIsAddedThatDoesNotHelp)
   EXPECT_EQ(trials.size(), 4u);
   trials.clear();
   EXPECT_TRUE(SelectForward(0, 1, [](const std::vector<int>&) { return 7; }, &trials).empty());
+}
+
+TEST(SelectForward, ASetThatCannotBeRunIsNeitherChosenNorRecorded) {
+  // Candidate 1 scores best alone but cannot be combined with 0 (a score
+  // below 0): after 1, candidate 0 is not tried; 2 adds enough.
+  auto score = [](const std::vector<int>& set) {
+    const bool has0 = std::count(set.begin(), set.end(), 0) > 0;
+    const bool has1 = std::count(set.begin(), set.end(), 1) > 0;
+    if (has0 && has1) return -1;
+    return 10 + 3 * has0 + 6 * has1 + 2 * static_cast<int>(std::count(set.begin(), set.end(), 2));
+  };
+  std::vector<TuneTrial> trials;
+  EXPECT_EQ(SelectForward(3, 2, score, &trials), (std::vector<int>{1, 2}));
+  for (const TuneTrial& t : trials) EXPECT_GE(t.recovered, 0);
+  // The empty set, three alone, then 1 + 2 only (1 + 0 cannot be run).
+  EXPECT_EQ(trials.size(), 5u);
+  // No set can be run with the one candidate: nothing is chosen.
+  trials.clear();
+  EXPECT_TRUE(SelectForward(
+                  1, 1, [](const std::vector<int>& set) { return set.empty() ? 5 : -1; }, &trials)
+                  .empty());
+  EXPECT_EQ(trials.size(), 1u);
+}
+
+TEST(CandidateForRobot, TheSolesFrictionIsTheRobotsAndTriedOnlyBelowThePlans) {
+  const auto& all = RobotGainCandidates();
+  const auto it = std::find_if(all.begin(), all.end(),
+                               [](const GainCandidate& c) { return c.name == "sole_friction"; });
+  ASSERT_NE(it, all.end());
+  std::string why;
+  const GainCandidate g1 = CandidateForRobot(*it, 0.6, 0.8, &why);
+  EXPECT_EQ(why, "");
+  EXPECT_EQ(g1.gains,
+            (std::vector<std::pair<std::string, std::string>>{{"contact.friction", "0.6"}}));
+  CandidateForRobot(*it, 1.0, 0.8, &why);
+  EXPECT_NE(why.find("(1) is not below the plan's (0.8)"), std::string::npos) << why;
+  CandidateForRobot(*it, 0.8, 0.8, &why);
+  EXPECT_NE(why.find("not below"), std::string::npos) << why;
+  CandidateForRobot(*it, -1.0, 0.8, &why);
+  EXPECT_NE(why.find("not known"), std::string::npos) << why;
+  // Every other candidate is the same on every robot.
+  for (const GainCandidate& c : all) {
+    if (c.name == "sole_friction") continue;
+    EXPECT_EQ(CandidateForRobot(c, 0.3, 0.8, &why).gains, c.gains) << c.name;
+    EXPECT_EQ(why, "") << c.name;
+  }
 }
 
 TEST(ForcesForSpeeds, WholeNewtonsOfTheSpeedsAskedWithoutRepeats) {
@@ -100,14 +147,18 @@ TEST(RobotGainCandidates, EachChangesTheShippedGainsAndNoneIsNamedTwice) {
   const ControllerConfig shipped = LoadControllerConfig(DefaultControllerPath());
   const std::string before = ToYaml(shipped);
   std::set<std::string> names;
-  for (const GainCandidate& c : RobotGainCandidates()) {
+  for (const GainCandidate& candidate : RobotGainCandidates()) {
+    std::string why;  // on soles more slippery than the plan assumes
+    const GainCandidate c = CandidateForRobot(candidate, 0.5, shipped.contact.friction, &why);
+    EXPECT_EQ(why, "") << c.name;
     EXPECT_TRUE(names.insert(c.name).second) << c.name;
     EXPECT_FALSE(c.symptom.empty()) << c.name;
     ControllerConfig with;
     ASSERT_NO_THROW(with = WithOverrides(shipped, c.gains, "candidate " + c.name)) << c.name;
     EXPECT_NE(ToYaml(with), before) << c.name;
   }
-  for (const char* name : {"crossover_hold", "crossover_reach", "lift_unloading"})
+  for (const char* name : {"crossover_hold", "crossover_reach", "lift_unloading", "knee_limit_time",
+                           "ankle_cop_limit", "sole_friction"})
     EXPECT_EQ(names.count(name), 1u) << name;
 }
 
@@ -196,6 +247,47 @@ TEST(Tune, FindsTheH1sDeeperLandingFromItsDescriptionWithoutIt) {
   EXPECT_EQ(shipped.skipped, (std::vector<std::string>{"landing_depth"}));
   EXPECT_TRUE(shipped.chosen.empty());
   EXPECT_EQ(RecoveredCount(shipped.tuning_before), 3);
+}
+
+TEST(Tune, TriesOnARobotOnlyTheCandidatesThatApplyToIt) {
+  // The G1's soles have friction 0.6 on the floor, below the plan's 0.8:
+  // sole_friction plans with theirs. The H1's own gains drop the momentum
+  // constraint, which the knees' bound needs: knee_limit_time is not tried
+  // there, and says why. humanoid56's soles (1.0) grip as the plan assumes.
+  ASSERT_FALSE(MenagerieDir().empty()) << "MuJoCo Menagerie's models are not installed";
+  TuneSpec spec;
+  spec.candidates = {"sole_friction", "knee_limit_time"};
+  spec.headings_deg = {0};
+  spec.speeds = {0.4};
+  spec.start_times = {1.0};
+  spec.held_out_headings_deg = {10};
+  spec.held_out_speeds = {0.5};
+  spec.held_out_start_times = {1.08};
+  spec.sim_time = 3.0;
+  spec.robot = MSTEP_SOURCE_DIR "/models/unitree_g1.yaml";
+  const TuneResult g1 = Tune(spec);
+  ASSERT_EQ(g1.candidates.size(), 2u);
+  EXPECT_EQ(g1.candidates[0].gains,
+            (std::vector<std::pair<std::string, std::string>>{{"contact.friction", "0.6"}}));
+  EXPECT_TRUE(g1.not_for_robot.empty());
+  EXPECT_EQ(g1.trials.size(), 1u + 2u + (g1.chosen.empty() ? 0u : 1u));
+
+  spec.robot = MSTEP_SOURCE_DIR "/models/unitree_h1.yaml";
+  spec.candidates = {"knee_limit_time"};
+  const TuneResult h1 = Tune(spec);
+  EXPECT_TRUE(h1.candidates.empty());
+  ASSERT_EQ(h1.not_for_robot.size(), 1u);
+  EXPECT_NE(h1.not_for_robot[0].find("knee_limit_time: the robot's own gains refuse it"),
+            std::string::npos)
+      << h1.not_for_robot[0];
+  EXPECT_NE(TuneReport(h1).find("Not tried on this robot: knee_limit_time"), std::string::npos);
+
+  spec.robot = "";  // humanoid56
+  spec.candidates = {"sole_friction"};
+  const TuneResult h56 = Tune(spec);
+  EXPECT_TRUE(h56.candidates.empty());
+  ASSERT_EQ(h56.not_for_robot.size(), 1u);
+  EXPECT_NE(h56.not_for_robot[0].find("is not below the plan's"), std::string::npos);
 }
 
 }  // namespace

@@ -15,15 +15,27 @@
 namespace mstep {
 
 // One switch a robot may need: a name, the symptom it mends and its gains
-// (the gains file's dotted keys, YAML values).
+// (the gains file's dotted keys, YAML values). The value kSoleFriction stands
+// for the robot's own: the least friction MuJoCo gives its soles on the floor
+// (RobotModel::sole_friction, as `mstep check` prints it).
 struct GainCandidate {
   std::string name;
   std::string symptom;
   std::vector<std::pair<std::string, std::string>> gains;
 };
 
-// The shipped robots' own gains (README, "Bring your own humanoid").
+inline constexpr const char* kSoleFriction = "soles";
+
+// The shipped robots' own gains (README, "Bring your own humanoid"), and
+// the switches beyond the paper a robot may take as its own.
 const std::vector<GainCandidate>& RobotGainCandidates();
+
+// The candidate's gains for a robot whose soles have `sole_friction` on the
+// floor (-1: unknown), the kSoleFriction value replaced by it; "" in
+// *not_for_robot when the candidate applies, else why not (the soles'
+// friction unknown, or not below the plan's `plan_friction`).
+GainCandidate CandidateForRobot(const GainCandidate& candidate, double sole_friction,
+                                double plan_friction, std::string* not_for_robot);
 
 // Forces (N, whole newtons, ascending, no repeats) whose pushes of `duration`
 // give a robot of `mass` the speeds Δv = F·T/m in `speeds` (m/s).
@@ -42,8 +54,11 @@ struct TuneTrial {
 
 // Greedy forward selection over n candidates. `recovered` scores a set; from
 // the empty set, the candidate whose addition scores best is added while it
-// adds at least min_gain; ties go to the earlier candidate. Every set scored
-// is appended to trials. Returns the set chosen.
+// adds at least min_gain; ties go to the earlier candidate. A set scored
+// below 0 cannot be run (its gains contradict each other: the knees' bound
+// needs the momentum constraint that another candidate drops): it is neither
+// chosen nor recorded. Every other set scored is appended to trials. Returns
+// the set chosen.
 std::vector<int> SelectForward(int n, int min_gain,
                                const std::function<int(const std::vector<int>&)>& recovered,
                                std::vector<TuneTrial>* trials);
@@ -68,6 +83,7 @@ struct TuneSpec {
 struct TuneResult {
   std::vector<GainCandidate> candidates;  // those tried, in order
   std::vector<std::string> skipped;       // candidates the robot's gains already set
+  std::vector<std::string> not_for_robot;  // "NAME: why", candidates that do not apply
   std::vector<int> chosen;                // indices into candidates
   std::vector<std::pair<std::string, std::string>> gains;      // of the chosen, in order
   std::vector<std::pair<std::string, std::string>> own_gains;  // the description's, before

@@ -936,7 +936,9 @@ class Tuning:
     ``gains`` maps the chosen dotted keys to their YAML values (apply them
     with ``gains=`` or put ``gains_yaml`` in the robot's description);
     ``trials`` lists each set of candidates scored, with the tuning pushes it
-    recovered; ``tuning`` and ``held_out`` are (recovered before, recovered
+    recovered; ``skipped`` names the candidates the robot's own gains already
+    set, and ``not_for_robot`` those that do not apply to it, as "NAME: why"
+    (``sole_friction`` on soles no less slippery than the plan assumes); ``tuning`` and ``held_out`` are (recovered before, recovered
     after, pushes); ``holds_out`` says whether the choice adds at least
     ``min_gain`` of the held-out pushes too (a choice that does not fits the
     tuning pushes, not the robot); ``report`` is the Markdown report
@@ -945,6 +947,7 @@ class Tuning:
 
     chosen: list[str]
     skipped: list[str]
+    not_for_robot: list[str]
     gains: dict[str, str]
     trials: list[tuple[list[str], int]]
     tuning: tuple[int, int, int]
@@ -955,7 +958,11 @@ class Tuning:
 
 
 def gain_candidates() -> dict[str, tuple[str, dict[str, str]]]:
-    """The switches :func:`tune` tries: name -> (the symptom it mends, its gains)."""
+    """The switches :func:`tune` tries: name -> (the symptom it mends, its gains).
+
+    A value ``"soles"`` (``sole_friction``'s) stands for the robot's own: the
+    friction MuJoCo gives its soles on the floor (:attr:`Robot.sole_friction`).
+    """
     return {name: (symptom, dict(gains)) for name, symptom, gains in _core.gain_candidates()}
 
 
@@ -982,7 +989,7 @@ def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
         float(min_gain), int(workers if workers is not None else (os.cpu_count() or 1)),
         _path(out))
     return Tuning(chosen=list(result["chosen"]), skipped=list(result["skipped"]),
-                  gains=dict(result["gains"]),
+                  not_for_robot=list(result["not_for_robot"]), gains=dict(result["gains"]),
                   trials=[(list(names), int(n)) for names, n in result["trials"]],
                   tuning=tuple(result["tuning"]), held_out=tuple(result["held_out"]),
                   holds_out=bool(result["holds_out"]), report=result["report"],

@@ -823,20 +823,26 @@ def test_tune_from_python_chooses_as_the_command_line_does(tmp_path):
     candidates = mstep.gain_candidates()
     assert candidates["landing_depth"][1] == {"stepping.landing_depth": "0.094"}
     assert "lift_time_from_clearance" in candidates
+    assert candidates["sole_friction"][1] == {"contact.friction": "soles"}  # the robot's own
     robot = ROOT / "models" / "humanoid56.yaml"
-    args = dict(candidates=["loose_foot_steps", "landing_depth"], speeds=[1.2], start_times=[1.0])
+    args = dict(candidates=["loose_foot_steps", "landing_depth", "sole_friction"], speeds=[1.2],
+                start_times=[1.0])
     tuning = mstep.tune(robot, workers=2, out=tmp_path / "py", **args)
     # 8 headings x 1 speed x 1 start time; held out 8 x 1 (1.5 m/s) x 2.
     assert tuning.tuning[2] == 8 and tuning.held_out[2] == 16
     assert len(tuning.trials) >= 3 and tuning.trials[0] == ([], tuning.tuning[0])
     assert set(tuning.chosen) <= {"loose_foot_steps", "landing_depth"}
+    # humanoid56's soles grip with 1.0, more than the plan's 0.8: not tried.
+    assert len(tuning.not_for_robot) == 1
+    assert tuning.not_for_robot[0].startswith("sole_friction: the soles' friction on the floor (1)")
     assert tuning.tuning[1] >= tuning.tuning[0]
     for name in tuning.chosen:
         assert set(candidates[name][1].items()) <= set(tuning.gains.items())
     assert "| tuning set | recovered |" in tuning.report
     gain = tuning.held_out[1] - tuning.held_out[0]
     assert tuning.holds_out == (not tuning.chosen or gain >= 1)  # 2 % of 16, at least one
-    done = run_cli("tune", "--robot", str(robot), "--candidates", "loose_foot_steps,landing_depth",
+    done = run_cli("tune", "--robot", str(robot), "--candidates",
+                   "loose_foot_steps,landing_depth,sole_friction",
                    "--speeds", "1.2", "--times", "1.0", "--workers", "1",
                    "--out", str(tmp_path / "cli"))
     assert done.returncode == 0, done.stderr
