@@ -256,7 +256,10 @@ std::string DescribeRobotModel(const RobotModel& robot) {
     for (const std::string& a : robot.converted_actuators) out += "  " + a + "\n";
   }
   for (const std::string& j : robot.unactuated_joints)
-    out += fmt::format("warning: joint {} has no actuator (on some dof): it stays passive\n", j);
+    out += fmt::format(
+        "warning: joint {} has no actuator (on some dof): it stays passive (planned at zero "
+        "torque)\n",
+        j);
   for (const std::string& e : robot.equality_constraints)
     out += fmt::format(
         "warning: equality constraint {} acts on the robot: MuJoCo enforces it, the controller "

@@ -133,6 +133,13 @@ MomentumController::MomentumController(const RobotModel& robot, const Controller
     tau_lo_[j] = std::min(lo, hi);
     tau_hi_[j] = std::max(lo, hi);
   }
+  is_passive_dof_.assign(nv_, 0);
+  for (int j = 6; j < nv_; ++j)
+    if (robot.torque_limit[j] == 0) {
+      passive_dofs_.push_back(j);
+      is_passive_dof_[j] = 1;
+      tau_lo_[j] = tau_hi_[j] = 0.0;
+    }
   q_lo_.setConstant(nv_, -inf);
   q_hi_.setConstant(nv_, inf);
   dof_qpos_.assign(nv_, -1);
@@ -385,8 +392,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     const double lo = dj.minCoeff(), hi = dj.maxCoeff();
     reduced = lo > 0 && std::isfinite(hi) && hi <= 1e6 * lo;
   }
-  const bool ok =
-      reduced ? SolveReduced(d, s, in, h_target, a_s, out) : SolveDense(s, in, h_target, a_s, out);
+  const bool ok = reduced ? SolveReduced(d, s, in, h_target, a_s, out)
+                          : SolveDense(d, s, in, h_target, a_s, out);
   if (!ok) return false;
   if (in.has_swing) {
     const FootState& f = s.foot(in.swing);
@@ -490,6 +497,11 @@ bool MomentumController::SolveReducedRows(int m, int m_aux, int m_fixed, Momentu
   return true;
 }
 
+namespace {
+// The weight of a bound's row, in acceleration units: ≫ every task weight.
+constexpr double kBoundWeight = 1e4;
+}  // namespace
+
 // The bounds of stage 2: for each dof j, τ_lo ≤ τ_j ≤ τ_hi with τ = M q̈ + c
 // (stage 3), and q̈_lo ≤ q̈_j ≤ q̈_hi, the accelerations that, held for
 // joint_limit_time h, stop the joint inside its range:
@@ -502,10 +514,11 @@ bool MomentumController::SolveReducedRows(int m, int m_aux, int m_fixed, Momentu
 // bounds than joints, or a momentum rate the motors cannot make): the
 // tasks then yield first and the bounds are held nearly, not exactly, and
 // stage 3's clamp takes the rest. The weighted rows make the solve that of
-// an inequality-constrained QP when the bounds can be met.
+// an inequality-constrained QP when the bounds can be met. A passive dof's
+// torque, 0 ≤ τ_j ≤ 0, is held always, with or without torque_limits: an
+// equality, never dropped.
 bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_aux, int m_fixed,
                                     MomentumOutputs* out) {
-  constexpr double kBoundWeight = 1e4;  // ≫ every task weight: bounds first
   constexpr int kMaxBoundPasses = 10;
   const TaskConfig& t = config_.tasks;
   const mjModel* m = robot_.m();
@@ -513,7 +526,8 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   active_.clear();
   out->bounds_active = 0;
   const bool joints = t.joint_limit_time > 0 || t.knee_limit_time > 0;
-  if (!t.torque_limits && !joints) return true;
+  const bool torques = t.torque_limits || !passive_dofs_.empty();
+  if (!torques && !joints) return true;
   if (joints) {
     const double inf = std::numeric_limits<double>::infinity();
     for (int j = 6; j < nv_; ++j) {
@@ -544,7 +558,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   };
   bool dense_M = false;
   for (int pass = 0; pass < kMaxBoundPasses; ++pass) {
-    if (t.torque_limits) {  // the plan's torques, τ = M q̈ + c
+    if (torques) {  // the plan's torques, τ = M q̈ + c
       if (dense_M) {
         tau_plan_.noalias() = M_.topLeftCorner(nv_, nv_) * out->qacc;
         tau_plan_ += tau_c_;
@@ -554,6 +568,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
     }
     bool changed = false;
     const auto inside = [&](const ActiveBound& b) {
+      if (b.torque && is_passive_dof_[b.dof]) return false;
       const bool in = b.upper ? value_of(b) < bound_of(b) : value_of(b) > bound_of(b);
       changed |= in;
       return in;
@@ -568,7 +583,8 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
           changed = true;
         }
       };
-      if (t.torque_limits) add_if_violated(true, tau_plan_[j], tau_lo_[j], tau_hi_[j]);
+      if (t.torque_limits || is_passive_dof_[j])
+        add_if_violated(true, tau_plan_[j], tau_lo_[j], tau_hi_[j]);
       if (joints && dof_qpos_[j] >= 0)
         add_if_violated(false, out->qacc[j], qacc_lo_[j], qacc_hi_[j]);
     }
@@ -606,7 +622,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
 // The same QP with the dense H: H = L Lᵀ, W = L⁻¹ J_cᵀ and w = -L⁻¹ g, then
 // (Wᵀ W) λ = Wᵀ w - b_c and q̈ = L⁻ᵀ (w - W λ). For weights the reduced solve
 // does not take (a joint without any weight).
-bool MomentumController::SolveDense(const RobotState& s, const MomentumInputs& in,
+bool MomentumController::SolveDense(const mjData* d, const RobotState& s, const MomentumInputs& in,
                                     const Vector6d& h_target, const Vector6d& a_s,
                                     MomentumOutputs* out) {
   const TaskConfig& t = config_.tasks;
@@ -644,6 +660,20 @@ bool MomentumController::SolveDense(const RobotState& s, const MomentumInputs& i
       }
     }
     g2.noalias() -= J.transpose() * (ws * a_s);
+  }
+  // Passive dofs: w_p (M_p q̈ + c_p)², their torque held near zero with a
+  // bound's weight (in acceleration units: the row divided by M_pp).
+  if (!passive_dofs_.empty()) {
+    mj_fullM(robot_.m(), d, M_.data());
+    for (int p : passive_dofs_) {
+      const auto Mp = M_.col(p).head(n);  // = row p: M is symmetric
+      const double w = kBoundWeight / (Mp[p] * Mp[p]);
+      for (int j = 0; j < n; ++j) {
+        const double c = w * Mp[j];
+        for (int i = j; i < n; ++i) H2_(i, j) += c * Mp[i];
+      }
+      g2.noalias() += (w * tau_c_[p]) * Mp;
+    }
   }
   // The constraints' columns: the momentum rows (unless the rate is only an
   // objective), then each support foot's.

@@ -350,8 +350,10 @@ TEST(Cli, CheckWarnsOfAJointWithoutAnActuator) {
   const mstep::test::CliResult r = RunCli("check " + WriteHumanoid56(dir, xml));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("nu: 30"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("warning: joint waist has no actuator (on some dof): it stays passive\n"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("warning: joint waist has no actuator (on some dof): it stays passive (planned at "
+                 "zero torque)\n"),
+      std::string::npos)
       << r.out;
   EXPECT_EQ(r.out.find("warning: joint chest"), std::string::npos) << r.out;
 }

@@ -535,6 +535,56 @@ TEST_F(MomentumControllerTest, BoundedTickDoesNotAllocateNorFail) {
   EXPECT_EQ(sim.controller().solver_failures(), 0);
 }
 
+TEST(MomentumControllerPassive, AJointNoMotorDrivesMovesAsPlanned) {
+  // humanoid56 without the motors that twist its upper arms (the shoulders'
+  // z): two passive dofs, turned by the forearms' weight and the arms'
+  // motion. The plan holds their torque at zero, so it moves them as their
+  // dynamics do, and the simulation follows the plan there as everywhere
+  // (a plan that drove them would ask for a torque no motor gives). Both
+  // solves of stage 2: with the momentum rate a constraint, and an objective.
+  const std::string path = test::EditedRobot("passive_shoulder_twist", [](std::string xml) {
+    for (const std::string motor : {"shoulder_left_z", "shoulder_right_z"}) {
+      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
+      EXPECT_NE(at, std::string::npos) << motor;
+      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
+    }
+    return xml;
+  });
+  for (const bool constraint : {true, false}) {
+    Scenario scenario = test::PushScenario(60, 0.3, 45, false, 1.5);
+    scenario.robot = path;
+    if (!constraint)
+      scenario.gains = {{"tasks.momentum_constraint", "false"}, {"tasks.momentum_weight", "300"}};
+    Simulation sim(scenario);
+    const RobotModel& robot = sim.robot();
+    ASSERT_EQ(robot.unactuated_joints,
+              (std::vector<std::string>{"shoulder_left", "shoulder_right"}));
+    std::vector<int> passive;
+    for (const char* name : {"shoulder_left", "shoulder_right"})
+      passive.push_back(robot.m()->jnt_dofadr[mj_name2id(robot.m(), mjOBJ_JOINT, name)] + 2);
+    double worst_tau = 0, worst_passive = 0, fastest = 0;
+    while (sim.d()->time < scenario.sim_time) {
+      sim.Step();
+      if (sim.d()->time < 0.5) continue;
+      const MomentumOutputs& out = sim.controller().outputs();
+      ASSERT_TRUE(out.ok) << sim.d()->time;
+      for (int j : passive) {
+        worst_tau = std::max(worst_tau, std::abs(out.tau[j]));
+        worst_passive = std::max(worst_passive, std::abs(sim.d()->qacc[j] - out.qacc[j]));
+        fastest = std::max(fastest, std::abs(sim.d()->qvel[j]));
+      }
+    }
+    EXPECT_FALSE(sim.fallen()) << constraint;
+    EXPECT_GT(fastest, 0.05) << constraint << ": the passive dofs turned (rad/s)";
+    // Held at zero torque, the twist moves on its own, as the plan says
+    // (measured: 1.5e-4 N m and 0.31 rad/s² at most through the push; a plan
+    // that drives them asks up to 1.0 N m, and misses by 44 rad/s²).
+    EXPECT_LT(worst_tau, 0.01) << constraint;
+    EXPECT_LT(worst_passive, 1.0) << constraint << ": largest |q̈_sim - q̈_plan| of a passive dof";
+    test::ExpectNoMujocoWarnings(sim.d());
+  }
+}
+
 TEST(MomentumControllerFriction, JointsWithFrictionMoveAsPlanned) {
   // MuJoCo's joint frictionloss is a constraint force, which the inverse
   // dynamics (qfrc_bias, qfrc_passive) leaves out. The Apptronik Apollo's

@@ -120,8 +120,8 @@ class MomentumController {
   // Stage 2, the two ways of solving its KKT system (see the .cc file).
   bool SolveReduced(const mjData* d, const RobotState& s, const MomentumInputs& in,
                     const Vector6d& h_target, const Vector6d& a_s, MomentumOutputs* out);
-  bool SolveDense(const RobotState& s, const MomentumInputs& in, const Vector6d& h_target,
-                  const Vector6d& a_s, MomentumOutputs* out);
+  bool SolveDense(const mjData* d, const RobotState& s, const MomentumInputs& in,
+                  const Vector6d& h_target, const Vector6d& a_s, MomentumOutputs* out);
   // The reduced KKT system with m constraint rows, of which the first m_aux
   // and those from m_fixed on carry an auxiliary variable; fills out->qacc.
   bool SolveReducedRows(int m, int m_aux, int m_fixed, MomentumOutputs* out);
@@ -153,6 +153,10 @@ class MomentumController {
     bool upper;
   };
   std::vector<ActiveBound> active_;  // the bounds held, one row each
+  // Dofs no motor drives (a passive joint of the upper body): their torque
+  // is held at zero, so the plan moves them as their dynamics do.
+  std::vector<int> passive_dofs_;
+  std::vector<char> is_passive_dof_;
   Eigen::VectorXd qacc_lo_, qacc_hi_, tau_c_, tau_plan_;
   Eigen::MatrixXd M_;  // the dense mass matrix, formed only when a bound binds
   // Dense path: H2_ holds H's lower triangle, then its Cholesky factor L;
