@@ -339,7 +339,7 @@ class Robot:
 
     @property
     def unactuated_joints(self) -> list[str]:
-        """Robot joints no actuator drives: they stay passive."""
+        """Robot joints no actuator drives: they stay passive, planned at zero torque."""
         return list(self._core.unactuated_joints)
 
     @property
