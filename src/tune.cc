@@ -254,10 +254,13 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
     const GainCandidate c = CandidateForRobot(*it, robot.sole_friction, own.contact.friction, &why);
     std::string with;
     if (why.empty()) {
+      const std::string where = "candidate " + name;
       try {
-        with = ToYaml(WithOverrides(own, c.gains, "candidate " + name));
+        with = ToYaml(WithOverrides(own, c.gains, where));
       } catch (const Error& e) {
-        why = std::string("the robot's own gains refuse it: ") + e.what();
+        std::string what = e.what();
+        if (what.rfind(where + ": ", 0) == 0) what.erase(0, where.size() + 2);
+        why = "the robot's own gains refuse it (" + what + ")";
       }
     }
     if (!why.empty())
