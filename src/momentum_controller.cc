@@ -318,6 +318,13 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     dH_[j] += t.upper_body_weight;
     gH_[j] -= t.upper_body_weight * pd_[j];
   }
+  // A passive dof cannot be servoed: its acceleration is its dynamics'
+  // (held at zero torque below), and a pose task on it would steer the
+  // joints it hangs from instead.
+  for (int j : passive_dofs_) {
+    dH_[j] = 0.0;
+    gH_[j] = 0.0;
+  }
   // Toes: the plan takes each sole as rigid; they hold the standing pose as
   // the upper body does (and stage 3's servo holds them under load).
   for (const FootModel& f : robot_.feet)

@@ -585,6 +585,45 @@ TEST(MomentumControllerPassive, AJointNoMotorDrivesMovesAsPlanned) {
   }
 }
 
+TEST(MomentumControllerPassive, APassiveJointOffItsPoseDoesNotSteerTheJointsItHangsFrom) {
+  // The same robot standing, its upper arms twisted 0.4 rad off the pose
+  // (passive, nothing turns them back). No pose task is put on a passive
+  // dof: one would be met through the joints it hangs from, and swing the
+  // shoulders to turn the twist back. They stay near their pose.
+  const std::string path = test::EditedRobot("passive_shoulder_twist_off", [](std::string xml) {
+    for (const std::string motor : {"shoulder_left_z", "shoulder_right_z"}) {
+      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
+      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
+    }
+    return xml;
+  });
+  Scenario scenario = test::BaseScenario(1.0);
+  scenario.robot = path;
+  Simulation sim(scenario);
+  const mjModel* m = sim.robot().m();
+  while (sim.d()->time < 0.3) sim.Step();
+  std::vector<int> driven;  // the shoulders' x and y dofs
+  for (const char* name : {"shoulder_left", "shoulder_right"}) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, name);
+    // Twist the ball joint 0.4 rad about its z (the passive dof).
+    mjtNum* q = sim.d()->qpos + m->jnt_qposadr[j];
+    const mjtNum twist[4] = {std::cos(0.2), 0, 0, std::sin(0.2)};
+    mjtNum out[4];
+    mju_mulQuat(out, q, twist);
+    mju_copy4(q, out);
+    driven.push_back(m->jnt_dofadr[j]);
+    driven.push_back(m->jnt_dofadr[j] + 1);
+  }
+  double fastest = 0;
+  while (sim.d()->time < scenario.sim_time) {
+    sim.Step();
+    for (int j : driven) fastest = std::max(fastest, std::abs(sim.d()->qvel[j]));
+  }
+  EXPECT_FALSE(sim.fallen());
+  // Measured: 0.001 rad/s at most; with a pose task on the twist, 1.4 rad/s.
+  EXPECT_LT(fastest, 0.1) << "the shoulders' fastest driven dof (rad/s)";
+}
+
 TEST(MomentumControllerFriction, JointsWithFrictionMoveAsPlanned) {
   // MuJoCo's joint frictionloss is a constraint force, which the inverse
   // dynamics (qfrc_bias, qfrc_passive) leaves out. The Apptronik Apollo's
