@@ -318,13 +318,6 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     dH_[j] += t.upper_body_weight;
     gH_[j] -= t.upper_body_weight * pd_[j];
   }
-  // A passive dof cannot be servoed: its acceleration is its dynamics'
-  // (held at zero torque below), and a pose task on it would steer the
-  // joints it hangs from instead.
-  for (int j : passive_dofs_) {
-    dH_[j] = 0.0;
-    gH_[j] = 0.0;
-  }
   // Toes: the plan takes each sole as rigid; they hold the standing pose as
   // the upper body does (and stage 3's servo holds them under load).
   for (const FootModel& f : robot_.feet)
@@ -332,6 +325,13 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
       dH_[j] += t.upper_body_weight;
       gH_[j] -= t.upper_body_weight * pd_[j];
     }
+  // A passive dof cannot be servoed: its acceleration is its dynamics'
+  // (held at zero torque below), and a pose task on it would steer the
+  // joints it hangs from instead.
+  for (int j : passive_dofs_) {
+    dH_[j] = 0.0;
+    gH_[j] = 0.0;
+  }
 
   // Swing leg twist: with the swing foot's pose a task, the leg's swivel
   // about the vertical is redundant; left to the weak posture it drifts until
@@ -592,7 +592,9 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
       };
       if (t.torque_limits || is_passive_dof_[j])
         add_if_violated(true, tau_plan_[j], tau_lo_[j], tau_hi_[j]);
-      if (joints && dof_qpos_[j] >= 0)
+      // A passive joint meets its range as MuJoCo's limit stops it: a bound
+      // on its acceleration, like a pose task, would steer its parents.
+      if (joints && dof_qpos_[j] >= 0 && !is_passive_dof_[j])
         add_if_violated(false, out->qacc[j], qacc_lo_[j], qacc_hi_[j]);
     }
     if (!changed) break;

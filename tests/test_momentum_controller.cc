@@ -624,6 +624,44 @@ TEST(MomentumControllerPassive, APassiveJointOffItsPoseDoesNotSteerTheJointsItHa
   EXPECT_LT(fastest, 0.1) << "the shoulders' fastest driven dof (rad/s)";
 }
 
+TEST(MomentumControllerPassive, APassiveJointOnItsStopIsLeftToTheStop) {
+  // humanoid56 without its elbow motors, with stage 2's joint bounds on
+  // (joint_limit_time): the forearms drop from their 0.3 rad to the elbows'
+  // stops at 0. A bound on a passive joint's acceleration could only be met
+  // through the joints it hangs from, as a pose task: MuJoCo's limit stops
+  // it, and the shoulders stay near their pose.
+  const std::string path = test::EditedRobot("passive_elbows", [](std::string xml) {
+    for (const std::string motor : {"elbow_left", "elbow_right"}) {
+      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
+      EXPECT_NE(at, std::string::npos) << motor;
+      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
+    }
+    return xml;
+  });
+  Scenario scenario = test::BaseScenario(1.5);
+  scenario.robot = path;
+  scenario.gains = {{"tasks.joint_limit_time", "0.02"}};
+  Simulation sim(scenario);
+  const mjModel* m = sim.robot().m();
+  std::vector<int> shoulders, elbows;
+  for (const char* name : {"shoulder_left", "shoulder_right"})
+    for (int k = 0; k < 3; ++k)
+      shoulders.push_back(m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, name)] + k);
+  for (const char* name : {"elbow_left", "elbow_right"})
+    elbows.push_back(m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, name)]);
+  double fastest = 0;
+  while (sim.d()->time < scenario.sim_time) {
+    sim.Step();
+    for (int j : shoulders) fastest = std::max(fastest, std::abs(sim.d()->qvel[j]));
+  }
+  EXPECT_FALSE(sim.fallen());
+  // Measured: the elbows 2e-5 rad past their stops, the shoulders at most
+  // 0.049 rad/s; with the bound on the elbows, they are held 0.017 rad off
+  // the stops and the shoulders turn at up to 0.127 rad/s.
+  for (int q : elbows) EXPECT_LT(sim.d()->qpos[q], 0.005) << "the forearm rests on its stop";
+  EXPECT_LT(fastest, 0.08) << "the shoulders' fastest dof (rad/s)";
+}
+
 TEST(MomentumControllerFriction, JointsWithFrictionMoveAsPlanned) {
   // MuJoCo's joint frictionloss is a constraint force, which the inverse
   // dynamics (qfrc_bias, qfrc_passive) leaves out. The Apptronik Apollo's
