@@ -9,6 +9,9 @@ namespace mstep {
 
 namespace {
 
+// The weight of a bound's row, in acceleration units: ≫ every task weight.
+constexpr double kBoundWeight = 1e4;
+
 // Dense kernels for stage 2 on column-major storage (leading dimension ld),
 // plain loops whose inner loops run down a column (so they vectorise). At
 // the sizes here (n ≈ 40) Eigen's blocked LLT, triangular solve and GEMM
@@ -480,7 +483,44 @@ bool MomentumController::SolveReduced(const mjData* d, const RobotState& s,
   gt_ = gH_.tail(nj);
   gt_.noalias() -= P_.transpose() * gH_.head<6>();
   gt_.array() *= sj_.array();
-  return SolveReducedRows(m, m_aux, m, out) && HoldBounds(d, s, m_aux, m, out);
+  // The passive dofs' rows (zero torque) from the start: they always hold.
+  active_.clear();
+  if (!passive_dofs_.empty()) {
+    mj_fullM(robot_.m(), d, M_.data());
+    for (int j : passive_dofs_) active_.push_back({j, true, true});
+  }
+  const int rows = BoundRows(m);
+  return SolveReducedRows(rows, m_aux, m, out) && HoldBounds(d, s, m_aux, m, out);
+}
+
+double MomentumController::BoundOf(const ActiveBound& b) const {
+  if (b.torque) return b.upper ? tau_hi_[b.dof] : tau_lo_[b.dof];
+  return b.upper ? qacc_hi_[b.dof] : qacc_lo_[b.dof];
+}
+
+int MomentumController::BoundRows(int m_fixed) {
+  const int nj = nv_ - 6;
+  int row = m_fixed;
+  for (const ActiveBound& b : active_) {
+    const int i = b.dof;
+    auto k = Kt_.col(row);
+    if (b.torque) {
+      // τ_i = G_i q̈_j + M_i,r t + c_i with G_i = M_i,j - M_i,r P.
+      const auto Mi = M_.col(i);  // = row i: M is symmetric
+      const double w = std::sqrt(kBoundWeight) / Mi[i];
+      k.noalias() = -P_.transpose() * Mi.head<6>();
+      k += Mi.segment(6, nj);
+      k.array() *= w * sj_.array();
+      e_[row] = w * (BoundOf(b) - Mi.head<6>().dot(root_t_) - tau_c_[i]);
+    } else {
+      const double w = std::sqrt(kBoundWeight);
+      k.setZero();
+      k[i - 6] = w * sj_[i - 6];
+      e_[row] = w * BoundOf(b);
+    }
+    ++row;
+  }
+  return row;
 }
 
 bool MomentumController::SolveReducedRows(int m, int m_aux, int m_fixed, MomentumOutputs* out) {
@@ -504,11 +544,6 @@ bool MomentumController::SolveReducedRows(int m, int m_aux, int m_fixed, Momentu
   return true;
 }
 
-namespace {
-// The weight of a bound's row, in acceleration units: ≫ every task weight.
-constexpr double kBoundWeight = 1e4;
-}  // namespace
-
 // The bounds of stage 2: for each dof j, τ_lo ≤ τ_j ≤ τ_hi with τ = M q̈ + c
 // (stage 3), and q̈_lo ≤ q̈_j ≤ q̈_hi, the accelerations that, held for
 // joint_limit_time h, stop the joint inside its range:
@@ -529,12 +564,10 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   constexpr int kMaxBoundPasses = 10;
   const TaskConfig& t = config_.tasks;
   const mjModel* m = robot_.m();
-  const int nj = nv_ - 6;
-  active_.clear();
-  out->bounds_active = 0;
   const bool joints = t.joint_limit_time > 0 || t.knee_limit_time > 0;
   const bool torques = t.torque_limits || !passive_dofs_.empty();
-  if (!torques && !joints) return true;
+  out->bounds_active = static_cast<int>(active_.size());  // the passive dofs', held
+  if (!t.torque_limits && !joints) return true;
   if (joints) {
     const double inf = std::numeric_limits<double>::infinity();
     for (int j = 6; j < nv_; ++j) {
@@ -551,10 +584,6 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
       qacc_hi_[j] = 2.0 * (q_hi_[j] - drift) / (h * h);
     }
   }
-  auto bound_of = [&](const ActiveBound& b) {
-    if (b.torque) return b.upper ? tau_hi_[b.dof] : tau_lo_[b.dof];
-    return b.upper ? qacc_hi_[b.dof] : qacc_lo_[b.dof];
-  };
   auto value_of = [&](const ActiveBound& b) {
     return b.torque ? tau_plan_[b.dof] : out->qacc[b.dof];
   };
@@ -563,7 +592,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
       if (b.dof == dof && b.torque == torque) return true;
     return false;
   };
-  bool dense_M = false;
+  bool dense_M = !passive_dofs_.empty();  // formed for their rows
   for (int pass = 0; pass < kMaxBoundPasses; ++pass) {
     if (torques) {  // the plan's torques, τ = M q̈ + c
       if (dense_M) {
@@ -576,7 +605,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
     bool changed = false;
     const auto inside = [&](const ActiveBound& b) {
       if (b.torque && is_passive_dof_[b.dof]) return false;
-      const bool in = b.upper ? value_of(b) < bound_of(b) : value_of(b) > bound_of(b);
+      const bool in = b.upper ? value_of(b) < BoundOf(b) : value_of(b) > BoundOf(b);
       changed |= in;
       return in;
     };
@@ -602,27 +631,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
       mj_fullM(m, d, M_.data());
       dense_M = true;
     }
-    int row = m_fixed;
-    for (const ActiveBound& b : active_) {
-      const int i = b.dof;
-      auto k = Kt_.col(row);
-      if (b.torque) {
-        // τ_i = G_i q̈_j + M_i,r t + c_i with G_i = M_i,j - M_i,r P.
-        const auto Mi = M_.col(i);  // = row i: M is symmetric
-        const double w = std::sqrt(kBoundWeight) / Mi[i];
-        k.noalias() = -P_.transpose() * Mi.head<6>();
-        k += Mi.segment(6, nj);
-        k.array() *= w * sj_.array();
-        e_[row] = w * (bound_of(b) - Mi.head<6>().dot(root_t_) - tau_c_[i]);
-      } else {
-        const double w = std::sqrt(kBoundWeight);
-        k.setZero();
-        k[i - 6] = w * sj_[i - 6];
-        e_[row] = w * bound_of(b);
-      }
-      ++row;
-    }
-    if (!SolveReducedRows(row, m_aux, m_fixed, out)) return false;
+    if (!SolveReducedRows(BoundRows(m_fixed), m_aux, m_fixed, out)) return false;
   }
   out->bounds_active = static_cast<int>(active_.size());
   return true;

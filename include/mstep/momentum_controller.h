@@ -153,6 +153,10 @@ class MomentumController {
     bool upper;
   };
   std::vector<ActiveBound> active_;  // the bounds held, one row each
+  double BoundOf(const ActiveBound& b) const;
+  // Kt_'s and e_'s rows of the bounds in active_ from row m_fixed on (M_
+  // formed); returns the rows in all.
+  int BoundRows(int m_fixed);
   // Dofs no motor drives (a passive joint of the upper body): their torque
   // is held at zero, so the plan moves them as their dynamics do.
   std::vector<int> passive_dofs_;
