@@ -563,8 +563,13 @@ TEST(MomentumControllerPassive, AJointNoMotorDrivesMovesAsPlanned) {
     for (const char* name : {"shoulder_left", "shoulder_right"})
       passive.push_back(robot.m()->jnt_dofadr[mj_name2id(robot.m(), mjOBJ_JOINT, name)] + 2);
     double worst_tau = 0, worst_passive = 0, fastest = 0;
+    long allocations = 0;  // their rows in the tick allocate nothing either
     while (sim.d()->time < scenario.sim_time) {
+      g_allocations = 0;
+      g_count_allocations = true;
       sim.Step();
+      g_count_allocations = false;
+      allocations += g_allocations.load();
       if (sim.d()->time < 0.5) continue;
       const MomentumOutputs& out = sim.controller().outputs();
       ASSERT_TRUE(out.ok) << sim.d()->time;
@@ -574,6 +579,9 @@ TEST(MomentumControllerPassive, AJointNoMotorDrivesMovesAsPlanned) {
         fastest = std::max(fastest, std::abs(sim.d()->qvel[j]));
       }
     }
+#if defined(MSTEP_COUNT_MALLOC)
+    EXPECT_EQ(allocations, 0) << constraint;
+#endif
     EXPECT_FALSE(sim.fallen()) << constraint;
     EXPECT_GT(fastest, 0.05) << constraint << ": the passive dofs turned (rad/s)";
     // Held at zero torque, the twist moves on its own, as the plan says
