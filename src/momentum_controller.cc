@@ -396,11 +396,20 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
   // The reduced solve takes the momentum rate as a constraint, and needs the
   // joints' diagonal weights positive and of comparable size (its accuracy
   // goes with their spread); else the dense one.
+  // A passive dof's weight is the regularisation alone: its zero-torque row
+  // holds it, and it is left out of the spread.
   bool reduced = nv_ > 6 && t.momentum_constraint;
   if (reduced) {
-    const auto dj = dH_.tail(nv_ - 6);
-    const double lo = dj.minCoeff(), hi = dj.maxCoeff();
-    reduced = lo > 0 && std::isfinite(hi) && hi <= 1e6 * lo;
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    for (int j = 6; j < nv_; ++j) {
+      if (is_passive_dof_[j]) {
+        reduced &= dH_[j] > 0;
+        continue;
+      }
+      lo = std::min(lo, dH_[j]);
+      hi = std::max(hi, dH_[j]);
+    }
+    reduced = reduced && lo > 0 && std::isfinite(hi) && hi <= 1e6 * lo;
   }
   const bool ok = reduced ? SolveReduced(d, s, in, h_target, a_s, out)
                           : SolveDense(d, s, in, h_target, a_s, out);
@@ -433,7 +442,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
 // solve S λ = -Ks g̃ - e, g̃ = D_j^-½ (g_j - Pᵀ g_r), and q̈_j = D_j^-½
 // (-g̃ - Ksᵀ λ). Exactly the minimiser of the dense form, in fewer flops
 // (no nv x nv factorisation), and better conditioned: the diagonal it
-// inverts is the joints' task weights (≥ the posture weight).
+// inverts is the joints' task weights (≥ the posture weight; a passive dof's,
+// the regularisation).
 bool MomentumController::SolveReduced(const mjData* d, const RobotState& s,
                                       const MomentumInputs& in, const Vector6d& h_target,
                                       const Vector6d& a_s, MomentumOutputs* out) {
@@ -557,8 +567,8 @@ bool MomentumController::SolveReducedRows(int m, int m_aux, int m_fixed, Momentu
 // tasks then yield first and the bounds are held nearly, not exactly, and
 // stage 3's clamp takes the rest. The weighted rows make the solve that of
 // an inequality-constrained QP when the bounds can be met. A passive dof's
-// torque, 0 ≤ τ_j ≤ 0, is held always, with or without torque_limits: an
-// equality, never dropped.
+// torque, 0 ≤ τ_j ≤ 0, is such a row from the first solve on (SolveReduced),
+// with or without torque_limits, and is never dropped.
 bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_aux, int m_fixed,
                                     MomentumOutputs* out) {
   constexpr int kMaxBoundPasses = 10;
@@ -566,7 +576,8 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   const mjModel* m = robot_.m();
   const bool joints = t.joint_limit_time > 0 || t.knee_limit_time > 0;
   const bool torques = t.torque_limits || !passive_dofs_.empty();
-  out->bounds_active = static_cast<int>(active_.size());  // the passive dofs', held
+  const int passive = static_cast<int>(passive_dofs_.size());  // their rows are not counted
+  out->bounds_active = 0;
   if (!t.torque_limits && !joints) return true;
   if (joints) {
     const double inf = std::numeric_limits<double>::infinity();
@@ -633,7 +644,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
     }
     if (!SolveReducedRows(BoundRows(m_fixed), m_aux, m_fixed, out)) return false;
   }
-  out->bounds_active = static_cast<int>(active_.size());
+  out->bounds_active = static_cast<int>(active_.size()) - passive;
   return true;
 }
 
@@ -757,6 +768,7 @@ bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
   for (int side = 0; side < 2; ++side)
     for (std::size_t k = 0; k < toe_servo_[side].size(); ++k) {
       const int j = robot_.feet[side].toe_dofs[k];
+      if (is_passive_dof_[j]) continue;  // no motor to servo it
       const int adr = robot_.m()->jnt_qposadr[robot_.m()->dof_jntid[j]];
       const ToeServo& servo = toe_servo_[side][k];
       out->tau[j] +=
@@ -768,7 +780,7 @@ bool MomentumController::ComputeTorques(const mjData* d, MomentumOutputs* out) {
   if (v_f > 0) {
     const mjModel* m = robot_.m();
     for (int j = 6; j < nv_; ++j) {
-      const double f = m->dof_frictionloss[j];
+      const double f = is_passive_dof_[j] ? 0.0 : m->dof_frictionloss[j];
       if (f > 0) out->tau[j] += f * std::tanh((d->qvel[j] + m->opt.timestep * out->qacc[j]) / v_f);
     }
   }

@@ -141,12 +141,15 @@ GainCandidate CandidateForRobot(const GainCandidate& candidate, double sole_fric
     if (value != kSoleFriction) continue;
     if (sole_friction < 0) {
       *not_for_robot = "the soles' friction on the floor is not known";
-    } else if (sole_friction >= plan_friction) {
-      *not_for_robot =
-          fmt::format("the soles' friction on the floor ({:g}) is not below the plan's ({:g})",
-                      sole_friction, plan_friction);
+      continue;
     }
-    value = fmt::format("{:g}", sole_friction);
+    if (sole_friction >= plan_friction)
+      *not_for_robot =
+          fmt::format("the soles' friction on the floor ({}) is not below the plan's ({})",
+                      sole_friction, plan_friction);
+    else if (sole_friction == 0)
+      *not_for_robot = "the soles have no friction on the floor";
+    value = fmt::format("{}", sole_friction);
   }
   return out;
 }
@@ -252,6 +255,13 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
     }
     std::string why;
     const GainCandidate c = CandidateForRobot(*it, robot.sole_friction, own.contact.friction, &why);
+    // The knees' bound does nothing where every joint's is on, or no knee was found.
+    if (why.empty() && name == "knee_limit_time") {
+      if (own.tasks.joint_limit_time > 0)
+        why = "tasks.joint_limit_time bounds the knees already";
+      else if (robot.knee_dofs[0] < 0 && robot.knee_dofs[1] < 0)
+        why = "no knee was found in its legs";
+    }
     std::string with;
     if (why.empty()) {
       const std::string where = "candidate " + name;

@@ -573,6 +573,7 @@ TEST(MomentumControllerPassive, AJointNoMotorDrivesMovesAsPlanned) {
       if (sim.d()->time < 0.5) continue;
       const MomentumOutputs& out = sim.controller().outputs();
       ASSERT_TRUE(out.ok) << sim.d()->time;
+      EXPECT_EQ(out.bounds_active, 0);  // their rows are not bounds
       for (int j : passive) {
         worst_tau = std::max(worst_tau, std::abs(out.tau[j]));
         worst_passive = std::max(worst_passive, std::abs(sim.d()->qacc[j] - out.qacc[j]));

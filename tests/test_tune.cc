@@ -90,6 +90,10 @@ TEST(CandidateForRobot, TheSolesFrictionIsTheRobotsAndTriedOnlyBelowThePlans) {
   EXPECT_NE(why.find("not below"), std::string::npos) << why;
   CandidateForRobot(*it, -1.0, 0.8, &why);
   EXPECT_NE(why.find("not known"), std::string::npos) << why;
+  CandidateForRobot(*it, 0.0, 0.8, &why);
+  EXPECT_NE(why.find("no friction"), std::string::npos) << why;
+  // The value as the robot has it, not rounded to a few digits.
+  EXPECT_EQ(CandidateForRobot(*it, 0.7999999, 0.8, &why).gains[0].second, "0.7999999");
   // Every other candidate is the same on every robot.
   for (const GainCandidate& c : all) {
     if (c.name == "sole_friction") continue;
@@ -283,11 +287,21 @@ TEST(Tune, TriesOnARobotOnlyTheCandidatesThatApplyToIt) {
   EXPECT_NE(TuneReport(h1).find("Not tried on this robot: knee_limit_time"), std::string::npos);
 
   spec.robot = "";  // humanoid56
-  spec.candidates = {"sole_friction"};
+  spec.candidates = {"sole_friction", "knee_limit_time"};
+  // Gains whose joint bound is on bound the knees already.
+  std::string gains = test::ReadText(DefaultControllerPath());
+  const std::string off = "joint_limit_time: 0 ";
+  ASSERT_NE(gains.find(off), std::string::npos);
+  gains.replace(gains.find(off), off.size(), "joint_limit_time: 0.02 ");
+  spec.controller = ::testing::TempDir() + "/tune_joint_limits.yaml";
+  std::ofstream(spec.controller) << gains;
   const TuneResult h56 = Tune(spec);
   EXPECT_TRUE(h56.candidates.empty());
-  ASSERT_EQ(h56.not_for_robot.size(), 1u);
+  ASSERT_EQ(h56.not_for_robot.size(), 2u);
   EXPECT_NE(h56.not_for_robot[0].find("is not below the plan's"), std::string::npos);
+  EXPECT_NE(h56.not_for_robot[1].find("knee_limit_time: tasks.joint_limit_time bounds the knees"),
+            std::string::npos)
+      << h56.not_for_robot[1];
 }
 
 }  // namespace

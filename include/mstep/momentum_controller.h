@@ -50,7 +50,7 @@ struct MomentumOutputs {
   Eigen::VectorXd ctrl;                     // motor commands, nu, clamped
   double root_residual = 0.0;               // ‖τ[0:6]‖: how well stages 1 and 2 agree (N)
   int saturated = 0;                        // motors clamped at their limits this tick
-  int bounds_active = 0;                    // stage 2's torque and joint bounds it held
+  int bounds_active = 0;  // stage 2's torque and joint bounds it held (not the passive dofs' rows)
   Vector6d swing_acc_d = Vector6d::Zero();  // swing foot: desired acceleration
   Vector6d swing_acc = Vector6d::Zero();    // swing foot: planned acceleration
   bool ok = false;                          // false: a stage failed and ctrl holds the fallback

@@ -54,11 +54,12 @@ struct TuneTrial {
 
 // Greedy forward selection over n candidates. `recovered` scores a set; from
 // the empty set, the candidate whose addition scores best is added while it
-// adds at least min_gain; ties go to the earlier candidate. A set scored
-// below 0 cannot be run (its gains contradict each other: the knees' bound
-// needs the momentum constraint that another candidate drops): it is neither
-// chosen nor recorded. Every other set scored is appended to trials. Returns
-// the set chosen.
+// adds at least min_gain; ties go to the earlier candidate. A candidate
+// added whose set scores below 0 cannot be run with those chosen (the gains
+// contradict each other: the knees' bound needs the momentum constraint that
+// another candidate drops): it is neither chosen nor recorded. Every other
+// set scored, the empty one first, is appended to trials. Returns the set
+// chosen.
 std::vector<int> SelectForward(int n, int min_gain,
                                const std::function<int(const std::vector<int>&)>& recovered,
                                std::vector<TuneTrial>* trials);

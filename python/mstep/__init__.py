@@ -938,8 +938,9 @@ class Tuning:
     ``trials`` lists each set of candidates scored, with the tuning pushes it
     recovered; ``skipped`` names the candidates the robot's own gains already
     set, and ``not_for_robot`` those that do not apply to it, as "NAME: why"
-    (``sole_friction`` on soles no less slippery than the plan assumes); ``tuning`` and ``held_out`` are (recovered before, recovered
-    after, pushes); ``holds_out`` says whether the choice adds at least
+    (``sole_friction`` on soles no less slippery than the plan assumes);
+    ``tuning`` and ``held_out`` are (recovered before, recovered after,
+    pushes); ``holds_out`` says whether the choice adds at least
     ``min_gain`` of the held-out pushes too (a choice that does not fits the
     tuning pushes, not the robot); ``report`` is the Markdown report
     ``mstep tune`` writes.
