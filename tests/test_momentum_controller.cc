@@ -542,14 +542,8 @@ TEST(MomentumControllerPassive, AJointNoMotorDrivesMovesAsPlanned) {
   // dynamics do, and the simulation follows the plan there as everywhere
   // (a plan that drove them would ask for a torque no motor gives). Both
   // solves of stage 2: with the momentum rate a constraint, and an objective.
-  const std::string path = test::EditedRobot("passive_shoulder_twist", [](std::string xml) {
-    for (const std::string motor : {"shoulder_left_z", "shoulder_right_z"}) {
-      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
-      EXPECT_NE(at, std::string::npos) << motor;
-      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
-    }
-    return xml;
-  });
+  const std::string path =
+      test::WithoutMotors("passive_shoulder_twist", {"shoulder_left_z", "shoulder_right_z"});
   for (const bool constraint : {true, false}) {
     Scenario scenario = test::PushScenario(60, 0.3, 45, false, 1.5);
     scenario.robot = path;
@@ -599,13 +593,8 @@ TEST(MomentumControllerPassive, APassiveJointOffItsPoseDoesNotSteerTheJointsItHa
   // (passive, nothing turns them back). No pose task is put on a passive
   // dof: one would be met through the joints it hangs from, and swing the
   // shoulders to turn the twist back. They stay near their pose.
-  const std::string path = test::EditedRobot("passive_shoulder_twist_off", [](std::string xml) {
-    for (const std::string motor : {"shoulder_left_z", "shoulder_right_z"}) {
-      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
-      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
-    }
-    return xml;
-  });
+  const std::string path =
+      test::WithoutMotors("passive_shoulder_twist_off", {"shoulder_left_z", "shoulder_right_z"});
   Scenario scenario = test::BaseScenario(1.0);
   scenario.robot = path;
   Simulation sim(scenario);
@@ -639,14 +628,7 @@ TEST(MomentumControllerPassive, APassiveJointOnItsStopIsLeftToTheStop) {
   // stops at 0. A bound on a passive joint's acceleration could only be met
   // through the joints it hangs from, as a pose task: MuJoCo's limit stops
   // it, and the shoulders stay near their pose.
-  const std::string path = test::EditedRobot("passive_elbows", [](std::string xml) {
-    for (const std::string motor : {"elbow_left", "elbow_right"}) {
-      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
-      EXPECT_NE(at, std::string::npos) << motor;
-      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
-    }
-    return xml;
-  });
+  const std::string path = test::WithoutMotors("passive_elbows", {"elbow_left", "elbow_right"});
   Scenario scenario = test::BaseScenario(1.5);
   scenario.robot = path;
   scenario.gains = {{"tasks.joint_limit_time", "0.02"}};

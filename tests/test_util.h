@@ -10,6 +10,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "mstep/config.h"
 #include "mstep/robot.h"
@@ -53,6 +54,19 @@ inline std::string WeakAnkleRobot(const std::string& name, double torque) {
       const std::string strong = "ctrlrange=\"-120 120\"";
       xml.replace(xml.find(strong, xml.find(motor)), strong.size(),
                   "ctrlrange=\"" + std::to_string(-torque) + " " + std::to_string(torque) + "\"");
+    }
+    return xml;
+  });
+}
+
+// The project's robot without the motors named (their joints passive), in a
+// folder of its own; returns its description.
+inline std::string WithoutMotors(const std::string& name, const std::vector<std::string>& motors) {
+  return EditedRobot(name, [motors](std::string xml) {
+    for (const std::string& motor : motors) {
+      const std::size_t at = xml.find("<motor name=\"" + motor + "\"");
+      EXPECT_NE(at, std::string::npos) << motor;
+      if (at != std::string::npos) xml.erase(at, xml.find("/>", at) + 2 - at);
     }
     return xml;
   });
