@@ -575,7 +575,6 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   const TaskConfig& t = config_.tasks;
   const mjModel* m = robot_.m();
   const bool joints = t.joint_limit_time > 0 || t.knee_limit_time > 0;
-  const bool torques = t.torque_limits || !passive_dofs_.empty();
   const int passive = static_cast<int>(passive_dofs_.size());  // their rows are not counted
   out->bounds_active = 0;
   if (!t.torque_limits && !joints) return true;
@@ -605,7 +604,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
   };
   bool dense_M = !passive_dofs_.empty();  // formed for their rows
   for (int pass = 0; pass < kMaxBoundPasses; ++pass) {
-    if (torques) {  // the plan's torques, τ = M q̈ + c
+    if (t.torque_limits) {  // the plan's torques, τ = M q̈ + c
       if (dense_M) {
         tau_plan_.noalias() = M_.topLeftCorner(nv_, nv_) * out->qacc;
         tau_plan_ += tau_c_;
@@ -615,7 +614,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
     }
     bool changed = false;
     const auto inside = [&](const ActiveBound& b) {
-      if (b.torque && is_passive_dof_[b.dof]) return false;
+      if (b.torque && is_passive_dof_[b.dof]) return false;  // held from the first solve
       const bool in = b.upper ? value_of(b) < BoundOf(b) : value_of(b) > BoundOf(b);
       changed |= in;
       return in;
@@ -630,8 +629,7 @@ bool MomentumController::HoldBounds(const mjData* d, const RobotState& s, int m_
           changed = true;
         }
       };
-      if (t.torque_limits || is_passive_dof_[j])
-        add_if_violated(true, tau_plan_[j], tau_lo_[j], tau_hi_[j]);
+      if (t.torque_limits) add_if_violated(true, tau_plan_[j], tau_lo_[j], tau_hi_[j]);
       // A passive joint meets its range as MuJoCo's limit stops it: a bound
       // on its acceleration, like a pose task, would steer its parents.
       if (joints && dof_qpos_[j] >= 0 && !is_passive_dof_[j])
