@@ -1,6 +1,7 @@
 // mstep._core: the Python bindings, kept thin. Everything here converts
 // between Python and the C++ core, whose code does the work; the typed Python
 // API is python/mstep/__init__.py.
+#include <fmt/format.h>
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/pair.h>
@@ -199,13 +200,12 @@ EnvelopeSpec PushGrid(const std::vector<double>& headings, const std::vector<dou
   return spec;
 }
 
-// An envelope sweep: (run columns, runs array, limits array, summary line).
-nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<double>& forces,
-                        const std::vector<double>& start_times,
-                        const std::vector<double>& durations, const std::vector<bool>& stepping,
-                        const std::string& robot, const std::string& controller,
-                        const std::vector<std::pair<std::string, std::string>>& gains,
-                        double sim_time, int workers, const std::string& out) {
+EnvelopeSpec SweepSpec(const std::vector<double>& headings, const std::vector<double>& forces,
+                       const std::vector<double>& start_times, const std::vector<double>& durations,
+                       const std::vector<bool>& stepping, const std::string& robot,
+                       const std::string& controller,
+                       const std::vector<std::pair<std::string, std::string>>& gains,
+                       double sim_time, int workers) {
   EnvelopeSpec spec = PushGrid(headings, forces, start_times, durations);
   spec.stepping = stepping;
   spec.robot = robot;
@@ -213,26 +213,74 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
   spec.gains = gains;
   spec.sim_time = sim_time;
   spec.workers = workers;
-  std::vector<EnvelopeRun> runs;
+  return spec;
+}
+
+// MuJoCo's warnings on stderr naming the push, as from the command line (its
+// own handler prints them to stdout unnamed and appends them to MUJOCO_LOG.TXT
+// in the working folder); the caller's handler is put back.
+struct NamedWarnings {
+  void (*before)(const char*) = mju_user_warning;
+  NamedWarnings() { mju_user_warning = PrintMujocoWarning; }
+  ~NamedWarnings() { mju_user_warning = before; }
+};
+
+// An EnvelopeRun as numbers, every field, in this order, and back: a part of
+// a sweep run elsewhere (a cluster's worker) returns its runs so, exactly.
+constexpr int kRunFields = 21;
+std::vector<double> RunRow(const EnvelopeRun& r) {
+  return {r.heading_deg,
+          r.force,
+          r.start_time,
+          r.duration,
+          double(r.stepping),
+          double(r.fell),
+          double(r.recovered),
+          double(r.timed_out),
+          double(r.unstable),
+          r.fall_time,
+          double(r.steps),
+          double(r.crossovers),
+          double(r.foot_collisions),
+          r.first_step_length,
+          r.max_com_speed,
+          r.max_trunk_pitch,
+          r.max_trunk_roll,
+          r.max_trunk_tilt,
+          r.min_com_height,
+          r.standing_com_height,
+          r.mass};
+}
+EnvelopeRun RunOfRow(const std::vector<double>& v) {
+  if (v.size() != kRunFields)
+    throw Error(
+        fmt::format("sweep: a part's run: expected {} numbers, got {}", kRunFields, v.size()));
+  EnvelopeRun r;
+  int i = 0;
+  for (double* x : {&r.heading_deg, &r.force, &r.start_time, &r.duration}) *x = v[i++];
+  for (bool* b : {&r.stepping, &r.fell, &r.recovered, &r.timed_out, &r.unstable}) *b = v[i++] != 0;
+  r.fall_time = v[i++];
+  for (int* n : {&r.steps, &r.crossovers, &r.foot_collisions}) *n = static_cast<int>(v[i++]);
+  for (double* x : {&r.first_step_length, &r.max_com_speed, &r.max_trunk_pitch, &r.max_trunk_roll,
+                    &r.max_trunk_tilt, &r.min_com_height, &r.standing_com_height, &r.mass})
+    *x = v[i++];
+  return r;
+}
+
+// A sweep's runs, all of them, in RunEnvelope's order: its limits, files in
+// out if given, and (run columns, runs array, limits array, summary line).
+nb::tuple FinishSweep(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& runs,
+                      const std::string& out) {
   std::vector<EnvelopeLimit> limits;
   {
     nb::gil_scoped_release release;
-    // MuJoCo's warnings on stderr naming the push, as from the command line
-    // (its own handler prints them to stdout unnamed and appends them to
-    // MUJOCO_LOG.TXT in the working folder); the caller's handler is put back.
-    struct NamedWarnings {
-      void (*before)(const char*) = mju_user_warning;
-      NamedWarnings() { mju_user_warning = PrintMujocoWarning; }
-      ~NamedWarnings() { mju_user_warning = before; }
-    } named;
-    runs = RunEnvelope(spec);
     limits = EnvelopeLimits(spec, runs);
     if (!out.empty()) {
       MakeFolder(out);
       WriteEnvelopeCsv(runs, limits, out);
       WriteEnvelopeConfig(spec, out);
       WriteLimitsTable(LimitsTable(spec, runs, limits), out);
-      if (headings.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
+      if (spec.headings_deg.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
     }
   }
   const std::vector<std::string> columns{
@@ -277,6 +325,44 @@ nb::tuple SweepEnvelope(const std::vector<double>& headings, const std::vector<d
   nb::capsule lim_owner(lim, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
   nb::ndarray<nb::numpy, double, nb::ndim<2>> lim_array(lim->data(), {limits.size(), 3}, lim_owner);
   return nb::make_tuple(columns, runs_array, lim_array, EnvelopeSummaryLine(runs, limits));
+}
+
+// An envelope sweep, run here on spec.workers threads.
+nb::tuple SweepEnvelope(const EnvelopeSpec& spec, const std::string& out) {
+  std::vector<EnvelopeRun> runs;
+  {
+    nb::gil_scoped_release release;
+    NamedWarnings named;
+    runs = RunEnvelope(spec);
+  }
+  return FinishSweep(spec, runs, out);
+}
+
+// The pushes [first, first + count) of a sweep, as RunRow's numbers.
+std::vector<std::vector<double>> SweepPart(const EnvelopeSpec& spec, int first, int count) {
+  std::vector<EnvelopeRun> runs;
+  {
+    nb::gil_scoped_release release;
+    NamedWarnings named;
+    runs = RunEnvelopePart(spec, first, count);
+  }
+  std::vector<std::vector<double>> rows;
+  rows.reserve(runs.size());
+  for (const EnvelopeRun& r : runs) rows.push_back(RunRow(r));
+  return rows;
+}
+
+// The sweep's parts put together: every push, in order, as SweepPart gave them.
+nb::tuple SweepFinish(const EnvelopeSpec& spec, const std::vector<std::vector<double>>& rows,
+                      const std::string& out) {
+  const int total = EnvelopePushCount(spec);
+  if (static_cast<int>(rows.size()) != total)
+    throw Error(
+        fmt::format("sweep: expected the runs of all {} pushes, got {}", total, rows.size()));
+  std::vector<EnvelopeRun> runs;
+  runs.reserve(rows.size());
+  for (const std::vector<double>& row : rows) runs.push_back(RunOfRow(row));
+  return FinishSweep(spec, runs, out);
 }
 
 int CliMainFromPython(const std::vector<std::string>& args) {
@@ -356,8 +442,16 @@ NB_MODULE(_core, m) {
   m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, "scenario"); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);
-  m.def("sweep", &SweepEnvelope, "headings"_a, "forces"_a, "start_times"_a, "durations"_a,
-        "stepping"_a, "robot"_a, "controller"_a, "gains"_a, "sim_time"_a, "workers"_a, "out"_a);
+  // A sweep's pushes, as the grid, modes, files, gains, simulated time and
+  // workers of mstep sweep; then run here (sweep), or in parts elsewhere
+  // (sweep_part: a part's runs as numbers) put together (sweep_finish).
+  nb::class_<EnvelopeSpec>(m, "EnvelopeSpec");
+  m.def("sweep_spec", &SweepSpec, "headings"_a, "forces"_a, "start_times"_a, "durations"_a,
+        "stepping"_a, "robot"_a, "controller"_a, "gains"_a, "sim_time"_a, "workers"_a);
+  m.def("sweep", &SweepEnvelope, "spec"_a, "out"_a);
+  m.def("sweep_push_count", &EnvelopePushCount, "spec"_a);
+  m.def("sweep_part", &SweepPart, "spec"_a, "first"_a, "count"_a);
+  m.def("sweep_finish", &SweepFinish, "spec"_a, "runs"_a, "out"_a);
   m.def("parse_number_list", &ParseNumberList, "text"_a, "what"_a);
   // mstep tune: the choice, its trials and both sets' counts, the report and
   // the gains as a description's controller: block; files in out if given.

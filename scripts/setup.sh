@@ -5,7 +5,8 @@
 # - PyPI, in the virtual environment .venv: MuJoCo (the version pinned in
 #   pyproject.toml), nanobind, scikit-build-core, NumPy, pytest, matplotlib,
 #   MuJoCo Menagerie's humanoids (the `menagerie` extra), and Pinocchio and
-#   quadprog for the TSID baseline (the `baselines` extra);
+#   quadprog for the TSID baseline (the `baselines` extra), and Ray for sweeps on a
+#   cluster (the `cluster` extra);
 # - mstep itself: `pip install .` into .venv, built in ./build with the C++
 #   tests, so build/mstep, the tests and the Python package come from one build.
 set -euo pipefail
@@ -47,6 +48,7 @@ reqs = p["build-system"]["requires"] + p["project"]["dependencies"]
 reqs += p["project"]["optional-dependencies"]["dev"]
 reqs += p["project"]["optional-dependencies"]["menagerie"]
 reqs += p["project"]["optional-dependencies"]["baselines"]
+reqs += p["project"]["optional-dependencies"]["cluster"]
 for r in dict.fromkeys(reqs):
     print(r)
 PY

@@ -104,8 +104,20 @@ std::vector<double> ParseNumberList(const std::string& text, const std::string& 
   return out;
 }
 
-std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
+int EnvelopePushCount(const EnvelopeSpec& spec) {
+  const std::size_t n = spec.headings_deg.size() * spec.forces.size() * spec.start_times.size() *
+                        spec.durations.size() * spec.stepping.size();
+  Check(n <= 10000000, "sweep: expected at most 10000000 pushes, got " + std::to_string(n));
+  return static_cast<int>(n);
+}
+
+std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec,
                                      const std::function<void(int, int)>& progress) {
+  return RunEnvelopePart(spec, 0, EnvelopePushCount(spec), progress);
+}
+
+std::vector<EnvelopeRun> RunEnvelopePart(const EnvelopeSpec& spec_in, int first, int count,
+                                         const std::function<void(int, int)>& progress) {
   EnvelopeSpec spec = spec_in;
   if (spec.robot.empty()) spec.robot = DefaultRobotPath();
   if (spec.controller.empty()) spec.controller = DefaultControllerPath();
@@ -141,6 +153,11 @@ std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec_in,
       for (double t : spec.start_times)
         for (double d : spec.durations)
           for (bool st : spec.stepping) jobs.push_back({h, f, t, d, st});
+  const int total = static_cast<int>(jobs.size());
+  Check(first >= 0 && count >= 0 && first <= total && count <= total - first,
+        fmt::format("sweep: part: expected pushes from 0 to {} of the sweep's {}, got {} from {}",
+                    total, total, count, first));
+  jobs = std::vector<Job>(jobs.begin() + first, jobs.begin() + first + count);
 
   std::vector<EnvelopeRun> runs(jobs.size());
   std::atomic<std::size_t> next{0};

@@ -1,5 +1,5 @@
-// Envelope sweeps: the limit per heading, number lists, workers that do not
-// change the results.
+// Envelope sweeps: the limit per heading, number lists, workers and parts that
+// do not change the results.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -198,6 +198,44 @@ TEST(Envelope, WorkersDoNotChangeTheResults) {
   EXPECT_GT(one[2].max_com_speed, 0.3);
   EXPECT_GE(one[2].steps, 1);  // 90 N forward with stepping steps
   EXPECT_EQ(one[3].steps, 0);  // postural balance alone never does
+}
+
+// A sweep run in parts (as on a cluster's machines), put together in order,
+// is the sweep: the same pushes, the same results, bit for bit.
+TEST(Envelope, PartsPutTogetherAreTheSweep) {
+  EnvelopeSpec spec;
+  spec.headings_deg = {0, 90};
+  spec.forces = {0, 90};
+  spec.start_times = {0.3};
+  spec.durations = {0.4};
+  spec.stepping = {true, false};
+  spec.sim_time = 2.0;
+  ASSERT_EQ(EnvelopePushCount(spec), 8);
+  const std::vector<EnvelopeRun> whole = RunEnvelope(spec);
+  std::vector<EnvelopeRun> parts;
+  for (const auto& [first, count] : {std::pair{0, 3}, {3, 0}, {3, 4}, {7, 1}}) {
+    const std::vector<EnvelopeRun> part = RunEnvelopePart(spec, first, count);
+    ASSERT_EQ(part.size(), static_cast<std::size_t>(count));
+    parts.insert(parts.end(), part.begin(), part.end());
+  }
+  ASSERT_EQ(parts.size(), whole.size());
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    EXPECT_EQ(parts[i].heading_deg, whole[i].heading_deg) << i;
+    EXPECT_EQ(parts[i].force, whole[i].force) << i;
+    EXPECT_EQ(parts[i].stepping, whole[i].stepping) << i;
+    EXPECT_EQ(parts[i].recovered, whole[i].recovered) << i;
+    EXPECT_EQ(parts[i].steps, whole[i].steps) << i;
+    EXPECT_EQ(parts[i].max_com_speed, whole[i].max_com_speed) << i;
+    EXPECT_EQ(parts[i].min_com_height, whole[i].min_com_height) << i;
+  }
+  // Pushes that differ: the order is the sweep's, not any order.
+  EXPECT_NE(whole[0].max_com_speed, whole[2].max_com_speed);
+  // A part beyond the sweep, or a bad spec, is refused; count 0 only checks.
+  EXPECT_THROW(RunEnvelopePart(spec, 7, 2), Error);
+  EXPECT_THROW(RunEnvelopePart(spec, -1, 1), Error);
+  EXPECT_TRUE(RunEnvelopePart(spec, 8, 0).empty());
+  spec.robot = "/no/such/robot.yaml";
+  EXPECT_THROW(RunEnvelopePart(spec, 0, 0), Error);
 }
 
 }  // namespace

@@ -60,6 +60,18 @@ struct EnvelopeLimit {
 std::vector<EnvelopeRun> RunEnvelope(const EnvelopeSpec& spec,
                                      const std::function<void(int done, int total)>& progress = {});
 
+// How many pushes RunEnvelope runs: headings x forces x start times x
+// durations x modes.
+int EnvelopePushCount(const EnvelopeSpec& spec);
+
+// The pushes [first, first + count) of RunEnvelope's order, each run as
+// RunEnvelope runs it, so that parts run apart (on the machines of a cluster)
+// and put together in order are RunEnvelope's runs, bit for bit. Checks the
+// spec as RunEnvelope does; count 0 only checks it.
+std::vector<EnvelopeRun> RunEnvelopePart(
+    const EnvelopeSpec& spec, int first, int count,
+    const std::function<void(int done, int total)>& progress = {});
+
 // MuJoCo's message as one line (its line breaks turned into spaces).
 std::string MujocoMessageLine(const char* msg);
 

@@ -898,6 +898,45 @@ def _numbers(values: float | Sequence[float] | str, what: str) -> list[float]:
     return [float(v) for v in values]
 
 
+_BACKENDS = ("threads", "ray")
+
+
+def _check_backend(backend: str, what: str) -> None:
+    if backend not in _BACKENDS:
+        raise ValueError(f"{what}: backend: expected 'threads' or 'ray', got {backend!r}")
+
+
+def _ray(what: str) -> Any:
+    """Ray, connected: the cluster of ``ray.init()`` (``RAY_ADDRESS``, or a local one)."""
+    try:
+        import ray
+    except ImportError as e:
+        raise ImportError(
+            f"{what}: backend 'ray' needs Ray: pip install 'mstep[cluster]' (or ray)") from e
+    if not ray.is_initialized():
+        ray.init()
+    return ray
+
+
+def _node_path(p: PathLike | None) -> str:
+    """A file as the cluster's nodes find it: absolute, so not on a worker's own cwd."""
+    return os.path.abspath(_path(p)) if p else ""
+
+
+def _sweep_part(args: tuple, first: int, count: int) -> tuple[str, str, list[list[float]]]:
+    """Pushes [first, first + count) of a sweep, where a Ray worker runs them."""
+    runs = _core.sweep_part(_core.sweep_spec(*args), first, count)
+    return __version__, _core.mujoco_version(), runs
+
+
+def _same_build(version: str, mujoco: str, what: str) -> None:
+    if (version, mujoco) != (__version__, _core.mujoco_version()):
+        raise RuntimeError(
+            f"{what}: a Ray worker runs mstep {version} on MuJoCo {mujoco}, this process mstep "
+            f"{__version__} on MuJoCo {_core.mujoco_version()}; install the same on every node, "
+            "or the pushes would not be those of one sweep")
+
+
 def sweep(headings: float | Sequence[float] | str = 0.0,
           forces: Sequence[float] | str = "40:200:10", *,
           start_times: float | Sequence[float] | str = 1.0,
@@ -905,7 +944,8 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
           stepping: bool | Sequence[bool] = (True, False), sim_time: float = 8.0,
           robot: PathLike | None = None, controller: PathLike | None = None,
           gains: Mapping[str, Any] | None = None, workers: int | None = None,
-          out: PathLike | None = None) -> Envelope:
+          out: PathLike | None = None, backend: str = "threads",
+          chunk: int | None = None) -> Envelope:
     """Pushes at every heading x force x start time x duration, as ``mstep sweep``.
 
     Lists are sequences or ``"FROM:TO:STEP"`` / ``"A,B,C"`` strings, e.g.
@@ -917,13 +957,43 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     With ``out``, runs.csv, envelope.csv, limits.md (the limits per heading,
     with Δv, stepping over postural balance and the pushes recovered) and
     envelope.png are written there.
+
+    ``backend="ray"`` runs the pushes as Ray tasks of ``chunk`` pushes each
+    (default: four tasks for each CPU of the cluster), on the cluster
+    ``ray.init()`` joins (``RAY_ADDRESS``; without it, one it starts on this
+    machine) unless Ray is already initialised; each task runs on ``workers``
+    threads (default 1). Every node needs this mstep, on the same MuJoCo, and
+    the robot's and gains' files at the same paths; the result is the same,
+    bit for bit, as on threads here.
     """
+    _check_backend(backend, "sweep")
     modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
-    columns, runs, limits, line = _core.sweep(
-        _numbers(headings, "sweep: headings"), _numbers(forces, "sweep: forces"),
-        _numbers(start_times, "sweep: start_times"), _numbers(durations, "sweep: durations"),
-        modes, _path(robot), _path(controller), _gain_items(gains), float(sim_time),
-        int(workers if workers is not None else (os.cpu_count() or 1)), _path(out))
+    on_ray = backend == "ray"
+    threads = int(workers if workers is not None else (1 if on_ray else os.cpu_count() or 1))
+    args = (_numbers(headings, "sweep: headings"), _numbers(forces, "sweep: forces"),
+            _numbers(start_times, "sweep: start_times"), _numbers(durations, "sweep: durations"),
+            modes, _node_path(robot) if on_ray else _path(robot),
+            _node_path(controller) if on_ray else _path(controller), _gain_items(gains),
+            float(sim_time), threads)
+    spec = _core.sweep_spec(*args)
+    if not on_ray:
+        columns, runs, limits, line = _core.sweep(spec, _path(out))
+    else:
+        _core.sweep_part(spec, 0, 0)  # bad input fails here, once, before any task
+        ray = _ray("sweep")
+        n = _core.sweep_push_count(spec)
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        size = int(chunk) if chunk is not None else max(1, -(-n // (4 * cpus)))
+        if size < 1:
+            raise ValueError(f"sweep: chunk: expected a number of pushes >= 1, got {chunk!r}")
+        task = ray.remote(num_cpus=threads)(_sweep_part)
+        parts = ray.get([task.remote(args, first, min(size, n - first))
+                         for first in range(0, n, size)])
+        rows: list[list[float]] = []
+        for version, mujoco, part in parts:
+            _same_build(version, mujoco, "sweep")
+            rows.extend(part)
+        columns, runs, limits, line = _core.sweep_finish(spec, rows, _path(out))
     runs.flags.writeable = False
     table = {name: runs[:, i] for i, name in enumerate(columns)}
     return Envelope(table, limits[:, 0].copy(), limits[:, 1].copy(), limits[:, 2].copy(), line)
@@ -1016,12 +1086,17 @@ def _controller_push(make_controller: Any, robot: str, heading: float, force: fl
     return referee.summary().recovered
 
 
+def _controller_push_on_node(*args: Any) -> tuple[str, str, bool]:
+    """:func:`_controller_push` where a Ray worker runs it, with the build it ran on."""
+    return __version__, _core.mujoco_version(), _controller_push(*args)
+
+
 def sweep_controller(make_controller: Any, headings: float | Sequence[float] | str = 0.0,
                      forces: Sequence[float] | str = "40:200:10", *,
                      start_times: float | Sequence[float] | str = 1.0,
                      durations: float | Sequence[float] | str = 0.5, sim_time: float = 8.0,
                      robot: PathLike | None = None,
-                     workers: int | None = None) -> Envelope:
+                     workers: int | None = None, backend: str = "threads") -> Envelope:
     """A push-recovery envelope of a controller of your own, judged as :func:`sweep` judges.
 
     ``make_controller(model, data, robot)`` is called once a push, after the
@@ -1029,7 +1104,10 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     ``data.ctrl`` (called before each ``mj_step``); ``robot`` is the
     :class:`Robot`. It must be a module-level function (the pushes run in a
     pool of ``workers`` processes, default the cores; the results do not depend
-    on how many). The envelope's ``stepping_limit`` holds the controller's
+    on how many); with ``backend="ray"``, as Ray tasks, one a push, on the cluster
+    :func:`sweep` uses (``make_controller`` then need not be module-level, as Ray
+    pickles it by value; the robot's files must be at the same paths on every
+    node). The envelope's ``stepping_limit`` holds the controller's
     limits, ``postural_limit`` is NaN; ``runs`` has heading_deg, force,
     start_time, duration and recovered.
     """
@@ -1042,11 +1120,20 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     fs = _numbers(forces, "sweep_controller: forces")
     ts = _numbers(start_times, "sweep_controller: start_times")
     ds = _numbers(durations, "sweep_controller: durations")
-    path = _path(robot)
+    _check_backend(backend, "sweep_controller")
+    path = _node_path(robot) if backend == "ray" else _path(robot)
     load_robot(path or None)  # a bad description fails here, once
     pushes = [(h, f, t, d) for h in hs for f in fs for t in ts for d in ds]
     n = int(workers if workers is not None else (os.cpu_count() or 1))
-    if n <= 1:
+    if backend == "ray":
+        ray = _ray("sweep_controller")
+        task = ray.remote(num_cpus=1)(_controller_push_on_node)
+        recovered = []
+        for version, mujoco, r in ray.get(
+                [task.remote(make_controller, path, *p, sim_time) for p in pushes]):
+            _same_build(version, mujoco, "sweep_controller")
+            recovered.append(r)
+    elif n <= 1:
         recovered = [_controller_push(make_controller, path, *p, sim_time) for p in pushes]
     else:
         with concurrent.futures.ProcessPoolExecutor(

@@ -12,6 +12,7 @@ import pytest
 import mstep
 
 CLI = Path(sys.executable).parent / "mstep"
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_sweep_gives_the_envelope_and_every_run(tmp_path):
@@ -54,3 +55,68 @@ def test_bad_sweeps_raise(bad):
     kwargs.update(bad)
     with pytest.raises((ValueError, FileNotFoundError)):
         mstep.sweep(**kwargs)
+
+
+def test_a_sweep_on_ray_is_the_sweep_on_threads_bit_for_bit(tmp_path, monkeypatch):
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, object_store_memory=80 * 1024 * 1024,
+             log_to_driver=False)
+    try:
+        # A relative robot path, from a folder the workers need not share.
+        monkeypatch.chdir(Path(mstep.__file__).parent)
+        robot = Path("data/models/humanoid56.yaml")
+        assert robot.is_file()
+        kwargs = dict(forces=[0, 90], start_times=0.3, durations=0.4, sim_time=2.0, robot=robot)
+        here = mstep.sweep([0, 90], workers=2, out=tmp_path / "threads", **kwargs)
+        # 8 pushes in tasks of 3, 3 and 2, put back in order.
+        there = mstep.sweep([0, 90], backend="ray", chunk=3, out=tmp_path / "ray", **kwargs)
+        for name in here.runs:
+            assert np.array_equal(here.runs[name], there.runs[name], equal_nan=True), name
+        assert set(here.runs["recovered"]) == {0.0, 1.0}  # outcomes that could be swapped
+        assert here.summary_line == there.summary_line
+        for f in ("runs.csv", "envelope.csv", "limits.md", "controller.yaml"):
+            assert (tmp_path / "threads" / f).read_bytes() == (tmp_path / "ray" / f).read_bytes(), f
+        # The default chunking gives the same.
+        default = mstep.sweep([0, 90], backend="ray", **kwargs)
+        assert np.array_equal(default.stepping_limit, here.stepping_limit, equal_nan=True)
+
+        # A user's own controller, judged on Ray as in the process pool.
+        grid = dict(headings="0,90", forces="20:60:20", start_times=1.0, sim_time=3.0)
+        examples = str(ROOT / "examples")
+
+        def held_by_joint_pd(model, data, robot):  # not module-level: Ray ships it by value
+            sys.path.insert(0, examples)
+            try:
+                from compare_my_controller import joint_pd
+            finally:
+                sys.path.pop(0)
+            return joint_pd(model, data, robot)
+
+        cluster = mstep.sweep_controller(held_by_joint_pd, backend="ray", **grid)
+        from test_api import held_by_joint_pd as module_level
+        pool = mstep.sweep_controller(module_level, workers=2, **grid)
+        assert np.array_equal(pool.runs["recovered"], cluster.runs["recovered"])
+        assert np.array_equal(pool.stepping_limit, cluster.stepping_limit, equal_nan=True)
+
+        # Bad input is caught before any task runs, with the threads' message.
+        with pytest.raises(FileNotFoundError, match="no/robot.yaml"):
+            mstep.sweep(0, [10], sim_time=0.1, robot="/no/robot.yaml", backend="ray")
+        with pytest.raises(ValueError, match="chunk"):
+            mstep.sweep(0, [10], sim_time=0.1, backend="ray", chunk=0)
+        # Workers on another build would not run the same pushes: refused.
+        monkeypatch.setattr(mstep, "__version__", "0.0.0")
+        with pytest.raises(RuntimeError, match="a Ray worker runs mstep"):
+            mstep.sweep(0, [10], sim_time=0.1, backend="ray")
+    finally:
+        ray.shutdown()
+
+
+def test_an_unknown_backend_or_a_missing_ray_is_one_clear_error(monkeypatch):
+    with pytest.raises(ValueError, match="backend: expected 'threads' or 'ray', got 'dask'"):
+        mstep.sweep(0, [10], sim_time=0.1, backend="dask")
+    with pytest.raises(ValueError, match="sweep_controller: backend"):
+        mstep.sweep_controller(print, headings=0, forces=[10], backend="mpi")
+    monkeypatch.setitem(sys.modules, "ray", None)  # as if Ray were not installed
+    with pytest.raises(ImportError, match=r"pip install 'mstep\[cluster\]'"):
+        mstep.sweep(0, [10], sim_time=0.1, backend="ray")
