@@ -402,6 +402,15 @@ std::vector<std::pair<std::string, std::string>> ParseGainSettings(
   return gains;
 }
 
+namespace {
+SweepRunner& RaySweepRunner() {
+  static SweepRunner runner;
+  return runner;
+}
+}  // namespace
+
+void SetRaySweepRunner(SweepRunner runner) { RaySweepRunner() = std::move(runner); }
+
 // mstep sweep: pushes over headings x forces x start times x durations; the
 // envelope, and for one heading the first step's length against the force.
 double Sweep(const SweepOptions& o, const std::string& dir) {
@@ -426,16 +435,21 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   // has crossed the next step.
   const bool terminal = isatty(fileno(stderr)) != 0;
   int shown = 0;
-  const std::vector<EnvelopeRun> runs = RunEnvelope(spec, [&](int done, int total) {
-    if (o.quiet || one_heading || done <= shown) return;
-    const int step = terminal ? 20 : std::max(1, total / 10);
-    if (done != total && done / step == shown / step) return;
-    shown = done;
-    if (terminal)
-      fmt::print(stderr, "\rsweep: {}/{} pushes{}", done, total, done == total ? "\n" : "");
-    else
-      fmt::print(stderr, "sweep: {}/{} pushes\n", done, total);
-  });
+  const SweepRunner& ray = RaySweepRunner();
+  Require(!o.ray || ray,
+          "sweep: --ray: expected the mstep command that pip installs, with Ray (pip install "
+          "'mstep[cluster]'); this one runs sweeps on its own threads only");
+  const std::vector<EnvelopeRun> runs =
+      o.ray ? ray(spec) : RunEnvelope(spec, [&](int done, int total) {
+        if (o.quiet || one_heading || done <= shown) return;
+        const int step = terminal ? 20 : std::max(1, total / 10);
+        if (done != total && done / step == shown / step) return;
+        shown = done;
+        if (terminal)
+          fmt::print(stderr, "\rsweep: {}/{} pushes{}", done, total, done == total ? "\n" : "");
+        else
+          fmt::print(stderr, "sweep: {}/{} pushes\n", done, total);
+      });
   const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
   WriteEnvelopeCsv(runs, limits, dir);
   WriteEnvelopeConfig(spec, dir);

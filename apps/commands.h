@@ -1,7 +1,9 @@
 // The commands of the mstep program that write a run's outputs.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "mstep/config.h"
 #include "mstep/envelope.h"
@@ -66,7 +68,14 @@ struct SweepOptions {
   bool both = false;  // stepping and postural balance alone
   int workers = 1;
   bool quiet = false;
+  bool ray = false;  // the pushes on a Ray cluster, through the runner set below
 };
+
+// Runs a sweep's pushes somewhere other than this process's threads, in
+// RunEnvelope's order. The Python package's mstep command sets one for
+// `mstep sweep --ray` (a Ray cluster) while it runs; empty otherwise.
+using SweepRunner = std::function<std::vector<EnvelopeRun>(const EnvelopeSpec&)>;
+void SetRaySweepRunner(SweepRunner runner);
 
 // mstep sweep: runs.csv (every push) and envelope.csv (the limit per
 // heading), envelope.png for several headings, sweep.csv and sweep.png (the

@@ -121,6 +121,9 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   sweep->add_option("--controller", sweep_options.controller, "Controller gains YAML");
   sweep->add_option("--set", sweep_options.set,
                     "A gain for every push, KEY=VALUE (e.g. stepping.leg_use=1.0); repeatable");
+  sweep->add_flag("--ray", sweep_options.ray,
+                  "The pushes as tasks on a Ray cluster (RAY_ADDRESS, else a local one), from "
+                  "the mstep command pip installs; the same results");
   sweep->add_option("--out", out_dir, "Output folder")->required();
 
   TuneSpec tune_spec;

@@ -365,6 +365,42 @@ nb::tuple SweepFinish(const EnvelopeSpec& spec, const std::vector<std::vector<do
   return FinishSweep(spec, runs, out);
 }
 
+// A spec as sweep_spec's arguments, for the workers that rebuild it.
+nb::tuple SweepSpecArgs(const EnvelopeSpec& s) {
+  return nb::make_tuple(s.headings_deg, s.forces, s.start_times, s.durations, s.stepping, s.robot,
+                        s.controller, s.gains, s.sim_time, s.workers);
+}
+
+// mstep sweep --ray: the sweep's pushes from a Python function of the spec,
+// which returns their runs as RunRow's numbers, in order. A Python error is
+// the command's one-line error (exit code 2).
+void SetRaySweepRunnerFromPython(nb::object fn) {
+  if (fn.is_none()) {
+    SetRaySweepRunner({});
+    return;
+  }
+  auto held = std::make_shared<nb::object>(fn);
+  SetRaySweepRunner([held](const EnvelopeSpec& spec) {
+    nb::gil_scoped_acquire acquire;
+    std::vector<std::vector<double>> rows;
+    try {
+      rows = nb::cast<std::vector<std::vector<double>>>((*held)(spec));
+    } catch (nb::python_error& e) {
+      // mstep's own messages name the command; Ray's say what failed.
+      const std::string message = MujocoMessageLine(nb::str(e.value()).c_str());
+      if (message.rfind("sweep: ", 0) == 0) throw Error(message);
+      throw Error("sweep: --ray: " + nb::cast<std::string>(e.type().attr("__name__")) + ": " +
+                  message);
+    }
+    std::vector<EnvelopeRun> runs;
+    for (const std::vector<double>& row : rows) runs.push_back(RunOfRow(row));
+    if (static_cast<int>(runs.size()) != EnvelopePushCount(spec))
+      throw Error(fmt::format("sweep: --ray: expected the runs of all {} pushes, got {}",
+                              EnvelopePushCount(spec), runs.size()));
+    return runs;
+  });
+}
+
 int CliMainFromPython(const std::vector<std::string>& args) {
   std::vector<const char*> argv;
   for (const std::string& a : args) argv.push_back(a.c_str());
@@ -452,6 +488,8 @@ NB_MODULE(_core, m) {
   m.def("sweep_push_count", &EnvelopePushCount, "spec"_a);
   m.def("sweep_part", &SweepPart, "spec"_a, "first"_a, "count"_a);
   m.def("sweep_finish", &SweepFinish, "spec"_a, "runs"_a, "out"_a);
+  m.def("sweep_spec_args", &SweepSpecArgs, "spec"_a);
+  m.def("set_ray_sweep_runner", &SetRaySweepRunnerFromPython, "runner"_a.none());
   m.def("parse_number_list", &ParseNumberList, "text"_a, "what"_a);
   // mstep tune: the choice, its trials and both sets' counts, the report and
   // the gains as a description's controller: block; files in out if given.

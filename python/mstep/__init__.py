@@ -31,6 +31,7 @@ import dataclasses
 import json
 import math
 import os
+import socket
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence, Union
@@ -914,6 +915,18 @@ def _ray(what: str) -> Any:
         raise ImportError(
             f"{what}: backend 'ray' needs Ray: pip install 'mstep[cluster]' (or ray)") from e
     if not ray.is_initialized():
+        # Ray waits for a cluster that does not answer, retrying for minutes:
+        # an address where nothing listens is refused at once instead.
+        address = os.environ.get("RAY_ADDRESS", "")
+        target = address.removeprefix("ray://")
+        if target not in ("", "auto", "local"):
+            host, _, port = target.rpartition(":")
+            try:
+                socket.create_connection((host, int(port)), timeout=10).close()
+            except (OSError, ValueError) as e:
+                raise ConnectionError(
+                    f"{what}: RAY_ADDRESS={address}: expected a Ray cluster there, and none "
+                    f"answers ({e})") from e
         ray.init()
     return ray
 
@@ -927,6 +940,34 @@ def _sweep_part(args: tuple, first: int, count: int) -> tuple[str, str, list[lis
     """Pushes [first, first + count) of a sweep, where a Ray worker runs them."""
     runs = _core.sweep_part(_core.sweep_spec(*args), first, count)
     return __version__, _core.mujoco_version(), runs
+
+
+def _ray_sweep_rows(args: tuple, chunk: int | None, what: str) -> list[list[float]]:
+    """A sweep's runs (as numbers, in its order) from Ray tasks of ``chunk`` pushes."""
+    spec = _core.sweep_spec(*args)
+    _core.sweep_part(spec, 0, 0)  # bad input fails here, once, before any task
+    if chunk is not None and int(chunk) < 1:
+        raise ValueError(f"{what}: chunk: expected a number of pushes >= 1, got {chunk!r}")
+    ray = _ray(what)
+    n = _core.sweep_push_count(spec)
+    cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+    size = int(chunk) if chunk is not None else max(1, -(-n // (4 * cpus)))
+    task = ray.remote(num_cpus=args[-1])(_sweep_part)
+    rows: list[list[float]] = []
+    for version, mujoco, part in ray.get([task.remote(args, first, min(size, n - first))
+                                          for first in range(0, n, size)]):
+        _same_build(version, mujoco, what)
+        rows.extend(part)
+    return rows
+
+
+def _cli_ray_sweep(spec: Any) -> list[list[float]]:
+    """``mstep sweep --ray``: the command's sweep, one thread a task."""
+    (headings, forces, start_times, durations, stepping, robot, controller, gains, sim_time,
+     _) = _core.sweep_spec_args(spec)
+    args = (headings, forces, start_times, durations, stepping, _node_path(robot),
+            _node_path(controller), gains, sim_time, 1)
+    return _ray_sweep_rows(args, None, "sweep")
 
 
 def _same_build(version: str, mujoco: str, what: str) -> None:
@@ -979,20 +1020,7 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     if not on_ray:
         columns, runs, limits, line = _core.sweep(spec, _path(out))
     else:
-        _core.sweep_part(spec, 0, 0)  # bad input fails here, once, before any task
-        ray = _ray("sweep")
-        n = _core.sweep_push_count(spec)
-        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        size = int(chunk) if chunk is not None else max(1, -(-n // (4 * cpus)))
-        if size < 1:
-            raise ValueError(f"sweep: chunk: expected a number of pushes >= 1, got {chunk!r}")
-        task = ray.remote(num_cpus=threads)(_sweep_part)
-        parts = ray.get([task.remote(args, first, min(size, n - first))
-                         for first in range(0, n, size)])
-        rows: list[list[float]] = []
-        for version, mujoco, part in parts:
-            _same_build(version, mujoco, "sweep")
-            rows.extend(part)
+        rows = _ray_sweep_rows(args, chunk, "sweep")
         columns, runs, limits, line = _core.sweep_finish(spec, rows, _path(out))
     runs.flags.writeable = False
     table = {name: runs[:, i] for i, name in enumerate(columns)}

@@ -5,10 +5,16 @@ import sys
 
 
 def main() -> None:
-    from . import _core  # the package's __init__ points the core at its data
+    # The package's __init__ points the core at its data.
+    from . import _cli_ray_sweep, _core
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # Ctrl-C stops a long run at once
-    sys.exit(_core.cli_main(["mstep", *sys.argv[1:]]))
+    _core.set_ray_sweep_runner(_cli_ray_sweep)  # mstep sweep --ray
+    try:
+        code = _core.cli_main(["mstep", *sys.argv[1:]])
+    finally:
+        _core.set_ray_sweep_runner(None)
+    sys.exit(code)
 
 
 if __name__ == "__main__":

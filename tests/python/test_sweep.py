@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -80,6 +81,15 @@ def test_a_sweep_on_ray_is_the_sweep_on_threads_bit_for_bit(tmp_path, monkeypatc
         # The default chunking gives the same.
         default = mstep.sweep([0, 90], backend="ray", **kwargs)
         assert np.array_equal(default.stepping_limit, here.stepping_limit, equal_nan=True)
+        # So does mstep sweep --ray, on the cluster RAY_ADDRESS names.
+        env = dict(os.environ, RAY_ADDRESS=ray.get_runtime_context().gcs_address)
+        cli = subprocess.run([str(CLI), "sweep", "--headings", "0,90", "--forces", "0:90:90",
+                              "--times", "0.3", "--duration", "0.4", "--sim-time", "2", "--both",
+                              "--robot", str(robot), "--ray", "--out", str(tmp_path / "cli")],
+                             capture_output=True, text=True, env=env)
+        assert cli.returncode == 0, cli.stderr
+        for f in ("runs.csv", "envelope.csv", "limits.md"):
+            assert (tmp_path / "cli" / f).read_bytes() == (tmp_path / "ray" / f).read_bytes(), f
 
         # A user's own controller, judged on Ray as in the process pool.
         grid = dict(headings="0,90", forces="20:60:20", start_times=1.0, sim_time=3.0)
@@ -120,3 +130,13 @@ def test_an_unknown_backend_or_a_missing_ray_is_one_clear_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # as if Ray were not installed
     with pytest.raises(ImportError, match=r"pip install 'mstep\[cluster\]'"):
         mstep.sweep(0, [10], sim_time=0.1, backend="ray")
+
+
+def test_a_ray_address_where_no_cluster_answers_is_refused_at_once(monkeypatch, tmp_path):
+    monkeypatch.setenv("RAY_ADDRESS", "127.0.0.1:1")  # nothing listens on port 1
+    with pytest.raises(ConnectionError, match="RAY_ADDRESS=127.0.0.1:1: expected a Ray cluster"):
+        mstep.sweep(0, [10], sim_time=0.1, backend="ray")
+    cli = subprocess.run([str(CLI), "sweep", "--forces", "10", "--sim-time", "0.1", "--ray",
+                          "--out", str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert cli.returncode == 2, cli.stderr
+    assert cli.stderr.count("\n") == 1 and "expected a Ray cluster there" in cli.stderr, cli.stderr
