@@ -133,23 +133,41 @@ const std::vector<GainCandidate>& RobotGainCandidates() {
   return candidates;
 }
 
-GainCandidate CandidateForRobot(const GainCandidate& candidate, double sole_friction,
-                                double plan_friction, std::string* not_for_robot) {
+GainCandidate CandidateForRobot(const GainCandidate& candidate, const CandidateRobot& robot,
+                                std::string* not_for_robot) {
   GainCandidate out = candidate;
-  not_for_robot->clear();
+  std::string& why = *not_for_robot;
+  why.clear();
+  const double plan_friction = robot.own.contact.friction;
   for (auto& [key, value] : out.gains) {
     if (value != kSoleFriction) continue;
-    if (sole_friction < 0) {
-      *not_for_robot = "the soles' friction on the floor is not known";
+    if (robot.sole_friction < 0) {
+      why = "the soles' friction on the floor is not known";
       continue;
     }
-    if (sole_friction >= plan_friction)
-      *not_for_robot =
-          fmt::format("the soles' friction on the floor ({}) is not below the plan's ({})",
-                      sole_friction, plan_friction);
-    else if (sole_friction == 0)
-      *not_for_robot = "the soles have no friction on the floor";
-    value = fmt::format("{}", sole_friction);
+    if (robot.sole_friction >= plan_friction)
+      why = fmt::format("the soles' friction on the floor ({}) is not below the plan's ({})",
+                        robot.sole_friction, plan_friction);
+    else if (robot.sole_friction == 0)
+      why = "the soles have no friction on the floor";
+    value = fmt::format("{}", robot.sole_friction);
+  }
+  // The knees' bound does nothing where every joint's is on, or no knee was found.
+  if (why.empty() && candidate.name == "knee_limit_time") {
+    if (robot.own.tasks.joint_limit_time > 0)
+      why = "tasks.joint_limit_time bounds the knees already";
+    else if (!robot.has_knee)
+      why = "no knee was found in its legs";
+  }
+  if (why.empty()) {
+    const std::string where = "candidate " + candidate.name;
+    try {
+      WithOverrides(robot.own, out.gains, where);
+    } catch (const Error& e) {
+      std::string what = e.what();
+      if (what.rfind(where + ": ", 0) == 0) what.erase(0, where.size() + 2);
+      why = "the robot's own gains refuse it (" + what + ")";
+    }
   }
   return out;
 }
@@ -241,6 +259,8 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
   const std::string own_yaml = ToYaml(own);
 
   // The candidates asked for, less those the robot's own gains already set.
+  const CandidateRobot facts{robot.sole_friction,
+                             robot.knee_dofs[0] >= 0 || robot.knee_dofs[1] >= 0, own};
   const std::vector<GainCandidate>& all = RobotGainCandidates();
   std::vector<std::string> names = spec.candidates;
   if (names.empty())
@@ -254,28 +274,10 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
       throw Error("tune: --candidates: unknown candidate '" + name + "' (expected " + known + ")");
     }
     std::string why;
-    const GainCandidate c = CandidateForRobot(*it, robot.sole_friction, own.contact.friction, &why);
-    // The knees' bound does nothing where every joint's is on, or no knee was found.
-    if (why.empty() && name == "knee_limit_time") {
-      if (own.tasks.joint_limit_time > 0)
-        why = "tasks.joint_limit_time bounds the knees already";
-      else if (robot.knee_dofs[0] < 0 && robot.knee_dofs[1] < 0)
-        why = "no knee was found in its legs";
-    }
-    std::string with;
-    if (why.empty()) {
-      const std::string where = "candidate " + name;
-      try {
-        with = ToYaml(WithOverrides(own, c.gains, where));
-      } catch (const Error& e) {
-        std::string what = e.what();
-        if (what.rfind(where + ": ", 0) == 0) what.erase(0, where.size() + 2);
-        why = "the robot's own gains refuse it (" + what + ")";
-      }
-    }
+    const GainCandidate c = CandidateForRobot(*it, facts, &why);
     if (!why.empty())
       result.not_for_robot.push_back(name + ": " + why);
-    else if (with == own_yaml)
+    else if (ToYaml(WithOverrides(own, c.gains, "candidate " + name)) == own_yaml)
       result.skipped.push_back(name);
     else
       result.candidates.push_back(c);

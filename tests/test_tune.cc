@@ -74,32 +74,61 @@ TEST(SelectForward, ASetThatCannotBeRunIsNeitherChosenNorRecorded) {
   EXPECT_EQ(trials.size(), 1u);
 }
 
-TEST(CandidateForRobot, TheSolesFrictionIsTheRobotsAndTriedOnlyBelowThePlans) {
+const GainCandidate& Candidate(const std::string& name) {
   const auto& all = RobotGainCandidates();
-  const auto it = std::find_if(all.begin(), all.end(),
-                               [](const GainCandidate& c) { return c.name == "sole_friction"; });
-  ASSERT_NE(it, all.end());
+  const auto it =
+      std::find_if(all.begin(), all.end(), [&](const GainCandidate& c) { return c.name == name; });
+  EXPECT_NE(it, all.end()) << name;
+  return *it;
+}
+
+TEST(CandidateForRobot, TheSolesFrictionIsTheRobotsAndTriedOnlyBelowThePlans) {
+  const ControllerConfig shipped = LoadControllerConfig(DefaultControllerPath());
+  ASSERT_EQ(shipped.contact.friction, 0.8);
+  const GainCandidate& sole = Candidate("sole_friction");
+  auto robot = [&](double friction) { return CandidateRobot{friction, true, shipped}; };
   std::string why;
-  const GainCandidate g1 = CandidateForRobot(*it, 0.6, 0.8, &why);
+  const GainCandidate g1 = CandidateForRobot(sole, robot(0.6), &why);
   EXPECT_EQ(why, "");
   EXPECT_EQ(g1.gains,
             (std::vector<std::pair<std::string, std::string>>{{"contact.friction", "0.6"}}));
-  CandidateForRobot(*it, 1.0, 0.8, &why);
+  CandidateForRobot(sole, robot(1.0), &why);
   EXPECT_NE(why.find("(1) is not below the plan's (0.8)"), std::string::npos) << why;
-  CandidateForRobot(*it, 0.8, 0.8, &why);
+  CandidateForRobot(sole, robot(0.8), &why);
   EXPECT_NE(why.find("not below"), std::string::npos) << why;
-  CandidateForRobot(*it, -1.0, 0.8, &why);
+  CandidateForRobot(sole, robot(-1.0), &why);
   EXPECT_NE(why.find("not known"), std::string::npos) << why;
-  CandidateForRobot(*it, 0.0, 0.8, &why);
+  CandidateForRobot(sole, robot(0.0), &why);
   EXPECT_NE(why.find("no friction"), std::string::npos) << why;
   // The value as the robot has it, not rounded to a few digits.
-  EXPECT_EQ(CandidateForRobot(*it, 0.7999999, 0.8, &why).gains[0].second, "0.7999999");
+  EXPECT_EQ(CandidateForRobot(sole, robot(0.7999999), &why).gains[0].second, "0.7999999");
   // Every other candidate is the same on every robot.
-  for (const GainCandidate& c : all) {
+  for (const GainCandidate& c : RobotGainCandidates()) {
     if (c.name == "sole_friction") continue;
-    EXPECT_EQ(CandidateForRobot(c, 0.3, 0.8, &why).gains, c.gains) << c.name;
+    EXPECT_EQ(CandidateForRobot(c, robot(0.3), &why).gains, c.gains) << c.name;
     EXPECT_EQ(why, "") << c.name;
   }
+}
+
+TEST(CandidateForRobot, TheKneesBoundOnlyWhereItBoundsSomethingAndTheGainsAllowIt) {
+  const ControllerConfig shipped = LoadControllerConfig(DefaultControllerPath());
+  const GainCandidate& knee = Candidate("knee_limit_time");
+  std::string why;
+  CandidateForRobot(knee, {0.6, true, shipped}, &why);
+  EXPECT_EQ(why, "");
+  CandidateForRobot(knee, {0.6, false, shipped}, &why);
+  EXPECT_EQ(why, "no knee was found in its legs");
+  ControllerConfig bounded = shipped;
+  bounded.tasks.joint_limit_time = 0.05;  // every joint's bound, the knees' among them
+  CandidateForRobot(knee, {0.6, true, bounded}, &why);
+  EXPECT_EQ(why, "tasks.joint_limit_time bounds the knees already");
+  ControllerConfig objective = shipped;  // the H1's: the momentum rate an objective
+  objective.tasks.momentum_constraint = false;
+  CandidateForRobot(knee, {0.6, true, objective}, &why);
+  EXPECT_EQ(why.rfind("the robot's own gains refuse it (", 0), 0u) << why;
+  // The other candidates do not depend on the knees.
+  CandidateForRobot(Candidate("landing_depth"), {0.6, false, bounded}, &why);
+  EXPECT_EQ(why, "");
 }
 
 TEST(ForcesForSpeeds, WholeNewtonsOfTheSpeedsAskedWithoutRepeats) {
@@ -153,7 +182,7 @@ TEST(RobotGainCandidates, EachChangesTheShippedGainsAndNoneIsNamedTwice) {
   std::set<std::string> names;
   for (const GainCandidate& candidate : RobotGainCandidates()) {
     std::string why;  // on soles more slippery than the plan assumes
-    const GainCandidate c = CandidateForRobot(candidate, 0.5, shipped.contact.friction, &why);
+    const GainCandidate c = CandidateForRobot(candidate, {0.5, true, shipped}, &why);
     EXPECT_EQ(why, "") << c.name;
     EXPECT_TRUE(names.insert(c.name).second) << c.name;
     EXPECT_FALSE(c.symptom.empty()) << c.name;

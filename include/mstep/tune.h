@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "mstep/config.h"
 #include "mstep/envelope.h"
 
 namespace mstep {
@@ -30,12 +31,22 @@ inline constexpr const char* kSoleFriction = "soles";
 // the switches beyond the paper a robot may take as its own.
 const std::vector<GainCandidate>& RobotGainCandidates();
 
-// The candidate's gains for a robot whose soles have `sole_friction` on the
-// floor (-1: unknown), the kSoleFriction value replaced by it; "" in
-// *not_for_robot when the candidate applies, else why not (the soles'
-// friction unknown, or not below the plan's `plan_friction`).
-GainCandidate CandidateForRobot(const GainCandidate& candidate, double sole_friction,
-                                double plan_friction, std::string* not_for_robot);
+// What decides whether a candidate applies to a robot: its soles, its knees
+// and the gains it runs with (the gains file's with its own over them).
+struct CandidateRobot {
+  double sole_friction = -1.0;  // RobotModel::sole_friction (-1: unknown)
+  bool has_knee = true;         // a knee found in either leg (RobotModel::knee_dofs)
+  ControllerConfig own;
+};
+
+// The candidate's gains for the robot, the kSoleFriction value replaced by
+// its soles' friction; "" in *not_for_robot when the candidate applies, else
+// why not: the soles' friction unknown, zero or not below the plan's
+// (contact.friction); the knees' bound where tasks.joint_limit_time bounds
+// them already, or no knee was found; or the robot's own gains refuse the
+// candidate's (the knees' bound without the momentum constraint).
+GainCandidate CandidateForRobot(const GainCandidate& candidate, const CandidateRobot& robot,
+                                std::string* not_for_robot);
 
 // Forces (N, whole newtons, ascending, no repeats) whose pushes of `duration`
 // give a robot of `mass` the speeds Δv = F·T/m in `speeds` (m/s).
