@@ -156,5 +156,20 @@ if(MSTEP_TESTS)
   if(benchmark_FOUND AND NOT MSTEP_SANITIZE)
     add_executable(bench_controller bench/bench_controller.cc)
     target_link_libraries(bench_controller PRIVATE mstep benchmark::benchmark)
+    # Stage 1's solver against MuJoCo's box QP and, where installed, ProxSuite's
+    # ProxQP: its PyPI wheel (the dev extra) carries the headers and CMake files
+    # in cmeel's prefix in site-packages, with cereal's (cmeel-cereal).
+    add_executable(bench_stage1 bench/bench_stage1.cc)
+    target_link_libraries(bench_stage1 PRIVATE mstep benchmark::benchmark)
+    execute_process(
+      COMMAND "${Python_EXECUTABLE}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
+      OUTPUT_VARIABLE _purelib OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND CMAKE_PREFIX_PATH "${_purelib}/cmeel.prefix")
+    find_package(proxsuite CONFIG QUIET COMPONENTS proxsuite)
+    if(proxsuite_FOUND)
+      message(STATUS "ProxSuite ${proxsuite_VERSION}: bench_stage1 measures ProxQP too")
+      target_link_libraries(bench_stage1 PRIVATE proxsuite::proxsuite)
+      target_compile_definitions(bench_stage1 PRIVATE MSTEP_HAVE_PROXSUITE)
+    endif()
   endif()
 endif()

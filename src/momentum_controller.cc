@@ -278,6 +278,13 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
   return true;
 }
 
+void MomentumController::LastContactProblem(Eigen::MatrixXd* H, Eigen::VectorXd* g,
+                                            Eigen::VectorXd* beta) const {
+  *H = H1_.topLeftCorner(n_beta_, n_beta_);
+  *g = g1_.head(n_beta_);
+  *beta = beta_.head(n_beta_);
+}
+
 void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp, double kd,
                                                  Eigen::VectorXd* qacc_d) const {
   const mjModel* m = robot_.m();

@@ -91,6 +91,11 @@ class MomentumController {
 
   const ControllerConfig& config() const { return config_; }
 
+  // Stage 1's problem in the last Compute, min ½ βᵀHβ + gᵀβ over β ≥ 0, and
+  // the β it found (all empty without a support foot): to measure its solver
+  // against others (bench/bench_stage1.cc). Copies; not for the control tick.
+  void LastContactProblem(Eigen::MatrixXd* H, Eigen::VectorXd* g, Eigen::VectorXd* beta) const;
+
  private:
   bool SolveContactForces(const RobotState& s, const MomentumInputs& in,
                           MomentumOutputs* out);  // stage 1
