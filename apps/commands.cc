@@ -403,13 +403,21 @@ std::vector<std::pair<std::string, std::string>> ParseGainSettings(
 }
 
 namespace {
-SweepRunner& RaySweepRunner() {
-  static SweepRunner runner;
+EnvelopeRunner& RaySweepRunner() {
+  static EnvelopeRunner runner;
   return runner;
 }
 }  // namespace
 
-void SetRaySweepRunner(SweepRunner runner) { RaySweepRunner() = std::move(runner); }
+void SetRaySweepRunner(EnvelopeRunner runner) { RaySweepRunner() = std::move(runner); }
+
+const EnvelopeRunner& RaySweepRunnerFor(const std::string& what) {
+  Require(static_cast<bool>(RaySweepRunner()),
+          what +
+              ": expected the mstep command that pip installs, with Ray (pip install "
+              "'mstep[cluster]'); this one runs sweeps on its own threads only");
+  return RaySweepRunner();
+}
 
 // mstep sweep: pushes over headings x forces x start times x durations; the
 // envelope, and for one heading the first step's length against the force.
@@ -435,12 +443,8 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   // has crossed the next step.
   const bool terminal = isatty(fileno(stderr)) != 0;
   int shown = 0;
-  const SweepRunner& ray = RaySweepRunner();
-  Require(!o.ray || ray,
-          "sweep: --ray: expected the mstep command that pip installs, with Ray (pip install "
-          "'mstep[cluster]'); this one runs sweeps on its own threads only");
   const std::vector<EnvelopeRun> runs =
-      o.ray ? ray(spec) : RunEnvelope(spec, [&](int done, int total) {
+      o.ray ? RaySweepRunnerFor("sweep: --ray")(spec) : RunEnvelope(spec, [&](int done, int total) {
         if (o.quiet || one_heading || done <= shown) return;
         const int step = terminal ? 20 : std::max(1, total / 10);
         if (done != total && done / step == shown / step) return;

@@ -1,9 +1,7 @@
 // The commands of the mstep program that write a run's outputs.
 #pragma once
 
-#include <functional>
 #include <string>
-#include <vector>
 
 #include "mstep/config.h"
 #include "mstep/envelope.h"
@@ -71,11 +69,11 @@ struct SweepOptions {
   bool ray = false;  // the pushes on a Ray cluster, through the runner set below
 };
 
-// Runs a sweep's pushes somewhere other than this process's threads, in
-// RunEnvelope's order. The Python package's mstep command sets one for
-// `mstep sweep --ray` (a Ray cluster) while it runs; empty otherwise.
-using SweepRunner = std::function<std::vector<EnvelopeRun>(const EnvelopeSpec&)>;
-void SetRaySweepRunner(SweepRunner runner);
+// The runner of `mstep sweep --ray` and `mstep tune --ray` (a Ray cluster):
+// the Python package's mstep command sets it while it runs; empty otherwise.
+void SetRaySweepRunner(EnvelopeRunner runner);
+// It, or an error naming `what` (the command's --ray) when none is set.
+const EnvelopeRunner& RaySweepRunnerFor(const std::string& what);
 
 // mstep sweep: runs.csv (every push) and envelope.csv (the limit per
 // heading), envelope.png for several headings, sweep.csv and sweep.png (the

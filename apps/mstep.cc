@@ -148,6 +148,10 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       "A candidate is kept if it adds this fraction of the tuning pushes (default 0.02)");
   tune->add_option("--workers", tune_spec.workers,
                    "Pushes run at once (default: the cores); the results do not depend on it");
+  bool tune_ray = false;
+  tune->add_flag("--ray", tune_ray,
+                 "Each sweep's pushes as tasks on a Ray cluster, as mstep sweep --ray; the same "
+                 "choice");
   tune->add_option("--out", out_dir, "Output folder: tune.md, gains.yaml, trials.csv, tune.png")
       ->required();
 
@@ -288,11 +292,15 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       }
       if (!tune_speeds.empty()) tune_spec.speeds = ParseNumberList(tune_speeds, "tune: --speeds");
       if (!tune_times.empty()) tune_spec.start_times = ParseNumberList(tune_times, "tune: --times");
+      const EnvelopeRunner ray = tune_ray ? RaySweepRunnerFor("tune: --ray") : EnvelopeRunner{};
       MakeFolder(out_dir);
-      const TuneResult result = Tune(tune_spec, [](const std::string& line) {
-        fmt::print("{}\n", line);
-        std::fflush(stdout);
-      });
+      const TuneResult result = Tune(
+          tune_spec,
+          [](const std::string& line) {
+            fmt::print("{}\n", line);
+            std::fflush(stdout);
+          },
+          ray);
       WriteTuneFiles(result, out_dir);
       Gnuplot("tune", out_dir);
       fmt::print("{}", TunedGainsYaml(result));

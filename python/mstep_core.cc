@@ -371,16 +371,12 @@ nb::tuple SweepSpecArgs(const EnvelopeSpec& s) {
                         s.controller, s.gains, s.sim_time, s.workers);
 }
 
-// mstep sweep --ray: the sweep's pushes from a Python function of the spec,
-// which returns their runs as RunRow's numbers, in order. A Python error is
-// the command's one-line error (exit code 2).
-void SetRaySweepRunnerFromPython(nb::object fn) {
-  if (fn.is_none()) {
-    SetRaySweepRunner({});
-    return;
-  }
+// A sweep's pushes from a Python function of the spec, which returns their
+// runs as RunRow's numbers, in order (mstep sweep --ray, tune on Ray). A
+// Python error is the command's one-line error (exit code 2).
+EnvelopeRunner PythonRunner(nb::object fn) {
   auto held = std::make_shared<nb::object>(fn);
-  SetRaySweepRunner([held](const EnvelopeSpec& spec) {
+  return [held](const EnvelopeSpec& spec) {
     nb::gil_scoped_acquire acquire;
     std::vector<std::vector<double>> rows;
     try {
@@ -388,7 +384,7 @@ void SetRaySweepRunnerFromPython(nb::object fn) {
     } catch (nb::python_error& e) {
       // mstep's own messages name the command; Ray's say what failed.
       const std::string message = MujocoMessageLine(nb::str(e.value()).c_str());
-      if (message.rfind("sweep: ", 0) == 0) throw Error(message);
+      if (message.rfind("sweep: ", 0) == 0 || message.rfind("tune: ", 0) == 0) throw Error(message);
       throw Error("sweep: --ray: " + nb::cast<std::string>(e.type().attr("__name__")) + ": " +
                   message);
     }
@@ -398,7 +394,11 @@ void SetRaySweepRunnerFromPython(nb::object fn) {
       throw Error(fmt::format("sweep: --ray: expected the runs of all {} pushes, got {}",
                               EnvelopePushCount(spec), runs.size()));
     return runs;
-  });
+  };
+}
+
+void SetRaySweepRunnerFromPython(nb::object fn) {
+  SetRaySweepRunner(fn.is_none() ? EnvelopeRunner{} : PythonRunner(fn));
 }
 
 int CliMainFromPython(const std::vector<std::string>& args) {
@@ -498,7 +498,7 @@ NB_MODULE(_core, m) {
       [](const std::string& robot, const std::string& controller,
          const std::vector<std::string>& candidates, const std::vector<double>& speeds,
          const std::vector<double>& start_times, double min_gain, int workers,
-         const std::string& out) {
+         const std::string& out, nb::object runner) {
         TuneSpec spec;
         spec.robot = robot;
         spec.controller = controller;
@@ -511,7 +511,7 @@ NB_MODULE(_core, m) {
         std::string report, yaml;
         {
           nb::gil_scoped_release release;
-          r = Tune(spec);
+          r = Tune(spec, {}, runner.is_none() ? EnvelopeRunner{} : PythonRunner(runner));
           report = TuneReport(r);
           yaml = TunedGainsYaml(r);
           if (!out.empty()) {
@@ -543,7 +543,7 @@ NB_MODULE(_core, m) {
         return d;
       },
       "robot"_a, "controller"_a, "candidates"_a, "speeds"_a, "start_times"_a, "min_gain"_a,
-      "workers"_a, "out"_a);
+      "workers"_a, "out"_a, "runner"_a.none() = nb::none());
   m.def("gain_candidates", [] {
     nb::list out;
     for (const GainCandidate& c : RobotGainCandidates())

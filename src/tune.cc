@@ -225,7 +225,9 @@ std::vector<int> SelectForward(int n, int min_gain,
   return chosen;
 }
 
-TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress) {
+TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress,
+                const EnvelopeRunner& runner) {
+  auto run = [&](const EnvelopeSpec& e) { return runner ? runner(e) : RunEnvelope(e); };
   Check(AscendingPositive(spec.speeds), "tune: --speeds: expected ascending speeds > 0 (m/s)");
   const std::vector<double> held_out_speeds = spec.held_out_speeds.empty() && !spec.speeds.empty()
                                                   ? HeldOutSpeeds(spec.speeds)
@@ -314,7 +316,7 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
     } catch (const Error&) {
       return -1;  // gains that contradict each other
     }
-    std::vector<EnvelopeRun> runs = RunEnvelope(e);
+    std::vector<EnvelopeRun> runs = run(e);
     const int n = RecoveredCount(runs);
     if (progress)
       progress(fmt::format("{}: {} of {}", Names(result.candidates, set), n, runs.size()));
@@ -332,12 +334,12 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
   result.tuning_after = scored[result.chosen];
 
   if (progress) progress("held out, the robot's own gains");
-  result.held_out_before = RunEnvelope(result.held_out);
+  result.held_out_before = run(result.held_out);
   if (result.chosen.empty()) {
     result.held_out_after = result.held_out_before;
   } else {
     if (progress) progress("held out, " + Names(result.candidates, result.chosen));
-    result.held_out_after = RunEnvelope(with_gains(result.held_out, result.chosen));
+    result.held_out_after = run(with_gains(result.held_out, result.chosen));
   }
   return result;
 }

@@ -157,6 +157,8 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "sweep: --set: expected KEY=VALUE (e.g. stepping.leg_use=1.0), got 'stepping.alpha'");
   expect_bad("sweep --forces 60:70:10 --sim-time 0.1 --ray" + out,
              "sweep: --ray: expected the mstep command that pip installs, with Ray");
+  expect_bad("tune --robot " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --ray" + out,
+             "tune: --ray: expected the mstep command that pip installs, with Ray");
   expect_bad("tune --robot /no/robot.yaml" + out, "tune: --robot: file not found: /no/robot.yaml");
   const std::string h56 = " --robot " MSTEP_SOURCE_DIR "/models/humanoid56.yaml";
   expect_bad("tune" + h56 + " --candidates landing_depth,stiffer" + out,

@@ -72,6 +72,10 @@ std::vector<EnvelopeRun> RunEnvelopePart(
     const EnvelopeSpec& spec, int first, int count,
     const std::function<void(int done, int total)>& progress = {});
 
+// Runs a sweep's pushes somewhere other than this process's threads (the
+// Python package runs them on a Ray cluster), returning RunEnvelope's runs.
+using EnvelopeRunner = std::function<std::vector<EnvelopeRun>(const EnvelopeSpec&)>;
+
 // MuJoCo's message as one line (its line breaks turned into spaces).
 std::string MujocoMessageLine(const char* msg);
 

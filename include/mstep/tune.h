@@ -112,7 +112,9 @@ bool HoldsOut(const TuneResult& result);
 
 // Checks the spec (bad input throws Error naming the option), then runs the
 // selection and the held-out sets. progress, if given, gets one line a stage.
-TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress = {});
+// runner, if given, runs each sweep in place of RunEnvelope (on a cluster).
+TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress = {},
+                const EnvelopeRunner& runner = {});
 
 int RecoveredCount(const std::vector<EnvelopeRun>& runs);
 

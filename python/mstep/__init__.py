@@ -961,8 +961,8 @@ def _ray_sweep_rows(args: tuple, chunk: int | None, what: str) -> list[list[floa
     return rows
 
 
-def _cli_ray_sweep(spec: Any) -> list[list[float]]:
-    """``mstep sweep --ray``: the command's sweep, one thread a task."""
+def _ray_runner(spec: Any) -> list[list[float]]:
+    """A sweep the C++ core poses (``mstep sweep --ray``, tune's), on Ray: one thread a task."""
     (headings, forces, start_times, durations, stepping, robot, controller, gains, sim_time,
      _) = _core.sweep_spec_args(spec)
     args = (headings, forces, start_times, durations, stepping, _node_path(robot),
@@ -1069,7 +1069,7 @@ def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
          speeds: Sequence[float] | str | None = None,
          start_times: Sequence[float] | str | None = None, min_gain: float = 0.02,
          controller: PathLike | None = None, workers: int | None = None,
-         out: PathLike | None = None) -> Tuning:
+         out: PathLike | None = None, backend: str = "threads") -> Tuning:
     """A robot's own gains, as ``mstep tune``: chosen on tuning pushes, judged on held-out ones.
 
     From the robot's own gains, each round adds the candidate (of
@@ -1079,14 +1079,19 @@ def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
     of Δv = F·T/m in ``speeds`` (m/s, default 0.2 to 2.0 by 0.2); the held-out
     ones lie between them (headings 22.5° + k·45°, from 1.08 s and 1.22 s,
     speeds halfway between and beyond). With ``out``, the report, the gains,
-    the trials and every run are written there.
+    the trials and every run are written there. ``backend="ray"`` runs each
+    sweep's pushes as Ray tasks, as :func:`sweep` does (one thread a task): the
+    same choice, bit for bit.
     """
+    _check_backend(backend, "tune")
+    if backend == "ray":
+        _ray("tune")  # connected before the first sweep, or refused at once
     result = _core.tune(
         _path(robot), _path(controller), list(candidates or []),
         _numbers(speeds, "tune: speeds") if speeds is not None else [],
         _numbers(start_times, "tune: start_times") if start_times is not None else [],
         float(min_gain), int(workers if workers is not None else (os.cpu_count() or 1)),
-        _path(out))
+        _path(out), _ray_runner if backend == "ray" else None)
     return Tuning(chosen=list(result["chosen"]), skipped=list(result["skipped"]),
                   not_for_robot=list(result["not_for_robot"]), gains=dict(result["gains"]),
                   trials=[(list(names), int(n)) for names, n in result["trials"]],

@@ -6,10 +6,10 @@ import sys
 
 def main() -> None:
     # The package's __init__ points the core at its data.
-    from . import _cli_ray_sweep, _core
+    from . import _core, _ray_runner
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # Ctrl-C stops a long run at once
-    _core.set_ray_sweep_runner(_cli_ray_sweep)  # mstep sweep --ray
+    _core.set_ray_sweep_runner(_ray_runner)  # mstep sweep --ray, mstep tune --ray
     try:
         code = _core.cli_main(["mstep", *sys.argv[1:]])
     finally:

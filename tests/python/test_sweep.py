@@ -58,7 +58,7 @@ def test_bad_sweeps_raise(bad):
         mstep.sweep(**kwargs)
 
 
-def test_a_sweep_on_ray_is_the_sweep_on_threads_bit_for_bit(tmp_path, monkeypatch):
+def test_sweeps_and_tuning_on_ray_are_those_on_threads_bit_for_bit(tmp_path, monkeypatch):
     import ray
 
     ray.init(num_cpus=2, include_dashboard=False, object_store_memory=80 * 1024 * 1024,
@@ -109,6 +109,18 @@ def test_a_sweep_on_ray_is_the_sweep_on_threads_bit_for_bit(tmp_path, monkeypatc
         assert np.array_equal(pool.runs["recovered"], cluster.runs["recovered"])
         assert np.array_equal(pool.stepping_limit, cluster.stepping_limit, equal_nan=True)
 
+        # mstep.tune with its sweeps on Ray: the same trials and choice, the same files.
+        tune_args = dict(candidates=["landing_depth"], speeds=[1.2], start_times=[1.0])
+        on_threads = mstep.tune(robot, workers=2, out=tmp_path / "tune_threads", **tune_args)
+        on_ray = mstep.tune(robot, backend="ray", out=tmp_path / "tune_ray", **tune_args)
+        assert on_ray.trials == on_threads.trials and len(on_ray.trials) == 2
+        assert (on_ray.chosen, on_ray.tuning, on_ray.held_out) == (
+            on_threads.chosen, on_threads.tuning, on_threads.held_out)
+        for f in ("trials.csv", "gains.yaml", "tune.md", "tuning_after/runs.csv",
+                  "held_out_before/runs.csv"):
+            assert ((tmp_path / "tune_ray" / f).read_bytes()
+                    == (tmp_path / "tune_threads" / f).read_bytes()), f
+
         # Bad input is caught before any task runs, with the threads' message.
         with pytest.raises(FileNotFoundError, match="no/robot.yaml"):
             mstep.sweep(0, [10], sim_time=0.1, robot="/no/robot.yaml", backend="ray")
@@ -125,6 +137,8 @@ def test_a_sweep_on_ray_is_the_sweep_on_threads_bit_for_bit(tmp_path, monkeypatc
 def test_an_unknown_backend_or_a_missing_ray_is_one_clear_error(monkeypatch):
     with pytest.raises(ValueError, match="backend: expected 'threads' or 'ray', got 'dask'"):
         mstep.sweep(0, [10], sim_time=0.1, backend="dask")
+    with pytest.raises(ValueError, match="tune: backend"):
+        mstep.tune("robot.yaml", backend="slurm")
     with pytest.raises(ValueError, match="sweep_controller: backend"):
         mstep.sweep_controller(print, headings=0, forces=[10], backend="mpi")
     monkeypatch.setitem(sys.modules, "ray", None)  # as if Ray were not installed
