@@ -9,6 +9,7 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -225,9 +226,16 @@ struct NamedWarnings {
   ~NamedWarnings() { mju_user_warning = before; }
 };
 
-// An EnvelopeRun as numbers, every field, in this order, and back: a part of
-// a sweep run elsewhere (a cluster's worker) returns its runs so, exactly.
-constexpr int kRunFields = 21;
+// An EnvelopeRun as numbers, every field, and back: a part of a sweep run
+// elsewhere (a cluster's worker) returns its runs so, exactly. The order is
+// that of the runs array's columns (kRunColumns), then the robot's mass.
+constexpr std::array<const char*, 20> kRunColumns{
+    "heading_deg",       "force",          "start_time",          "duration",
+    "stepping",          "fell",           "recovered",           "timed_out",
+    "fall_time",         "steps",          "crossovers",          "foot_collisions",
+    "first_step_length", "max_com_speed",  "max_trunk_pitch",     "max_trunk_roll",
+    "max_trunk_tilt",    "min_com_height", "standing_com_height", "unstable"};
+constexpr std::size_t kFallTimeColumn = 8;
 std::vector<double> RunRow(const EnvelopeRun& r) {
   return {r.heading_deg,
           r.force,
@@ -237,7 +245,6 @@ std::vector<double> RunRow(const EnvelopeRun& r) {
           double(r.fell),
           double(r.recovered),
           double(r.timed_out),
-          double(r.unstable),
           r.fall_time,
           double(r.steps),
           double(r.crossovers),
@@ -249,21 +256,24 @@ std::vector<double> RunRow(const EnvelopeRun& r) {
           r.max_trunk_tilt,
           r.min_com_height,
           r.standing_com_height,
+          double(r.unstable),
           r.mass};
 }
 EnvelopeRun RunOfRow(const std::vector<double>& v) {
-  if (v.size() != kRunFields)
-    throw Error(
-        fmt::format("sweep: a part's run: expected {} numbers, got {}", kRunFields, v.size()));
+  if (v.size() != kRunColumns.size() + 1)
+    throw Error(fmt::format("sweep: a part's run: expected {} numbers, got {}",
+                            kRunColumns.size() + 1, v.size()));
   EnvelopeRun r;
-  int i = 0;
+  std::size_t i = 0;
   for (double* x : {&r.heading_deg, &r.force, &r.start_time, &r.duration}) *x = v[i++];
-  for (bool* b : {&r.stepping, &r.fell, &r.recovered, &r.timed_out, &r.unstable}) *b = v[i++] != 0;
+  for (bool* b : {&r.stepping, &r.fell, &r.recovered, &r.timed_out}) *b = v[i++] != 0;
   r.fall_time = v[i++];
   for (int* n : {&r.steps, &r.crossovers, &r.foot_collisions}) *n = static_cast<int>(v[i++]);
   for (double* x : {&r.first_step_length, &r.max_com_speed, &r.max_trunk_pitch, &r.max_trunk_roll,
-                    &r.max_trunk_tilt, &r.min_com_height, &r.standing_com_height, &r.mass})
+                    &r.max_trunk_tilt, &r.min_com_height, &r.standing_com_height})
     *x = v[i++];
+  r.unstable = v[i++] != 0;
+  r.mass = v[i++];
   return r;
 }
 
@@ -283,39 +293,17 @@ nb::tuple FinishSweep(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& 
       if (spec.headings_deg.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
     }
   }
-  const std::vector<std::string> columns{
-      "heading_deg",       "force",          "start_time",          "duration",
-      "stepping",          "fell",           "recovered",           "timed_out",
-      "fall_time",         "steps",          "crossovers",          "foot_collisions",
-      "first_step_length", "max_com_speed",  "max_trunk_pitch",     "max_trunk_roll",
-      "max_trunk_tilt",    "min_com_height", "standing_com_height", "unstable"};
+  // The runs array: RunRow's numbers but the mass, fall_time NaN where no fall.
   auto* table = new std::vector<double>;
   for (const EnvelopeRun& r : runs) {
-    const double row[] = {r.heading_deg,
-                          r.force,
-                          r.start_time,
-                          r.duration,
-                          double(r.stepping),
-                          double(r.fell),
-                          double(r.recovered),
-                          double(r.timed_out),
-                          r.fell ? r.fall_time : std::nan(""),
-                          double(r.steps),
-                          double(r.crossovers),
-                          double(r.foot_collisions),
-                          r.first_step_length,
-                          r.max_com_speed,
-                          r.max_trunk_pitch,
-                          r.max_trunk_roll,
-                          r.max_trunk_tilt,
-                          r.min_com_height,
-                          r.standing_com_height,
-                          double(r.unstable)};
-    table->insert(table->end(), std::begin(row), std::end(row));
+    std::vector<double> row = RunRow(r);
+    row.resize(kRunColumns.size());
+    if (!r.fell) row[kFallTimeColumn] = std::nan("");
+    table->insert(table->end(), row.begin(), row.end());
   }
   nb::capsule owner(table, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
-  nb::ndarray<nb::numpy, double, nb::ndim<2>> runs_array(table->data(), {runs.size(), columns.size()},
-                                                         owner);
+  nb::ndarray<nb::numpy, double, nb::ndim<2>> runs_array(table->data(),
+                                                         {runs.size(), kRunColumns.size()}, owner);
   auto* lim = new std::vector<double>;
   for (const EnvelopeLimit& l : limits) {
     lim->push_back(l.heading_deg);
@@ -324,7 +312,8 @@ nb::tuple FinishSweep(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& 
   }
   nb::capsule lim_owner(lim, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
   nb::ndarray<nb::numpy, double, nb::ndim<2>> lim_array(lim->data(), {limits.size(), 3}, lim_owner);
-  return nb::make_tuple(columns, runs_array, lim_array, EnvelopeSummaryLine(runs, limits));
+  return nb::make_tuple(std::vector<std::string>(kRunColumns.begin(), kRunColumns.end()),
+                        runs_array, lim_array, EnvelopeSummaryLine(runs, limits));
 }
 
 // An envelope sweep, run here on spec.workers threads.

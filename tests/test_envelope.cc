@@ -168,8 +168,8 @@ TEST(Envelope, BadSpecsAreRefused) {
   EXPECT_THROW(RunEnvelope(spec), Error);
 }
 
-// The same pushes give the same results, bit for bit, with one worker or two.
-TEST(Envelope, WorkersDoNotChangeTheResults) {
+// Two headings, no push and 90 N, stepping and postural balance: 8 short runs.
+EnvelopeSpec EightPushes() {
   EnvelopeSpec spec;
   spec.headings_deg = {0, 90};
   spec.forces = {0, 90};
@@ -177,6 +177,12 @@ TEST(Envelope, WorkersDoNotChangeTheResults) {
   spec.durations = {0.4};
   spec.stepping = {true, false};
   spec.sim_time = 2.0;
+  return spec;
+}
+
+// The same pushes give the same results, bit for bit, with one worker or two.
+TEST(Envelope, WorkersDoNotChangeTheResults) {
+  EnvelopeSpec spec = EightPushes();
   spec.workers = 1;
   const std::vector<EnvelopeRun> one = RunEnvelope(spec);
   spec.workers = 2;
@@ -203,13 +209,7 @@ TEST(Envelope, WorkersDoNotChangeTheResults) {
 // A sweep run in parts (as on a cluster's machines), put together in order,
 // is the sweep: the same pushes, the same results, bit for bit.
 TEST(Envelope, PartsPutTogetherAreTheSweep) {
-  EnvelopeSpec spec;
-  spec.headings_deg = {0, 90};
-  spec.forces = {0, 90};
-  spec.start_times = {0.3};
-  spec.durations = {0.4};
-  spec.stepping = {true, false};
-  spec.sim_time = 2.0;
+  EnvelopeSpec spec = EightPushes();
   ASSERT_EQ(EnvelopePushCount(spec), 8);
   const std::vector<EnvelopeRun> whole = RunEnvelope(spec);
   std::vector<EnvelopeRun> parts;
