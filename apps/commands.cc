@@ -443,17 +443,18 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   // has crossed the next step.
   const bool terminal = isatty(fileno(stderr)) != 0;
   int shown = 0;
+  auto progress = [&](int done, int total) {
+    if (o.quiet || one_heading || done <= shown) return;
+    const int step = terminal ? 20 : std::max(1, total / 10);
+    if (done != total && done / step == shown / step) return;
+    shown = done;
+    if (terminal)
+      fmt::print(stderr, "\rsweep: {}/{} pushes{}", done, total, done == total ? "\n" : "");
+    else
+      fmt::print(stderr, "sweep: {}/{} pushes\n", done, total);
+  };
   const std::vector<EnvelopeRun> runs =
-      o.ray ? RaySweepRunnerFor("sweep: --ray")(spec) : RunEnvelope(spec, [&](int done, int total) {
-        if (o.quiet || one_heading || done <= shown) return;
-        const int step = terminal ? 20 : std::max(1, total / 10);
-        if (done != total && done / step == shown / step) return;
-        shown = done;
-        if (terminal)
-          fmt::print(stderr, "\rsweep: {}/{} pushes{}", done, total, done == total ? "\n" : "");
-        else
-          fmt::print(stderr, "sweep: {}/{} pushes\n", done, total);
-      });
+      o.ray ? RaySweepRunnerFor("sweep: --ray")(spec, progress) : RunEnvelope(spec, progress);
   const std::vector<EnvelopeLimit> limits = EnvelopeLimits(spec, runs);
   WriteEnvelopeCsv(runs, limits, dir);
   WriteEnvelopeConfig(spec, dir);

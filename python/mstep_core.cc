@@ -360,16 +360,20 @@ nb::tuple SweepSpecArgs(const EnvelopeSpec& s) {
                         s.controller, s.gains, s.sim_time, s.workers);
 }
 
-// A sweep's pushes from a Python function of the spec, which returns their
-// runs as RunRow's numbers, in order (mstep sweep --ray, tune on Ray). A
+// A sweep's pushes from a Python function of the spec and a progress function
+// (or None), which returns their runs as RunRow's numbers, in order (mstep
+// sweep --ray, tune on Ray). A
 // Python error is the command's one-line error (exit code 2).
 EnvelopeRunner PythonRunner(nb::object fn) {
   auto held = std::make_shared<nb::object>(fn);
-  return [held](const EnvelopeSpec& spec) {
+  return [held](const EnvelopeSpec& spec, const std::function<void(int, int)>& progress) {
     nb::gil_scoped_acquire acquire;
     std::vector<std::vector<double>> rows;
     try {
-      rows = nb::cast<std::vector<std::vector<double>>>((*held)(spec));
+      nb::object report =
+          progress ? nb::cpp_function([&progress](int done, int total) { progress(done, total); })
+                   : nb::none();
+      rows = nb::cast<std::vector<std::vector<double>>>((*held)(spec, report));
     } catch (nb::python_error& e) {
       // mstep's own messages name the command; Ray's say what failed.
       const std::string message = MujocoMessageLine(nb::str(e.value()).c_str());

@@ -227,7 +227,7 @@ std::vector<int> SelectForward(int n, int min_gain,
 
 TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string&)>& progress,
                 const EnvelopeRunner& runner) {
-  auto run = [&](const EnvelopeSpec& e) { return runner ? runner(e) : RunEnvelope(e); };
+  auto run = [&](const EnvelopeSpec& e) { return runner ? runner(e, {}) : RunEnvelope(e); };
   Check(AscendingPositive(spec.speeds), "tune: --speeds: expected ascending speeds > 0 (m/s)");
   const std::vector<double> held_out_speeds = spec.held_out_speeds.empty() && !spec.speeds.empty()
                                                   ? HeldOutSpeeds(spec.speeds)

@@ -73,8 +73,10 @@ std::vector<EnvelopeRun> RunEnvelopePart(
     const std::function<void(int done, int total)>& progress = {});
 
 // Runs a sweep's pushes somewhere other than this process's threads (the
-// Python package runs them on a Ray cluster), returning RunEnvelope's runs.
-using EnvelopeRunner = std::function<std::vector<EnvelopeRun>(const EnvelopeSpec&)>;
+// Python package runs them on a Ray cluster), returning RunEnvelope's runs;
+// progress, if given, as RunEnvelope's, called on the calling thread.
+using EnvelopeRunner = std::function<std::vector<EnvelopeRun>(
+    const EnvelopeSpec&, const std::function<void(int done, int total)>& progress)>;
 
 // MuJoCo's message as one line (its line breaks turned into spaces).
 std::string MujocoMessageLine(const char* msg);

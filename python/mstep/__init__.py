@@ -942,8 +942,12 @@ def _sweep_part(args: tuple, first: int, count: int) -> tuple[str, str, list[lis
     return __version__, _core.mujoco_version(), runs
 
 
-def _ray_sweep_rows(args: tuple, chunk: int | None, what: str) -> list[list[float]]:
-    """A sweep's runs (as numbers, in its order) from Ray tasks of ``chunk`` pushes."""
+def _ray_sweep_rows(args: tuple, chunk: int | None, what: str,
+                    progress: Any = None) -> list[list[float]]:
+    """A sweep's runs (as numbers, in its order) from Ray tasks of ``chunk`` pushes.
+
+    ``progress(done, total)``, if given, is called as tasks finish.
+    """
     spec = _core.sweep_spec(*args)
     _core.sweep_part(spec, 0, 0)  # bad input fails here, once, before any task
     if chunk is not None and int(chunk) < 1:
@@ -953,21 +957,29 @@ def _ray_sweep_rows(args: tuple, chunk: int | None, what: str) -> list[list[floa
     cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
     size = int(chunk) if chunk is not None else max(1, -(-n // (4 * cpus)))
     task = ray.remote(num_cpus=args[-1])(_sweep_part)
+    counts = {first: min(size, n - first) for first in range(0, n, size)}
+    refs = [task.remote(args, first, count) for first, count in counts.items()]
+    if progress is not None:
+        pushes = dict(zip(refs, counts.values()))
+        pending, done = list(refs), 0
+        while pending:
+            finished, pending = ray.wait(pending, num_returns=1)
+            done += sum(pushes[ref] for ref in finished)
+            progress(done, n)
     rows: list[list[float]] = []
-    for version, mujoco, part in ray.get([task.remote(args, first, min(size, n - first))
-                                          for first in range(0, n, size)]):
+    for version, mujoco, part in ray.get(refs):
         _same_build(version, mujoco, what)
         rows.extend(part)
     return rows
 
 
-def _ray_runner(spec: Any) -> list[list[float]]:
+def _ray_runner(spec: Any, progress: Any = None) -> list[list[float]]:
     """A sweep the C++ core poses (``mstep sweep --ray``, tune's), on Ray: one thread a task."""
     (headings, forces, start_times, durations, stepping, robot, controller, gains, sim_time,
      _) = _core.sweep_spec_args(spec)
     args = (headings, forces, start_times, durations, stepping, _node_path(robot),
             _node_path(controller), gains, sim_time, 1)
-    return _ray_sweep_rows(args, None, "sweep")
+    return _ray_sweep_rows(args, None, "sweep", progress)
 
 
 def _same_build(version: str, mujoco: str, what: str) -> None:

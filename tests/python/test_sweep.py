@@ -88,6 +88,7 @@ def test_sweeps_and_tuning_on_ray_are_those_on_threads_bit_for_bit(tmp_path, mon
                               "--robot", str(robot), "--ray", "--out", str(tmp_path / "cli")],
                              capture_output=True, text=True, env=env)
         assert cli.returncode == 0, cli.stderr
+        assert "sweep: 8/8 pushes" in cli.stderr  # progress as the tasks finish
         for f in ("runs.csv", "envelope.csv", "limits.md"):
             assert (tmp_path / "cli" / f).read_bytes() == (tmp_path / "ray" / f).read_bytes(), f
 
