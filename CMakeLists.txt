@@ -157,19 +157,24 @@ if(MSTEP_TESTS)
     add_executable(bench_controller bench/bench_controller.cc)
     target_link_libraries(bench_controller PRIVATE mstep benchmark::benchmark)
     # Stage 1's solver against MuJoCo's box QP and, where installed, ProxSuite's
-    # ProxQP: its PyPI wheel (the dev extra) carries the headers and CMake files
-    # in cmeel's prefix in site-packages, with cereal's (cmeel-cereal).
+    # ProxQP, and stage 2's against ProxQP: its PyPI wheel (the dev extra)
+    # carries the headers and CMake files in cmeel's prefix in site-packages,
+    # with cereal's (cmeel-cereal).
     add_executable(bench_stage1 bench/bench_stage1.cc)
     target_link_libraries(bench_stage1 PRIVATE mstep benchmark::benchmark)
+    add_executable(bench_stage2 bench/bench_stage2.cc)
+    target_link_libraries(bench_stage2 PRIVATE mstep benchmark::benchmark)
     execute_process(
       COMMAND "${Python_EXECUTABLE}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
       OUTPUT_VARIABLE _purelib OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND CMAKE_PREFIX_PATH "${_purelib}/cmeel.prefix")
     find_package(proxsuite CONFIG QUIET COMPONENTS proxsuite)
     if(proxsuite_FOUND)
-      message(STATUS "ProxSuite ${proxsuite_VERSION}: bench_stage1 measures ProxQP too")
-      target_link_libraries(bench_stage1 PRIVATE proxsuite::proxsuite)
-      target_compile_definitions(bench_stage1 PRIVATE MSTEP_HAVE_PROXSUITE)
+      message(STATUS "ProxSuite ${proxsuite_VERSION}: bench_stage1 and bench_stage2 measure ProxQP too")
+      foreach(_bench bench_stage1 bench_stage2)
+        target_link_libraries(${_bench} PRIVATE proxsuite::proxsuite)
+        target_compile_definitions(${_bench} PRIVATE MSTEP_HAVE_PROXSUITE)
+      endforeach()
     endif()
   endif()
 endif()

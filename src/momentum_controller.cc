@@ -285,6 +285,77 @@ void MomentumController::LastContactProblem(Eigen::MatrixXd* H, Eigen::VectorXd*
   *beta = beta_.head(n_beta_);
 }
 
+void MomentumController::LastJointProblem(const mjData* d, const RobotState& s,
+                                          const MomentumInputs& in, const MomentumOutputs& out,
+                                          JointProblem* p) const {
+  const TaskConfig& t = config_.tasks;
+  const int n = nv_;
+  p->H = dH_.asDiagonal();
+  p->g = gH_;
+  if (!t.momentum_constraint) {  // the rate an objective, as SolveDense has it
+    p->H.noalias() += t.momentum_weight * s.A.transpose() * s.A;
+    p->g.noalias() -= t.momentum_weight * s.A.transpose() * h_target_;
+  }
+  if (in.has_swing) {
+    const Matrix6Xd& J = s.foot(in.swing).jacobian;
+    p->H.noalias() += t.swing_foot_weight * J.transpose() * J;
+    p->g.noalias() -= t.swing_foot_weight * J.transpose() * a_s_;
+  }
+  Eigen::MatrixXd M(n, n);
+  mj_fullM(robot_.m(), d, M.data());
+  const int supports = static_cast<int>(in.support[0]) + static_cast<int>(in.support[1]);
+  const int n_eq =
+      (t.momentum_constraint ? 6 : 0) + 6 * supports + static_cast<int>(passive_dofs_.size());
+  p->A_eq.setZero(n_eq, n);
+  p->b_eq.setZero(n_eq);
+  int row = 0;
+  if (t.momentum_constraint) {
+    p->A_eq.topRows<6>() = s.A;
+    p->b_eq.head<6>() = h_target_;
+    row = 6;
+  }
+  for (int side = 0; side < 2; ++side) {
+    if (!in.support[side]) continue;
+    p->A_eq.middleRows<6>(row) = s.feet[side].jacobian;
+    p->b_eq.segment<6>(row) = bc_foot_[side];
+    row += 6;
+  }
+  for (int j : passive_dofs_) {
+    p->A_eq.row(row) = M.row(j);
+    p->b_eq[row++] = -tau_c_[j];
+  }
+  // One row per bound that binds anything: a torque row of M, or a dof's own.
+  std::vector<Eigen::RowVectorXd> rows;
+  std::vector<double> lo, hi;
+  p->torque_row.clear();
+  const bool joints = t.joint_limit_time > 0 || t.knee_limit_time > 0;
+  for (int j = 6; j < n; ++j) {
+    if (is_passive_dof_[j]) continue;
+    if (t.torque_limits && (std::isfinite(tau_lo_[j]) || std::isfinite(tau_hi_[j]))) {
+      rows.push_back(M.row(j));
+      lo.push_back(tau_lo_[j] - tau_c_[j]);
+      hi.push_back(tau_hi_[j] - tau_c_[j]);
+      p->torque_row.push_back(1);
+    }
+    if (joints && dof_qpos_[j] >= 0 && (std::isfinite(qacc_lo_[j]) || std::isfinite(qacc_hi_[j]))) {
+      rows.push_back(Eigen::RowVectorXd::Unit(n, j));
+      lo.push_back(qacc_lo_[j]);
+      hi.push_back(qacc_hi_[j]);
+      p->torque_row.push_back(0);
+    }
+  }
+  const int n_in = static_cast<int>(rows.size());
+  p->C.resize(n_in, n);
+  p->l.resize(n_in);
+  p->u.resize(n_in);
+  for (int i = 0; i < n_in; ++i) {
+    p->C.row(i) = rows[i];
+    p->l[i] = lo[i];
+    p->u[i] = hi[i];
+  }
+  p->qacc = out.qacc;
+}
+
 void MomentumController::DefaultPoseAcceleration(const mjData* d, double kp, double kd,
                                                  Eigen::VectorXd* qacc_d) const {
   const mjModel* m = robot_.m();
@@ -418,6 +489,8 @@ bool MomentumController::SolveJointAccelerations(const mjData* d, const RobotSta
     }
     reduced = reduced && lo > 0 && std::isfinite(hi) && hi <= 1e6 * lo;
   }
+  h_target_ = h_target;
+  a_s_ = a_s;
   const bool ok = reduced ? SolveReduced(d, s, in, h_target, a_s, out)
                           : SolveDense(d, s, in, h_target, a_s, out);
   if (!ok) return false;

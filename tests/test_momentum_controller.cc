@@ -106,6 +106,61 @@ TEST_F(MomentumControllerTest, StageTwoMeetsItsConstraints) {
   }
 }
 
+// The problem LastJointProblem poses (bench/bench_stage2.cc hands it to a QP
+// solver) is the one stage 2 solves: the plan is its minimiser, from the KKT
+// system solved densely, and with the bounds on, the plan meets them.
+TEST_F(MomentumControllerTest, StageTwosPosedProblemIsTheOneItSolves) {
+  RobotState s = SettleAndReadState(0.3);
+  const RobotModel& robot = sim_->robot();
+  const mjData* d = sim_->d();
+  MomentumController mc(robot, config_);
+  const MomentumInputs in = DemandingInputs(robot, s, config_);
+  MomentumOutputs out;
+  ASSERT_TRUE(mc.Compute(d, s, in, &out));
+  JointProblem p;
+  mc.LastJointProblem(d, s, in, out, &p);
+  const int n = robot.nv(), n_eq = static_cast<int>(p.b_eq.size());
+  EXPECT_EQ(n_eq, 6 + 12);   // the momentum rate and both feet
+  EXPECT_EQ(p.C.rows(), 0);  // the shipped gains bound nothing
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + n_eq, n + n_eq);
+  K.topLeftCorner(n, n) = p.H;
+  K.topRightCorner(n, n_eq) = p.A_eq.transpose();
+  K.bottomLeftCorner(n_eq, n) = p.A_eq;
+  Eigen::VectorXd rhs(n + n_eq);
+  rhs << -p.g, p.b_eq;
+  const Eigen::VectorXd x = K.fullPivLu().solve(rhs).head(n);
+  EXPECT_LT((x - out.qacc).norm(), 1e-6 * out.qacc.norm());
+
+  // The chest turning at 10 rad/s asks its motor for more than it has.
+  ControllerConfig bounded = config_;
+  bounded.tasks.torque_limits = true;
+  bounded.tasks.joint_limit_time = 0.05;
+  const int chest = robot.m()->jnt_dofadr[mj_name2id(robot.m(), mjOBJ_JOINT, "chest")] + 1;
+  sim_->d()->qvel[chest] = 10.0;
+  mj_step1(robot.m(), sim_->d());
+  RobotStateWorkspace ws(robot);
+  ComputeRobotState(robot, d, &ws, &s);
+  MomentumController mb(robot, bounded);
+  const MomentumInputs in_b = PosturalBalance(robot, s, bounded, Priority::kAngular);
+  ASSERT_TRUE(mb.Compute(d, s, in_b, &out));
+  ASSERT_GE(out.bounds_active, 1);
+  mb.LastJointProblem(d, s, in_b, out, &p);
+  int torque_rows = 0, binding = 0;
+  const Eigen::VectorXd c = p.C * out.qacc;
+  for (int i = 0; i < c.size(); ++i) {
+    const double range = p.u[i] - p.l[i];
+    ASSERT_GT(range, 0);
+    torque_rows += p.torque_row[i];
+    // Held by a penalty: to a fraction of a percent of the row's range.
+    EXPECT_GE(c[i], p.l[i] - 0.005 * range) << i;
+    EXPECT_LE(c[i], p.u[i] + 0.005 * range) << i;
+    binding += std::min(c[i] - p.l[i], p.u[i] - c[i]) < 0.005 * range;
+  }
+  EXPECT_EQ(torque_rows, robot.m()->nu);  // every motor of humanoid56 is limited
+  EXPECT_GE(binding, 1);                  // the chest's, at least
+  EXPECT_LT((p.A_eq * out.qacc - p.b_eq).cwiseAbs().maxCoeff(), 1e-6 * robot.mass * 9.81);
+}
+
 TEST_F(MomentumControllerTest, TheMomentumRateAsAnObjectiveIsApproachedAsItsWeightGrows) {
   RobotState s = SettleAndReadState(0.3);
   const RobotModel& robot = sim_->robot();

@@ -69,6 +69,19 @@ struct ToeServo {
 ToeServo ToeServoGains(const RobotModel& robot, const FootModel& foot, std::size_t k,
                        const TaskConfig& tasks);
 
+// Stage 2's problem as a QP whose bounds are exact:
+//   min ½ q̈ᵀ H q̈ + gᵀ q̈  s.t.  A_eq q̈ = b_eq,  l ≤ C q̈ ≤ u,
+// the equalities the momentum rate (with momentum_constraint), each support
+// foot held and each passive dof's zero torque; the inequalities the motors'
+// torques (with torque_limits, τ = M q̈ + c) and the joints' stopping
+// accelerations (with joint_limit_time or knee_limit_time). `qacc` is what
+// the controller planned, its bounds held by a penalty (HoldBounds).
+struct JointProblem {
+  Eigen::MatrixXd H, A_eq, C;
+  Eigen::VectorXd g, b_eq, l, u, qacc;
+  std::vector<char> torque_row;  // per row of C: a torque (N m), else an acceleration
+};
+
 // Workspace and the three stages. Holds no state between ticks: every member
 // but the configuration is scratch, sized at construction.
 class MomentumController {
@@ -95,6 +108,12 @@ class MomentumController {
   // the β it found (all empty without a support foot): to measure its solver
   // against others (bench/bench_stage1.cc). Copies; not for the control tick.
   void LastContactProblem(Eigen::MatrixXd* H, Eigen::VectorXd* g, Eigen::VectorXd* beta) const;
+
+  // Stage 2's problem in the last Compute on (d, state, in), which gave
+  // `out`: to measure its solve against a QP solver's
+  // (bench/bench_stage2.cc). Allocates; not for the control tick.
+  void LastJointProblem(const mjData* d, const RobotState& state, const MomentumInputs& in,
+                        const MomentumOutputs& out, JointProblem* p) const;
 
  private:
   bool SolveContactForces(const RobotState& s, const MomentumInputs& in,
@@ -142,6 +161,7 @@ class MomentumController {
   // momentum and swing-foot terms.
   Eigen::VectorXd dH_, gH_, pd_, tmp_nv_;
   Vector6d bc_foot_[2];
+  Vector6d h_target_ = Vector6d::Zero(), a_s_ = Vector6d::Zero();  // the last tick's
   // Reduced path: the root eliminated through the momentum constraint.
   Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu_root_;
   Matrix6Xd P_, Jt_;         // A_root⁻¹ A_joints; a Jacobian on the joints
