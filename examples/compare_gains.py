@@ -45,16 +45,19 @@ def main() -> None:
     parser.add_argument("--times", default="1.0,1.17,1.27", help="push start times (s)")
     parser.add_argument("--sim-time", type=float, default=8.0, help="simulated time a push (s)")
     parser.add_argument("--workers", type=int, default=None, help="pushes at once (default: cores)")
+    parser.add_argument("--ray", action="store_true",
+                        help="the pushes as tasks on a Ray cluster (RAY_ADDRESS, else a local one)")
     parser.add_argument("--out", default="compare_gains.png", help="figure to write")
     args = parser.parse_args()
 
     gains = dict(args.settings)
     common = dict(start_times=args.times, stepping=True, sim_time=args.sim_time,
-                  robot=args.robot, workers=args.workers)
+                  robot=args.robot, workers=args.workers,
+                  backend="ray" if args.ray else "threads")
     try:
         shipped = mstep.sweep(args.headings, args.forces, **common)
         changed = mstep.sweep(args.headings, args.forces, gains=gains, **common)
-    except (ValueError, FileNotFoundError, TypeError) as e:
+    except (ValueError, FileNotFoundError, TypeError, ImportError, ConnectionError) as e:
         print(f"compare_gains: error: {e}", file=sys.stderr)  # one line, as mstep's own
         sys.exit(2)
 

@@ -69,16 +69,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=0.5, help="push duration (s)")
     parser.add_argument("--sim-time", type=float, default=8.0, help="simulated per push (s)")
     parser.add_argument("--workers", type=int, default=None, help="processes (default: cores)")
+    parser.add_argument("--ray", action="store_true",
+                        help="the pushes as tasks on a Ray cluster (RAY_ADDRESS, else a local one)")
     parser.add_argument("--out", default=None, help="polar plot of the three envelopes (PNG)")
     args = parser.parse_args(argv)
     try:
         grid = dict(headings=args.headings, forces=args.forces, start_times=args.times,
                     durations=args.duration, sim_time=args.sim_time, robot=args.robot,
-                    workers=args.workers)
+                    workers=args.workers, backend="ray" if args.ray else "threads")
         make, label = BASELINES[args.baseline]
         mine = mstep.sweep_controller(make, **grid)
         ours = mstep.sweep(**grid)
-    except (ValueError, FileNotFoundError, TypeError, ImportError) as e:
+    except (ValueError, FileNotFoundError, TypeError, ImportError, ConnectionError) as e:
         print(f"compare_my_controller: {e}", file=sys.stderr)
         return 2
 
