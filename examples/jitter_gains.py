@@ -8,6 +8,7 @@ digits loses them.
 
     python examples/jitter_gains.py                     # 10 draws of ±5 %
     python examples/jitter_gains.py --draws 20 --scale 0.1 --forces 80,100,120
+    python examples/jitter_gains.py --draws 50 --ray    # on a Ray cluster (RAY_ADDRESS)
 
 Prints, for each draw, how many of the pushes the defaults recover it still
 recovers, and the share over all draws. The draws come from --seed: the same
@@ -18,8 +19,6 @@ from __future__ import annotations
 import argparse
 import random
 import sys
-import tempfile
-from pathlib import Path
 
 import mstep
 
@@ -84,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--controller", default=None, help="gains file (default: the shipped one)")
     p.add_argument("--robot", default=None)
     p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--ray", action="store_true",
+                   help="the pushes as tasks on a Ray cluster (RAY_ADDRESS, else a local one)")
     args = p.parse_args(argv)
     if args.draws < 1 or not 0 <= args.scale < 1:
         p.error("--draws must be at least 1 and --scale in [0, 1)")
@@ -103,13 +104,14 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{key}: kept at {v} (±{args.scale:.0%} leaves its range)")
                 del values[key]
                 break
+    # Each draw's gains go with its pushes by value (``gains``), not as a file,
+    # so that a cluster's nodes need no file of this machine's.
     pushes = dict(headings=args.headings, forces=args.forces, start_times=args.times,
                   durations=args.durations, stepping=True, robot=args.robot,
-                  workers=args.workers)
-    with tempfile.TemporaryDirectory() as tmp:
-        base_file = Path(tmp) / "defaults.yaml"
-        base_file.write_text(base.to_yaml())
-        reference = recovered(mstep.sweep(controller=base_file, **pushes))
+                  controller=args.controller, workers=args.workers,
+                  backend="ray" if args.ray else "threads")
+    try:
+        reference = recovered(mstep.sweep(**pushes))
         print(f"defaults: {len(reference)} pushes recovered; {len(values)} gains, "
               f"each scaled by up to ±{args.scale:.0%}")
         if not reference:
@@ -118,14 +120,14 @@ def main(argv: list[str] | None = None) -> int:
         rng = random.Random(args.seed)
         kept_total = 0
         for draw in range(args.draws):
-            config = base.with_values(jittered(values, args.scale, rng))
-            path = Path(tmp) / f"draw{draw}.yaml"
-            path.write_text(config.to_yaml())
-            got = recovered(mstep.sweep(controller=path, **pushes))
+            got = recovered(mstep.sweep(gains=jittered(values, args.scale, rng), **pushes))
             kept = len(got & reference)
             kept_total += kept
             print(f"draw {draw + 1}: {kept} of {len(reference)} kept ({kept / len(reference):.0%}), "
                   f"{len(got - reference)} others recovered")
+    except (ValueError, FileNotFoundError, ImportError, ConnectionError) as e:
+        print(f"jitter_gains: {e}", file=sys.stderr)  # one line, as mstep's own
+        return 2
     share = kept_total / (args.draws * len(reference))
     print(f"jitter: draws={args.draws} scale={args.scale} kept_share={share:.3f}")
     return 0
