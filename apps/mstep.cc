@@ -138,9 +138,11 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
     candidate_names += (candidate_names.empty() ? "" : ", ") + c.name;
   tune->add_option("--candidates", tune_candidates,
                    "Candidates tried, A,B,... (default: all: " + candidate_names + ")");
-  tune->add_option("--speeds", tune_speeds,
-                   "Tuning pushes' Δv = F·T/m (m/s), FROM:TO:STEP or A,B,... (default 0.2:2.0:0.2; "
-                   "held out: half the first, halfway between, half a step beyond the last)");
+  tune->add_option(
+      "--speeds", tune_speeds,
+      "Tuning pushes' Δv = F·T/m (m/s), FROM:TO:STEP or A,B,... (default 0.2:2.0:0.2; "
+      "held out: half the first, halfway between, half a step beyond the last; of one speed, "
+      "1.25 times it)");
   tune->add_option("--times", tune_times,
                    "Tuning pushes' start times (s) (default 1.0,1.17; held out 1.08,1.22)");
   tune->add_option(

@@ -89,7 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.draws < 1 or not 0 <= args.scale < 1:
         p.error("--draws must be at least 1 and --scale in [0, 1)")
 
-    base = mstep.load_config(args.controller)
+    try:
+        base = mstep.load_config(args.controller)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"jitter_gains: {e}", file=sys.stderr)  # one line, as mstep's own
+        return 2
     values = numeric_leaves(base.to_yaml())
     # A value at the end of its range (a share of 1 that means "off", say) is
     # a switch, not a gain: it is left as it is.

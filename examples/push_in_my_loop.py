@@ -1,18 +1,21 @@
 """mstep's controller in your own MuJoCo loop.
 
-Loads the robot with the ``mujoco`` package, lets mstep.Controller write
+Loads the robot's model as a ``mujoco.MjModel`` (``load_robot(...).make_model()``, the
+model as mstep runs it: a Menagerie robot's servos turned into motors, say), lets mstep.Controller write
 ``data.ctrl`` each step, pushes the trunk from the side half-way, and plots
 the CoM and the stepping phases with matplotlib. Where a display exists, the
 run is shown in ``mujoco.viewer`` as it goes (``--no-viewer`` to skip it).
 
     python examples/push_in_my_loop.py                 # 100 N from the left
     python examples/push_in_my_loop.py --force 150 --heading 180 --out my_push.png
+    python examples/push_in_my_loop.py --robot models/unitree_g1.yaml --force 60 --heading 0
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 
 import matplotlib
 
@@ -35,12 +38,19 @@ def main() -> None:
     parser.add_argument("--out", default="push_in_my_loop.png", help="figure to write")
     parser.add_argument("--no-viewer", action="store_true", help="never open mujoco.viewer")
     args = parser.parse_args()
+    if args.force < 0 or args.duration <= 0 or args.sim_time <= 0:
+        parser.error("--force must be 0 or more (N), --duration and --sim-time more than 0 (s)")
 
-    # Your model and data, from the robot's MJCF.
-    robot = mstep.load_robot(args.robot)
-    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
-    data = mujoco.MjData(model)
-    controller = mstep.Controller(model, data, robot=args.robot)
+    try:
+        # Your model and data, from the robot's model as mstep loads it (for a
+        # Menagerie robot, its servos turned into motors).
+        robot = mstep.load_robot(args.robot)
+        model = robot.make_model()
+        data = mujoco.MjData(model)
+        controller = mstep.Controller(model, data, robot=args.robot)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"push_in_my_loop: {e}", file=sys.stderr)  # one line, as mstep's own
+        sys.exit(2)
     controller.reset()  # the standing pose
 
     trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk)
@@ -74,9 +84,9 @@ def main() -> None:
 
     summary = controller.summary()
     outcome = "fell" if summary.fell else ("recovered" if summary.recovered else "standing")
+    steps = ", ".join(f"{s.foot} {s.length:.2f} m" for s in summary.steps)
     print(f"{args.force:.0f} N x {args.duration} s at {args.heading:.0f} deg: {outcome}, "
-          f"{len(summary.steps)} step(s): "
-          + ", ".join(f"{s.foot} {s.length:.2f} m" for s in summary.steps))
+          f"{len(summary.steps)} step(s)" + (f": {steps}" if steps else ""))
 
     com = np.array(com)
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 4))

@@ -14,6 +14,7 @@ body with it.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -26,19 +27,26 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=20000, help="random poses per search")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
+    if args.samples < 1:
+        parser.error("--samples must be 1 or more")
+    rows = []
+    for path in args.robots:
+        try:
+            robot = mstep.load_robot(path)
+            reach = robot.sole_reach(samples=args.samples, seed=args.seed)
+        except (ValueError, FileNotFoundError) as e:
+            print(f"sole_reach: {e}", file=sys.stderr)  # one line, as mstep's own
+            sys.exit(2)
+        left, right = reach["left"], reach["right"]
+        w = float(np.linalg.norm(robot.default_stance))
+        rows.append(f"| {path or 'humanoid56'} | {w:.3f} m | {left['across']:+.3f} m, "
+                    f"{right['across']:+.3f} m ({left['across'] / w:+.2f}, "
+                    f"{right['across'] / w:+.2f} stance widths) | {left['outward']:.3f} m, "
+                    f"{right['outward']:.3f} m |")
     print("| robot | stance width | across the other sole's centre (left, right) | "
           "outward, the soles apart (left, right) |")
     print("|---|---|---|---|")
-    for path in args.robots:
-        robot = mstep.load_robot(path)
-        reach = robot.sole_reach(samples=args.samples, seed=args.seed)
-        left, right = reach["left"], reach["right"]
-        w = float(np.linalg.norm(robot.default_stance))
-        print(f"| {path or 'humanoid56'} | {w:.3f} m | {left['across']:+.3f} m, "
-              f"{right['across']:+.3f} m ({left['across'] / w:+.2f}, "
-              f"{right['across'] / w:+.2f} stance widths) | {left['outward']:.3f} m, "
-              f"{right['outward']:.3f} m |")
-
+    print("\n".join(rows))
 
 if __name__ == "__main__":
     main()

@@ -428,10 +428,12 @@ NB_MODULE(_core, m) {
           "com_height"_a);
   m.def(
       "load_config",
-      [](const std::string& path, const std::vector<std::pair<std::string, std::string>>& o) {
-        return LoadControllerConfig(ConfigPath(path), o);
+      // The file's errors name the file; the overrides' name `where`.
+      [](const std::string& path, const std::vector<std::pair<std::string, std::string>>& o,
+         const std::string& where) {
+        return WithOverrides(LoadControllerConfig(ConfigPath(path)), o, where);
       },
-      "path"_a, "overrides"_a);
+      "path"_a, "overrides"_a, "where"_a);
 
   nb::class_<Push>(m, "Push")
       .def(nb::init<>())

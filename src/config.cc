@@ -173,6 +173,19 @@ std::string DataDir() {
   const char* env = std::getenv("MSTEP_DATA_DIR");
   return env && *env ? env : DataDirSetting();
 }
+std::string CannotOpen(const std::string& path) {
+  std::string what = "cannot open file";
+  std::error_code ec;
+  const std::filesystem::path p(path);
+  if (!path.empty() && p.is_relative() && !std::filesystem::exists(p, ec)) {
+    const std::filesystem::path shipped = std::filesystem::path(DataDir()) / p;
+    if (std::filesystem::is_regular_file(shipped, ec))
+      what += " (relative to the current folder; mstep's own " + path + " is " +
+              shipped.lexically_normal().string() + ")";
+  }
+  return what;
+}
+
 std::string DefaultRobotPath() { return DataDir() + "/models/humanoid56.yaml"; }
 std::string DefaultControllerPath() { return DataDir() + "/config/paper.yaml"; }
 

@@ -375,15 +375,40 @@ T LoadStrict(const YAML::Node& node, const std::string& file) {
   });
 }
 
+// A mapping, at any depth of `node`, that gives a key twice is an error:
+// YAML's parser keeps both, and a lookup would read the first and drop the
+// other without a word.
+inline void RequireUniqueKeys(const YAML::Node& node, const std::string& path,
+                              const std::string& prefix = "") {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      RequireUniqueKeys(node[i], path, prefix + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::set<std::string> keys;
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) continue;
+    const std::string key = kv.first.Scalar(), where = prefix.empty() ? key : prefix + "." + key;
+    if (!keys.insert(key).second)
+      throw Error(path + ": line " + std::to_string(kv.first.Mark().line + 1) + ": " + where +
+                  ": given twice (a mapping takes each key once: merge the two)");
+    RequireUniqueKeys(kv.second, path, where);
+  }
+}
+
 // Loads a YAML file, turning parse errors into one-line Errors.
 inline YAML::Node LoadYamlFile(const std::string& path) {
+  YAML::Node root;
   try {
-    return YAML::LoadFile(path);
+    root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open file");
+    throw Error(path + ": " + CannotOpen(path));
   } catch (const YAML::ParserException& e) {
     throw Error(path + ": line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
+  RequireUniqueKeys(root, path);
+  return root;
 }
 
 // A mapping of the gains file's dotted keys to values (a description's

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mstep/config.h"
+#include "mstep/robot.h"
 #include "test_util.h"
 
 namespace mstep {
@@ -221,6 +222,44 @@ TEST(Scenario, BadInputIsAnError) {
   ExpectError(load("gains: {stepping.nope: 1}\n"), f, "gains: stepping.nope: unknown key");
   ExpectError(load("gains: {stepping.alpha: far}\n"), f,
               "gains: stepping.alpha: expected a number, got 'far'");
+}
+
+// A key given twice is refused, at any depth and in every kind of file: the
+// parser keeps both, and a lookup would take the first without a word.
+TEST(Config, AKeyGivenTwiceIsAnErrorNamingItsLine) {
+  const std::string gains = Write("twice.yaml", "stepping:\n  alpha: 0.5\n  alpha: 0.6\n");
+  ExpectError([&] { LoadControllerConfig(gains); }, "twice.yaml",
+              "line 3: stepping.alpha: given twice");
+  const std::string scenario =
+      Write("twice_scenario.yaml", "sim_time: 2\npushes:\n  - {force: 1, force: 2}\n");
+  ExpectError([&] { LoadScenario(scenario); }, "twice_scenario.yaml",
+              "pushes[0].force: given twice");
+  // A robot's own gains appended a second time (`cat gains.yaml >> robot.yaml`).
+  std::string robot = test::ReadText(test::RobotPath());
+  const std::string mjcf = "mjcf: humanoid56.xml";
+  ASSERT_NE(robot.find(mjcf), std::string::npos);
+  robot.replace(robot.find(mjcf), mjcf.size(), "mjcf: " MSTEP_SOURCE_DIR "/models/humanoid56.xml");
+  const std::string twice = Write("twice_robot.yaml", robot +
+                                                          "controller:\n  stepping.alpha: 0.5\n"
+                                                          "controller:\n  stepping.alpha: 0.6\n");
+  ExpectError([&] { LoadRobot(twice); }, "twice_robot.yaml", "controller: given twice");
+}
+
+// A relative path that is not there, but names a file mstep ships, says
+// where that one lies; elsewhere the error is the plain one.
+TEST(Config, AMissingRelativePathThatNamesAShippedFileSaysWhereThatLies) {
+  const std::string shipped = DataDir() + "/scenarios/boxes.yaml";
+  ASSERT_TRUE(std::filesystem::is_regular_file(shipped));
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(test::TempDir());
+  ExpectError([] { LoadScenario("scenarios/boxes.yaml"); }, "scenarios/boxes.yaml",
+              "cannot open file (relative to the current folder; mstep's own "
+              "scenarios/boxes.yaml is ");
+  ExpectError([] { LoadScenario("scenarios/nothing.yaml"); }, "scenarios/nothing.yaml",
+              "cannot open file");
+  EXPECT_EQ(CannotOpen("scenarios/nothing.yaml"), "cannot open file");
+  EXPECT_EQ(CannotOpen("/abs/scenarios/boxes.yaml"), "cannot open file");
+  std::filesystem::current_path(cwd);
 }
 
 // Every shipped scenario loads, and the capture-point one runs the timed swing.

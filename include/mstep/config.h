@@ -287,6 +287,9 @@ struct Scenario {
 
 // Where the project's models/ and config/ live.
 std::string DataDir();
+// "cannot open file", and for a relative path that names one of the shipped
+// files (models/, config/, scenarios/ under DataDir()), where that one lies.
+std::string CannotOpen(const std::string& path);
 std::string DefaultRobotPath();
 std::string DefaultControllerPath();
 

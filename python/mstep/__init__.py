@@ -17,7 +17,7 @@ Or drive your own MuJoCo loop::
     data = mujoco.MjData(model)
     controller = mstep.Controller(model, data)
     controller.reset()              # the standing pose
-    while data.time < 5:
+    for _ in range(round(5 / model.opt.timestep)):  # 5 s, in steps as mstep counts
         controller.step()           # writes data.ctrl
         mujoco.mj_step(model, data)
 
@@ -123,11 +123,12 @@ class ControllerConfig:
     with keys replaced.
     """
 
-    def __init__(self, path: str, overrides: Mapping[str, Any] | None = None) -> None:
+    def __init__(self, path: str, overrides: Mapping[str, Any] | None = None,
+                 where: str = "load_config: overrides") -> None:
         self._path = path
         self._overrides = dict(overrides or {})
         items = [(key, _yaml_value(key, value)) for key, value in self._overrides.items()]
-        self._config = _core.load_config(path, items)
+        self._config = _core.load_config(path, items, where)
 
     @property
     def path(self) -> Path:
@@ -141,7 +142,7 @@ class ControllerConfig:
 
     def with_values(self, values: Mapping[str, Any]) -> "ControllerConfig":
         """A copy with dotted keys replaced, e.g. ``{"stepping.alpha": 0.6}``."""
-        return ControllerConfig(self._path, {**self._overrides, **values})
+        return ControllerConfig(self._path, {**self._overrides, **values}, "with_values")
 
     def to_yaml(self, robot: "Robot | None" = None) -> str:
         """The whole config as YAML, every key with its value.
@@ -705,7 +706,14 @@ def push(force: float, duration: float, heading_deg: float = 0.0, *, time: float
         priority=priority,
         gains={} if gains is None else gains,
     )
-    return run(scenario, config=config, out=out)
+    try:
+        return run(scenario, config=config, out=out)
+    except ValueError as e:  # named as push's arguments, not the scenario it builds
+        text = str(e)
+        for prefix in ("scenario: pushes[0].", "scenario: "):
+            if text.startswith(prefix):
+                raise ValueError("push: " + text[len(prefix):]) from None
+        raise
 
 
 # ------------------------------------------------------ the caller's loop
@@ -748,7 +756,7 @@ class Controller:
     ``data.xfrc_applied``); you keep your loop, viewer and recorder::
 
         controller.reset()
-        while data.time < 5:
+        for _ in range(round(5 / model.opt.timestep)):  # 5 s, in steps
             controller.step()
             mujoco.mj_step(model, data)
 
@@ -785,8 +793,15 @@ class Controller:
         self.model = model
         self.data = data
         self.config = config
-        self._core = _core.LoopController(model, data, scenario._to_core(), config._config,
-                                          record_log, self._drive)
+        try:
+            self._core = _core.LoopController(model, data, scenario._to_core(), config._config,
+                                              record_log, self._drive)
+        except ValueError as e:
+            default = _core.default_robot_path()
+            if robot is None and str(e).startswith(default):
+                raise ValueError(f"{e} (no robot given, so the model was taken for {default}'s; "
+                                 "for another robot, robot=its description file)") from None
+            raise
 
     def reset(self) -> None:
         """Puts ``data`` in the standing pose at time 0 and starts the controller anew."""
@@ -834,7 +849,7 @@ class Referee(Controller):
 
         referee = mstep.Referee(model, data, pushes=[mstep.Push(60, 0.5, 0)])
         referee.reset()                 # the standing pose, at time 0
-        while data.time < 8:
+        for _ in range(round(8 / model.opt.timestep)):  # 8 s, in steps
             referee.step()              # before your controller, each mj_step
             data.ctrl[:] = my_controller(model, data)
             mujoco.mj_step(model, data)
@@ -1090,7 +1105,7 @@ def tune(robot: PathLike, *, candidates: Sequence[str] | None = None,
     0.5 s at 8 headings from each of ``start_times`` (default 1.0 s, 1.17 s),
     of Δv = F·T/m in ``speeds`` (m/s, default 0.2 to 2.0 by 0.2); the held-out
     ones lie between them (headings 22.5° + k·45°, from 1.08 s and 1.22 s,
-    speeds halfway between and beyond). With ``out``, the report, the gains,
+    speeds halfway between and beyond; of one speed, 1.25 times it). With ``out``, the report, the gains,
     the trials and every run are written there. ``backend="ray"`` runs each
     sweep's pushes as Ray tasks, as :func:`sweep` does (one thread a task): the
     same choice, bit for bit.
@@ -1159,6 +1174,10 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     import concurrent.futures
     import multiprocessing
 
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        # A pool process importing a script that calls this at its top level:
+        # it ends here, quietly, and the caller's pool says why (below).
+        raise SystemExit(1)
     if not callable(make_controller):
         raise TypeError(f"make_controller: expected a function, got {make_controller!r}")
     hs = _numbers(headings, "sweep_controller: headings")
@@ -1181,11 +1200,18 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     elif n <= 1:
         recovered = [_controller_push(make_controller, path, *p, sim_time) for p in pushes]
     else:
-        with concurrent.futures.ProcessPoolExecutor(
-                n, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(_controller_push, make_controller, path, *p, sim_time)
-                       for p in pushes]
-            recovered = [f.result() for f in futures]
+        try:
+            with concurrent.futures.ProcessPoolExecutor(
+                    n, mp_context=multiprocessing.get_context("spawn")) as pool:
+                futures = [pool.submit(_controller_push, make_controller, path, *p, sim_time)
+                           for p in pushes]
+                recovered = [f.result() for f in futures]
+        except concurrent.futures.process.BrokenProcessPool:
+            raise RuntimeError(
+                "sweep_controller: a process of the pool ended before its pushes were done; the "
+                "pool's processes import the calling script, so a script that calls "
+                "sweep_controller at its top level needs the call under "
+                "`if __name__ == \"__main__\":` (or workers=1)") from None
     limits = np.array(_core.envelope_limits(hs, fs, ts, ds, [
         (*p, r) for p, r in zip(pushes, recovered)]), dtype=float)
     limits[limits < 0] = np.nan

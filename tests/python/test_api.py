@@ -288,7 +288,10 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
     [
         (lambda: mstep.load_robot("/no/such/robot.yaml"), FileNotFoundError, "robot.yaml"),
         (lambda: mstep.load_config("/no/such/gains.yaml"), FileNotFoundError, "gains.yaml"),
-        (lambda: mstep.load_config(overrides={"stepping.alfa": 1.0}), ValueError, "alfa"),
+        (lambda: mstep.load_config(overrides={"stepping.alfa": 1.0}), ValueError,
+         "load_config: overrides: stepping.alfa: unknown key"),
+        (lambda: mstep.load_config().with_values({"stepping.alpha": "x"}), ValueError,
+         "with_values: stepping.alpha: expected a number, got 'x'"),
         (lambda: mstep.load_config(overrides={"stepping.alpha": "x"}), ValueError, "alpha"),
         (lambda: mstep.load_config(overrides={"stepping.alpha": math.nan}), ValueError, "alpha"),
         (lambda: mstep.load_config(overrides={"stepping.hold_step_side": True}), ValueError,
@@ -297,6 +300,7 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
          "torque_limits"),
         (lambda: mstep.push(100, -0.5, 0), ValueError, "duration"),
         (lambda: mstep.push(math.inf, 0.5, 0), ValueError, "force"),
+        (lambda: mstep.push(-10, 0.5, 0), ValueError, "push: force: expected a number >= 0"),
         (lambda: mstep.push(100, 0.5, 0, priority="sideways"), ValueError, "priority"),
         (lambda: mstep.push(100, 0.5, 0, body="tail"), ValueError, "tail"),
         (lambda: mstep.push(100, 0.5, 0, robot="/no/robot.yaml"), FileNotFoundError, "robot"),
@@ -341,8 +345,53 @@ def test_controller_refuses_what_is_not_a_model_of_the_robot():
         mstep.Controller("model", mujoco.MjData(model))
     with pytest.raises(ValueError, match="another model"):
         mstep.Controller(model, mujoco.MjData(other))
-    with pytest.raises(ValueError, match="default_pose_key|no body"):
+    with pytest.raises(ValueError, match="default_pose_key|no body") as info:
         mstep.Controller(other, mujoco.MjData(other))
+    assert "no robot given" in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_relative_path_not_found_that_names_a_shipped_file_says_where_that_lies(
+        tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    shipped = mstep.data_dir() / "scenarios" / "boxes.yaml"
+    with pytest.raises(FileNotFoundError) as info:
+        mstep.Scenario.load("scenarios/boxes.yaml")
+    assert str(info.value) == ("scenarios/boxes.yaml: cannot open file (relative to the current "
+                               f"folder; mstep's own scenarios/boxes.yaml is {shipped})")
+    assert mstep.Scenario.load(shipped).sim_time > 0
+
+
+def test_a_script_sweeping_its_controller_at_top_level_is_told_to_guard_the_call(tmp_path):
+    # The pool's processes import the calling script: unguarded, the call
+    # would run again in each of them.
+    script = tmp_path / "unguarded.py"
+    script.write_text("import mstep\n"
+                      "def make(model, data, robot):\n"
+                      "    return lambda: None\n"
+                      "mstep.sweep_controller(make, 0, [10], sim_time=0.2, workers=2)\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert done.returncode == 1
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("RuntimeError: sweep_controller: a process of the pool ended")
+    assert 'if __name__ == "__main__":' in last
+    assert "bootstrapping" not in done.stderr  # the pool's processes end quietly
+
+
+@pytest.mark.parametrize("args", [
+    ["push_in_my_loop.py", "--force=-5"],
+    ["push_in_my_loop.py", "--robot", "no/robot.yaml"],
+    ["sole_reach.py", "no/robot.yaml"],
+    ["sole_reach.py", "--samples=0"],
+    ["jitter_gains.py", "--controller", "no/gains.yaml"],
+    ["compare_gains.py", "--set", "stepping.nope=1", "--headings", "0", "--forces", "10"],
+])
+def test_the_examples_refuse_bad_input_in_one_line(args):
+    done = subprocess.run([sys.executable, str(ROOT / "examples" / args[0]), *args[1:]],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr and done.stdout == ""
+    assert len(done.stderr.strip().splitlines()[-1]) > 10
 
 
 def test_the_mstep_command_is_installed(tmp_path):
