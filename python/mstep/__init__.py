@@ -21,8 +21,8 @@ Or drive your own MuJoCo loop::
         controller.step()           # writes data.ctrl
         mujoco.mj_step(model, data)
 
-Bad input raises ``ValueError`` or ``FileNotFoundError`` with the same one-line
-message as the command line.
+Bad input raises ``ValueError`` or ``FileNotFoundError`` with a one-line message
+naming the file or argument and the key, as the command line's do.
 """
 
 from __future__ import annotations
