@@ -87,7 +87,14 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   int view_frames = 0;
   auto* view = app.add_subcommand("view", "Watch a scenario live and push the robot");
   view->add_option("scenario", view_scenario, "Scenario YAML (default: standing, no push)");
-  view->add_option("--frames", view_frames, "Close after this many frames (0: when closed)");
+  view->add_option("--frames", view_frames, "Close after this many frames (0: when closed)")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            return !text.empty() && text[0] != '-'
+                       ? std::string()
+                       : "expected a number of frames >= 0, got " + text;
+          },
+          "FRAMES"));
 
   PaperOptions paper_options;
   bool paper_no_video = false, paper_no_sweeps = false;
@@ -104,17 +111,22 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   sweep_options.workers = std::max(1u, std::thread::hardware_concurrency());
   auto* sweep = app.add_subcommand(
       "sweep", "Pushes over headings, forces, start times, durations: the recovery envelope");
-  sweep->add_option("--heading", sweep_options.heading, "Heading (deg), one");
-  sweep->add_option("--headings", sweep_options.headings,
-                    "Headings (deg): FROM:TO:STEP or A,B,... (e.g. 0:345:15)");
-  sweep->add_option("--duration", sweep_options.duration, "Push duration (s), one");
-  sweep->add_option("--durations", sweep_options.durations, "Push durations (s): list");
+  auto* one_heading = sweep->add_option("--heading", sweep_options.heading, "Heading (deg), one");
+  sweep
+      ->add_option("--headings", sweep_options.headings,
+                   "Headings (deg): FROM:TO:STEP or A,B,... (e.g. 0:345:15)")
+      ->excludes(one_heading);
+  auto* one_duration =
+      sweep->add_option("--duration", sweep_options.duration, "Push duration (s), one");
+  sweep->add_option("--durations", sweep_options.durations, "Push durations (s): list")
+      ->excludes(one_duration);
   sweep->add_option("--forces", sweep_options.forces, "FROM:TO:STEP in N (default 40:200:10)");
   sweep->add_option("--times", sweep_options.times, "Push start times (s): list (default 1.0)");
   sweep->add_option("--sim-time", sweep_options.sim_time, "Simulated time per push (s, default 8)");
   bool sweep_no_stepping = false;
-  sweep->add_flag("--no-stepping", sweep_no_stepping, "Postural balance only");
-  sweep->add_flag("--both", sweep_options.both, "Stepping and postural balance alone");
+  auto* in_place = sweep->add_flag("--no-stepping", sweep_no_stepping, "Postural balance only");
+  sweep->add_flag("--both", sweep_options.both, "Stepping and postural balance alone")
+      ->excludes(in_place);
   sweep->add_option("--workers", sweep_options.workers,
                     "Pushes run at once (default: the cores); the results do not depend on it");
   sweep->add_option("--robot", sweep_options.robot, "Robot description YAML");
@@ -207,11 +219,18 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       Require(duration >= 0, "push: --duration: expected a number >= 0");
       Require(push_time >= 0, "push: --time: expected a number >= 0");
       Require(sim_time > 0, "push: --sim-time: expected a number > 0");
+      Require(push_time < sim_time, fmt::format("push: --time: expected a time before --sim-time "
+                                                "({:g} s): the push would never happen",
+                                                sim_time));
       Scenario s;
       s.robot = robot.empty() ? DefaultRobotPath() : robot;
       s.controller = controller.empty() ? DefaultControllerPath() : controller;
       Require(fs::exists(s.robot), "push: --robot: file not found: " + s.robot);
       Require(fs::exists(s.controller), "push: --controller: file not found: " + s.controller);
+      Require(!fs::is_directory(s.robot),
+              "push: --robot: expected a file, got a folder: " + s.robot);
+      Require(!fs::is_directory(s.controller),
+              "push: --controller: expected a file, got a folder: " + s.controller);
       // Absolute, so the scenario.yaml the run writes runs again from anywhere.
       s.robot = fs::absolute(s.robot).lexically_normal().string();
       s.controller = fs::absolute(s.controller).lexically_normal().string();
@@ -321,6 +340,9 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       return 0;
     }
   } catch (const Error& e) {
+    fmt::print(stderr, "mstep: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {  // not foreseen: still one line, never an abort
     fmt::print(stderr, "mstep: error: {}\n", e.what());
     return 2;
   }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "commands.h"
 #include "mstep/render.h"
 #include "mstep/simulation.h"
 
@@ -34,6 +35,7 @@ int RenderScenario(const Scenario& scenario, const std::string& out_dir, const R
   Renderer renderer(sim.m(), o.width, o.height, false);
   const int w = renderer.width(), h = renderer.height();
   VideoWriter video(out_dir + "/video.mp4", w, h, o.fps);
+  WriteScenarioFiles(sim, out_dir);  // what ran, as every run folder has it
   sim.OpenLog(out_dir + "/log.csv");
 
   // Key frames: evenly spread from just before the first perturbation to the end.

@@ -38,8 +38,10 @@ def main() -> None:
     parser.add_argument("--out", default="push_in_my_loop.png", help="figure to write")
     parser.add_argument("--no-viewer", action="store_true", help="never open mujoco.viewer")
     args = parser.parse_args()
-    if args.force < 0 or args.duration <= 0 or args.sim_time <= 0:
-        parser.error("--force must be 0 or more (N), --duration and --sim-time more than 0 (s)")
+    start = 1.0  # the push's start (s)
+    if args.force < 0 or args.duration <= 0 or args.sim_time <= start:
+        parser.error(f"--force must be 0 or more (N), --duration more than 0 and --sim-time more "
+                     f"than the push's start, {start:g} s")
 
     try:
         # Your model and data, from the robot's model as mstep loads it (for a
@@ -56,7 +58,6 @@ def main() -> None:
     trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk)
     heading = np.deg2rad(args.heading)
     push = args.force * np.array([np.cos(heading), np.sin(heading), 0.0])
-    start = 1.0
 
     times, com, phases = [], [], []
 

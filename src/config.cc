@@ -274,10 +274,11 @@ ControllerConfig WithOverrides(const ControllerConfig& config,
 }
 
 namespace {
-// A path given in a file is relative to that file.
+// A path given in a file is relative to that file; made absolute, so that
+// the scenario.yaml a run writes runs again from any folder.
 std::string Resolve(const std::string& path, const std::string& relative_to) {
   if (path.empty() || fs::path(path).is_absolute()) return path;
-  return (fs::path(relative_to).parent_path() / path).lexically_normal().string();
+  return fs::absolute(fs::path(relative_to).parent_path() / path).lexically_normal().string();
 }
 }  // namespace
 
@@ -303,10 +304,12 @@ Scenario LoadScenario(const std::string& path) {
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
   for (const std::string* f : {&s.robot, &s.controller}) {
-    if (!fs::exists(*f))
-      throw Error(path + ": " + (f == &s.robot ? "robot" : "controller") +
-                  ": file not found: " + *f);
+    const std::string key = f == &s.robot ? "robot" : "controller";
+    if (!fs::exists(*f)) throw Error(path + ": " + key + ": file not found: " + *f);
+    if (fs::is_directory(*f))
+      throw Error(path + ": " + key + ": expected a file, got a folder: " + *f);
   }
+  CheckScenarioTimes(s, path);
   return s;
 }
 
@@ -360,8 +363,23 @@ ControllerConfig ScaleTimes(const ControllerConfig& config, double com_height) {
   return c;
 }
 
+void CheckScenarioTimes(const Scenario& scenario, const std::string& name) {
+  auto before_the_end = [&](double t, const std::string& key) {
+    if (t >= scenario.sim_time)
+      throw Error(
+          fmt::format("{}: {}: expected a time before sim_time ({:g} s), got {:g}: it "
+                      "would never happen",
+                      name, key, scenario.sim_time, t));
+  };
+  for (std::size_t i = 0; i < scenario.pushes.size(); ++i)
+    before_the_end(scenario.pushes[i].time, fmt::format("pushes[{}].time", i));
+  for (std::size_t i = 0; i < scenario.boxes.size(); ++i)
+    before_the_end(scenario.boxes[i].time, fmt::format("boxes[{}].time", i));
+}
+
 void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
   LoadStrict<Scenario>(YAML::Load(Emit(scenario)), name);  // the loader's checks, on its text
+  CheckScenarioTimes(scenario, name);
   WithOverrides(ControllerConfig{}, scenario.gains, name + ": gains");
   if (!scenario.options.priority.empty())
     ParsePriority(scenario.options.priority, name + ": options.priority");

@@ -138,6 +138,10 @@ std::vector<EnvelopeRun> RunEnvelopePart(const EnvelopeSpec& spec_in, int first,
   Check(!spec.stepping.empty(), "sweep: no mode to run");
   Check(std::isfinite(spec.sim_time) && spec.sim_time > 0,
         "sweep: --sim-time: expected a number > 0");
+  Check(*std::max_element(spec.start_times.begin(), spec.start_times.end()) < spec.sim_time,
+        fmt::format("sweep: --times: expected start times before --sim-time ({:g} s): a later "
+                    "push would never happen",
+                    spec.sim_time));
   Check(spec.workers >= 1 && spec.workers <= 256, "sweep: --workers: expected 1 to 256");
   const ControllerConfig config = LoadControllerConfig(spec.controller);
   WithOverrides(config, spec.gains, "sweep: gains");  // a bad key is reported here, once

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 
 #include "mstep/render.h"
 
@@ -197,6 +198,11 @@ void OnScroll(GLFWwindow*, double, double dy) {
 
 int RunViewer(const Scenario& scenario, int frames) {
   std::string reason;
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display)
+    fmt::print(stderr,
+               "view: no display (DISPLAY is not set): the window opens on a virtual screen that "
+               "nobody sees; set DISPLAY to watch, or use mstep render for a video\n");
   if (!EnsureDisplay(&reason)) throw Error("view: " + reason);
   Simulation sim(scenario);
   Renderer renderer(sim.m(), 1280, 720, true, "mstep");

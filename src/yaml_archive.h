@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <utility>
@@ -400,6 +401,9 @@ inline void RequireUniqueKeys(const YAML::Node& node, const std::string& path,
 // Loads a YAML file, turning parse errors into one-line Errors.
 inline YAML::Node LoadYamlFile(const std::string& path) {
   YAML::Node root;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": expected a file, got a folder");
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {

@@ -75,8 +75,9 @@ TEST(Cli, SetGainsRunAndTheWrittenScenarioRunsThemAgain) {
   EXPECT_NE(Read(out + "/log.csv"), Read(again + "/log.csv"));
   // A sweep writes the gains its pushes ran with.
   const std::string sweep = Temp("cli_set_sweep");
-  r = RunCli("sweep --heading 30 --forces 100:100:10 --sim-time 1 --set stepping.alpha=0.4 --out " +
-             sweep);
+  r = RunCli(
+      "sweep --heading 30 --forces 100:100:10 --sim-time 1.2 --set stepping.alpha=0.4 --out " +
+      sweep);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(Read(sweep + "/controller.yaml").find("alpha: 0.4"), std::string::npos);
 }
@@ -155,7 +156,7 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "push: --set: stepping.swing_kp: unknown key; did you mean tasks.swing_kp?");
   expect_bad("sweep --forces 60:70:10 --set stepping.alpha" + out,
              "sweep: --set: expected KEY=VALUE (e.g. stepping.leg_use=1.0), got 'stepping.alpha'");
-  expect_bad("sweep --forces 60:70:10 --sim-time 0.1 --ray" + out,
+  expect_bad("sweep --forces 60:70:10 --times 0.05 --sim-time 0.1 --ray" + out,
              "sweep: --ray: expected the mstep command that pip installs, with Ray");
   expect_bad("tune --robot " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --ray" + out,
              "tune: --ray: expected the mstep command that pip installs, with Ray");
@@ -168,6 +169,50 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("tune" + h56 + " --min-gain 1.5" + out,
              "tune: --min-gain: expected a fraction from 0 to below 1");
   expect_bad("fly", "mstep: error:");
+  // A folder where a file is expected (the YAML reader would throw from inside the stream).
+  expect_bad("push --force 30 --duration 1 --heading 0 --robot " MSTEP_SOURCE_DIR "/models" + out,
+             "push: --robot: expected a file, got a folder");
+  expect_bad("run " MSTEP_SOURCE_DIR "/scenarios" + out,
+             "scenarios: expected a file, got a folder");
+  std::ofstream(bad) << "robot: " MSTEP_SOURCE_DIR "/models\n";
+  expect_bad("run " + bad + out, "cli_bad.yaml: robot: expected a file, got a folder");
+  // A push after the run's end would never happen: the run would be judged without it.
+  expect_bad("push --force 30 --duration 1 --heading 0 --time 5 --sim-time 3" + out,
+             "push: --time: expected a time before --sim-time (3 s)");
+  std::ofstream(bad) << "sim_time: 2\npushes:\n  - {time: 3, duration: 0.5, force: 10}\n";
+  expect_bad("run " + bad + out, "pushes[0].time: expected a time before sim_time (2 s), got 3");
+  expect_bad("sweep --forces 10 --times 1,5 --sim-time 3" + out,
+             "sweep: --times: expected start times before --sim-time (3 s)");
+  // Flags that contradict each other.
+  expect_bad("sweep --forces 10 --heading 0 --headings 0,90" + out,
+             "--heading excludes --headings");
+  expect_bad("sweep --forces 10 --both --no-stepping" + out, "--no-stepping excludes --both");
+  expect_bad("view --frames -1", "--frames: expected a number of frames >= 0, got -1");
+}
+
+// A scenario's paths are relative to it; the scenario.yaml a run writes holds
+// them absolute, so it runs again from any folder.
+TEST(Cli, AScenarioWithRelativePathsRunsAgainFromItsRunFolder) {
+  namespace fs = std::filesystem;
+  const std::string dir = Temp("cli_relative");
+  fs::create_directories(dir + "/scenarios");
+  fs::create_directories(dir + "/models");
+  for (const char* f : {"humanoid56.yaml", "humanoid56.xml"})
+    fs::copy_file(MSTEP_SOURCE_DIR "/models/" + std::string(f), dir + "/models/" + f,
+                  fs::copy_options::overwrite_existing);
+  std::ofstream(dir + "/scenarios/push.yaml")
+      << "robot: ../models/humanoid56.yaml\nsim_time: 1.5\n"
+         "pushes:\n  - {time: 0.5, duration: 0.2, force: 40, heading_deg: 0}\n";
+  mstep::test::CliResult r = RunCli("run " + dir + "/scenarios/push.yaml --out " + dir + "/first");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string saved = Read(dir + "/first/scenario.yaml");
+  EXPECT_NE(saved.find("robot: " +
+                       fs::absolute(dir + "/models/humanoid56.yaml").lexically_normal().string()),
+            std::string::npos)
+      << saved;
+  r = RunCli("run " + dir + "/first/scenario.yaml --out " + dir + "/again");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Read(dir + "/first/log.csv"), Read(dir + "/again/log.csv"));
 }
 
 TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {

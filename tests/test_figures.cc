@@ -130,6 +130,8 @@ TEST(Figures, HeadlessRenderGivesFramesThatShowTheRobot) {
   EXPECT_GT(fs::file_size(dir + "/video.mp4"), 1000u);
   ASSERT_TRUE(fs::exists(dir + "/keyframe_1.png"));
   ASSERT_TRUE(fs::exists(dir + "/strip.png"));
+  for (const char* f : {"summary.json", "log.csv", "steps.csv", "scenario.yaml", "controller.yaml"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;  // what ran, as every run folder has it
   // Decode a key frame: the robot in the middle differs from the floor below.
   const std::string raw = dir + "/key.rgb";
   ASSERT_EQ(std::system(("ffmpeg -loglevel error -y -i " + dir + "/keyframe_1.png -f rawvideo " +

@@ -311,6 +311,9 @@ Scenario LoadScenario(const std::string& path);
 // The checks LoadScenario makes, on a scenario built in code; `name` stands
 // for the file in the message.
 void CheckScenarioValues(const Scenario& scenario, const std::string& name);
+// Every push and box before the run's end (sim_time): one after it never
+// happens, and the run would be judged without it.
+void CheckScenarioTimes(const Scenario& scenario, const std::string& name);
 Priority ParsePriority(const std::string& text, const std::string& where);
 const char* PriorityName(Priority p);
 const char* StepIndicatorName(StepIndicator i);

@@ -1185,6 +1185,11 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     ts = _numbers(start_times, "sweep_controller: start_times")
     ds = _numbers(durations, "sweep_controller: durations")
     _check_backend(backend, "sweep_controller")
+    if not (math.isfinite(sim_time) and sim_time > 0):
+        raise ValueError(f"sweep_controller: sim_time: expected a number > 0, got {sim_time!r}")
+    if max(ts) >= sim_time:
+        raise ValueError(f"sweep_controller: start_times: expected start times before sim_time "
+                         f"({sim_time:g} s): a later push would never happen")
     path = _node_path(robot) if backend == "ray" else _path(robot)
     load_robot(path or None)  # a bad description fails here, once
     pushes = [(h, f, t, d) for h in hs for f in fs for t in ts for d in ds]

@@ -100,8 +100,8 @@ def test_log_arrays_are_named_and_shaped_like_log_csv(forward_120, tmp_path):
     ticks = round(5.0 / model.opt.timestep)
     assert log.ticks == ticks and log.array.shape == (ticks, len(log.columns))
     out = tmp_path / "cli"
-    assert run_cli("push", "--force", "10", "--duration", "0.1", "--heading", "0", "--sim-time",
-                   "0.01", "--out", str(out)).returncode == 0
+    assert run_cli("push", "--force", "10", "--duration", "0.1", "--heading", "0", "--time", "0",
+                   "--sim-time", "0.01", "--out", str(out)).returncode == 0
     assert list(log.columns) == (out / "log.csv").read_text().splitlines()[0].split(",")
     assert set(log.columns) == set(log.keys()) and len(log) == len(log.columns)
     assert np.allclose(np.diff(log["time"]), model.opt.timestep)
@@ -314,6 +314,10 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
          "expected desired_cop or capture_point"),
         (lambda: mstep.sweep(0, "10:10:10", gains={"stepping.alpha": "x"}), ValueError,
          "stepping.alpha"),
+        (lambda: mstep.sweep(0, [10], start_times=2.0, sim_time=1.0), ValueError,
+         "sweep: --times: expected start times before --sim-time (1 s)"),
+        (lambda: mstep.sweep_controller(print, 0, [10], sim_time=0.5), ValueError,
+         "sweep_controller: start_times: expected start times before sim_time (0.5 s)"),
     ],
 )
 def test_bad_input_raises_with_a_one_line_message(call, error, words):
@@ -322,7 +326,7 @@ def test_bad_input_raises_with_a_one_line_message(call, error, words):
     message = str(info.value)
     assert words in message and "\n" not in message
     # The interpreter is fine afterwards.
-    assert mstep.push(10, 0.1, 0, sim_time=0.2).summary.sim_time == pytest.approx(0.2)
+    assert mstep.push(10, 0.1, 0, time=0.1, sim_time=0.2).summary.sim_time == pytest.approx(0.2)
 
 
 def test_errors_say_what_the_cli_says(tmp_path):
@@ -368,7 +372,8 @@ def test_a_script_sweeping_its_controller_at_top_level_is_told_to_guard_the_call
     script.write_text("import mstep\n"
                       "def make(model, data, robot):\n"
                       "    return lambda: None\n"
-                      "mstep.sweep_controller(make, 0, [10], sim_time=0.2, workers=2)\n")
+                      "mstep.sweep_controller(make, 0, [10], start_times=0.1, sim_time=0.2,\n"
+                      "                       workers=2)\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                           timeout=300, cwd=tmp_path)
     assert done.returncode == 1

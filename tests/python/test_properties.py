@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import mstep
@@ -26,7 +26,7 @@ def one_line(error: Exception) -> bool:
 @given(force=numbers, duration=numbers, heading=numbers, time=numbers)
 def test_any_push_runs_or_is_refused(force, duration, heading, time):
     valid = all(math.isfinite(v) for v in (force, duration, heading, time)) and force >= 0 \
-        and duration >= 0 and time >= 0
+        and duration >= 0 and 0 <= time < 0.03  # a push after the run's end never happens
     try:
         result = mstep.push(force, duration, heading, time=time, sim_time=0.03)
     except ValueError as e:
@@ -75,6 +75,7 @@ def test_any_override_loads_or_is_refused_on_one_line(key, value):
        priority=st.sampled_from([None, "linear", "angular"]))
 def test_scenarios_survive_the_yaml_round_trip(tmp_path_factory, sim_time, force, duration,
                                                heading, time, stepping, avoidance, priority):
+    assume(time < sim_time)  # a push after the run's end is refused
     scenario = mstep.Scenario(sim_time=sim_time, pushes=[mstep.Push(force, duration, heading, time)],
                               stepping=stepping, collision_avoidance=avoidance, priority=priority)
     path = tmp_path_factory.mktemp("yaml") / "s.yaml"

@@ -52,7 +52,7 @@ def test_sweep_gives_the_envelope_and_every_run(tmp_path):
                                  dict(durations=-1.0), dict(workers=0),
                                  dict(robot="/no/robot.yaml")])
 def test_bad_sweeps_raise(bad):
-    kwargs = dict(headings=0, forces=[10], sim_time=0.1)
+    kwargs = dict(headings=0, forces=[10], start_times=0.05, sim_time=0.1)
     kwargs.update(bad)
     with pytest.raises((ValueError, FileNotFoundError)):
         mstep.sweep(**kwargs)
@@ -124,34 +124,36 @@ def test_sweeps_and_tuning_on_ray_are_those_on_threads_bit_for_bit(tmp_path, mon
 
         # Bad input is caught before any task runs, with the threads' message.
         with pytest.raises(FileNotFoundError, match="no/robot.yaml"):
-            mstep.sweep(0, [10], sim_time=0.1, robot="/no/robot.yaml", backend="ray")
+            mstep.sweep(0, [10], start_times=0.05, sim_time=0.1, robot="/no/robot.yaml",
+                        backend="ray")
         with pytest.raises(ValueError, match="chunk"):
-            mstep.sweep(0, [10], sim_time=0.1, backend="ray", chunk=0)
+            mstep.sweep(0, [10], start_times=0.05, sim_time=0.1, backend="ray", chunk=0)
         # Workers on another build would not run the same pushes: refused.
         monkeypatch.setattr(mstep, "__version__", "0.0.0")
         with pytest.raises(RuntimeError, match="a Ray worker runs mstep"):
-            mstep.sweep(0, [10], sim_time=0.1, backend="ray")
+            mstep.sweep(0, [10], start_times=0.05, sim_time=0.1, backend="ray")
     finally:
         ray.shutdown()
 
 
 def test_an_unknown_backend_or_a_missing_ray_is_one_clear_error(monkeypatch):
     with pytest.raises(ValueError, match="backend: expected 'threads' or 'ray', got 'dask'"):
-        mstep.sweep(0, [10], sim_time=0.1, backend="dask")
+        mstep.sweep(0, [10], start_times=0.05, sim_time=0.1, backend="dask")
     with pytest.raises(ValueError, match="tune: backend"):
         mstep.tune("robot.yaml", backend="slurm")
     with pytest.raises(ValueError, match="sweep_controller: backend"):
         mstep.sweep_controller(print, headings=0, forces=[10], backend="mpi")
     monkeypatch.setitem(sys.modules, "ray", None)  # as if Ray were not installed
     with pytest.raises(ImportError, match=r"pip install 'mstep\[cluster\]'"):
-        mstep.sweep(0, [10], sim_time=0.1, backend="ray")
+        mstep.sweep(0, [10], start_times=0.05, sim_time=0.1, backend="ray")
 
 
 def test_a_ray_address_where_no_cluster_answers_is_refused_at_once(monkeypatch, tmp_path):
     monkeypatch.setenv("RAY_ADDRESS", "127.0.0.1:1")  # nothing listens on port 1
     with pytest.raises(ConnectionError, match="RAY_ADDRESS=127.0.0.1:1: expected a Ray cluster"):
-        mstep.sweep(0, [10], sim_time=0.1, backend="ray")
-    cli = subprocess.run([str(CLI), "sweep", "--forces", "10", "--sim-time", "0.1", "--ray",
-                          "--out", str(tmp_path)], capture_output=True, text=True, timeout=60)
+        mstep.sweep(0, [10], start_times=0.05, sim_time=0.1, backend="ray")
+    cli = subprocess.run([str(CLI), "sweep", "--forces", "10", "--times", "0.05", "--sim-time",
+                          "0.1", "--ray", "--out", str(tmp_path)], capture_output=True, text=True,
+                         timeout=60)
     assert cli.returncode == 2, cli.stderr
     assert cli.stderr.count("\n") == 1 and "expected a Ray cluster there" in cli.stderr, cli.stderr
