@@ -25,6 +25,40 @@ namespace fs = std::filesystem;
 
 namespace mstep {
 
+namespace {
+// A word of the command line that neither names a command nor an option of
+// the command it follows, with the one it most likely misspells ("" when
+// every word is known). CLI11 reports a missing required option before an
+// unknown one, which would hide a misspelled --force behind "--force is
+// required".
+std::string UnknownWord(const CLI::App& app, int argc, const char* const* argv) {
+  if (argc < 2 || argv[1][0] == '-') return "";
+  std::vector<std::string> commands;
+  const CLI::App* command = nullptr;
+  for (const CLI::App* s : app.get_subcommands({})) {
+    commands.push_back(s->get_name());
+    if (s->get_name() == argv[1]) command = s;
+  }
+  auto near = [](const std::string& word, const std::vector<std::string>& words) {
+    const std::string best = NearestWord(word, words);
+    return best.empty() ? std::string() : "; did you mean " + best + "?";
+  };
+  if (command == nullptr)
+    return fmt::format("unknown command '{}'{}", argv[1], near(argv[1], commands));
+  std::vector<std::string> options;
+  for (const CLI::Option* o : command->get_options({}))
+    for (const std::string& name : o->get_lnames()) options.push_back("--" + name);
+  for (int i = 2; i < argc; ++i) {
+    const std::string word(argv[i]);
+    if (word.size() < 3 || word.compare(0, 2, "--") != 0) continue;
+    const std::string name = word.substr(0, word.find('='));
+    if (std::find(options.begin(), options.end(), name) == options.end())
+      return fmt::format("{}: unknown option {}{}", argv[1], name, near(name, options));
+  }
+  return "";
+}
+}  // namespace
+
 int CliMain(int argc, const char* const* argv, bool parse_only) {
   // MuJoCo's messages on one line each; its errors (which end the process)
   // exit with 2, as bad input does. The handlers before are put back on
@@ -199,7 +233,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "mstep: error: {}\n", e.what());
+    const std::string unknown = UnknownWord(app, argc, argv);
+    fmt::print(stderr, "mstep: error: {}\n", unknown.empty() ? std::string(e.what()) : unknown);
     return 2;
   }
 

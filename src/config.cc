@@ -1,5 +1,6 @@
 #include "mstep/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -173,6 +174,40 @@ std::string DataDir() {
   const char* env = std::getenv("MSTEP_DATA_DIR");
   return env && *env ? env : DataDirSetting();
 }
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  // Optimal string alignment: three rows of the Levenshtein table, and a swap
+  // of two neighbouring letters one edit.
+  std::vector<std::size_t> before(b.size() + 1), last(b.size() + 1), row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) last[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      row[j] = std::min({last[j] + 1, row[j - 1] + 1, last[j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        row[j] = std::min(row[j], before[j - 2] + 1);
+    }
+    std::swap(before, last);
+    std::swap(last, row);
+  }
+  return last[b.size()];
+}
+
+std::string NearestWord(const std::string& word, const std::vector<std::string>& words) {
+  if (word.empty()) return "";
+  for (const std::string& w : words)
+    if (w.size() > word.size() && w.compare(0, word.size(), word) == 0) return w;
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(1, word.size() / 4) + 1;
+  for (const std::string& w : words) {
+    const std::size_t d = EditDistance(word, w);
+    if (d < best_distance) {
+      best_distance = d;
+      best = w;
+    }
+  }
+  return best;
+}
+
 std::string CannotOpen(const std::string& path) {
   std::string what = "cannot open file";
   std::error_code ec;

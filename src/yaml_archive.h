@@ -184,30 +184,8 @@ class YamlLoader {
         if (name == key && known != Key(key)) return "; did you mean " + known + "?";
       }
     }
-    std::string best;
-    std::size_t best_distance = std::max<std::size_t>(1, key.size() / 4) + 1;
-    for (const std::string& known : seen_) {
-      const std::size_t d = EditDistance(key, known);
-      if (d < best_distance) {
-        best_distance = d;
-        best = known;
-      }
-    }
+    const std::string best = NearestWord(key, {seen_.begin(), seen_.end()});
     return best.empty() ? "" : "; did you mean " + Key(best) + "?";
-  }
-  static std::size_t EditDistance(const std::string& a, const std::string& b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-      std::size_t diagonal = row[0];
-      row[0] = i;
-      for (std::size_t j = 1; j <= b.size(); ++j) {
-        const std::size_t above = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-        diagonal = above;
-      }
-    }
-    return row[b.size()];
   }
   std::string Key(const std::string& key) const {
     return prefix_.empty() ? key : prefix_ + "." + key;

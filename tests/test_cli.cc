@@ -144,7 +144,8 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("bench --delta-v nan", "bench: --delta-v: expected a number >= 0 (m/s)");
   const std::string bad = Temp("cli_bad.yaml");
   std::ofstream(bad) << "pushes:\n  - {time: 1, duration: 0.5, force: 10, heading: 3}\n";
-  expect_bad("run " + bad + out, "pushes[0].heading: unknown key");
+  expect_bad("run " + bad + out,
+             "pushes[0].heading: unknown key; did you mean pushes[0].heading_deg?");
   expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --knee-bend -0.2",
              "stand-pose: --knee-bend: expected a finite number >= 0");
   expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --knee-bend 3",
@@ -188,6 +189,12 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "--heading excludes --headings");
   expect_bad("sweep --forces 10 --both --no-stepping" + out, "--no-stepping excludes --both");
   expect_bad("view --frames -1", "--frames: expected a number of frames >= 0, got -1");
+  // A misspelled option is named, not hidden behind a required one it leaves out.
+  expect_bad("push --forse 30 --duration 1 --heading 0" + out,
+             "push: unknown option --forse; did you mean --force?");
+  expect_bad("sweep --forces 10 --no-steping" + out,
+             "sweep: unknown option --no-steping; did you mean --no-stepping?");
+  expect_bad("pussh --force 30", "unknown command 'pussh'; did you mean push?");
 }
 
 // A scenario's paths are relative to it; the scenario.yaml a run writes holds

@@ -130,6 +130,13 @@ TEST(ControllerConfig, BadInputIsAnError) {
               "stepping.landing_dept: unknown key; did you mean stepping.landing_depth?");
   ExpectError(load("tasks: {swing_foot_wieght: 400}\n"), f,
               "tasks.swing_foot_wieght: unknown key; did you mean tasks.swing_foot_weight?");
+  // Two letters swapped are one slip, not two.
+  ExpectError(load("stepping: {aplha: 0.5}\n"), f,
+              "stepping.aplha: unknown key; did you mean stepping.alpha?");
+  EXPECT_EQ(EditDistance("mjfc", "mjcf"), 1u);
+  EXPECT_EQ(EditDistance("kitten", "sitting"), 3u);
+  EXPECT_EQ(NearestWord("heading", {"force", "heading_deg", "time"}), "heading_deg");
+  EXPECT_EQ(NearestWord("zmp_margin", {"alpha", "l0"}), "");
   const std::string far = Write(f, "stepping: {zmp_margin: 1}\n");
   try {
     LoadControllerConfig(far);

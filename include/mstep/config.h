@@ -285,6 +285,13 @@ struct Scenario {
   std::vector<std::pair<std::string, std::string>> gains;
 };
 
+// How many one-letter edits (insert, delete, change, or swap two neighbours)
+// turn a into b.
+std::size_t EditDistance(const std::string& a, const std::string& b);
+// The one of `words` that `word` most likely misspells: one that begins with
+// it, else the nearest within a few edits; "" when none is near.
+std::string NearestWord(const std::string& word, const std::vector<std::string>& words);
+
 // Where the project's models/ and config/ live.
 std::string DataDir();
 // "cannot open file", and for a relative path that names one of the shipped
