@@ -96,7 +96,8 @@ std::string StatusText(const Simulation& sim) {
   return s;
 }
 
-bool EnsureDisplay(std::string* reason) {
+bool EnsureDisplay(std::string* reason, bool* virtual_screen) {
+  if (virtual_screen) *virtual_screen = false;
   const char* display = std::getenv("DISPLAY");
   if (display && *display) return true;
   // Xvfb picks a free display itself and tells us which (-displayfd), so two
@@ -131,6 +132,7 @@ bool EnsureDisplay(std::string* reason) {
     if (pid > 0 && !number.empty() && waitpid(pid, &status, WNOHANG) == 0) {
       setenv("DISPLAY", (":" + number).c_str(), 1);
       g_xvfb = pid;
+      if (virtual_screen) *virtual_screen = true;
       std::atexit([] {
         if (g_xvfb > 0) kill(g_xvfb, SIGTERM);
       });

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 
 #include "mstep/render.h"
 
@@ -198,12 +197,12 @@ void OnScroll(GLFWwindow*, double, double dy) {
 
 int RunViewer(const Scenario& scenario, int frames) {
   std::string reason;
-  const char* display = std::getenv("DISPLAY");
-  if (!display || !*display)
+  bool virtual_screen = false;
+  if (!EnsureDisplay(&reason, &virtual_screen)) throw Error("view: " + reason);
+  if (virtual_screen)
     fmt::print(stderr,
                "view: no display (DISPLAY is not set): the window opens on a virtual screen that "
                "nobody sees; set DISPLAY to watch, or use mstep render for a video\n");
-  if (!EnsureDisplay(&reason)) throw Error("view: " + reason);
   Simulation sim(scenario);
   Renderer renderer(sim.m(), 1280, 720, true, "mstep");
   ViewerSettings settings;

@@ -20,8 +20,9 @@ void AddDecorations(const Simulation& sim, mjvScene* scn);
 std::string StatusText(const Simulation& sim);
 
 // Makes sure an X display exists (starting Xvfb if DISPLAY is unset), so
-// OpenGL works on a server. Returns false with a reason if it cannot.
-bool EnsureDisplay(std::string* reason);
+// OpenGL works on a server. Returns false with a reason if it cannot;
+// `virtual_screen`, if given, is set to whether it started Xvfb.
+bool EnsureDisplay(std::string* reason, bool* virtual_screen = nullptr);
 
 // An OpenGL context (a GLFW window, hidden when offscreen) with MuJoCo's
 // scene and rendering context for one model.
