@@ -276,7 +276,15 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       if (!priority.empty()) ParsePriority(priority, "push: --priority");
       s.options.priority = priority;
       s.gains = ParseGainSettings(push_set, "push: --set");
-      return parse_only ? 0 : RunScenario(s, out_dir);
+      s.source = "push";
+      try {
+        return parse_only ? 0 : RunScenario(s, out_dir);
+      } catch (const Error& e) {  // named as the option, not the scenario push builds
+        const std::string text = e.what(), key = "push: pushes[0].body:";
+        if (text.compare(0, key.size(), key) == 0)
+          throw Error("push: --body:" + text.substr(key.size()));
+        throw;
+      }
     }
     if (*check) {
       const std::string path = check_robot.empty() ? DefaultRobotPath() : check_robot;

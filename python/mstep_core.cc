@@ -459,6 +459,7 @@ NB_MODULE(_core, m) {
       .def_rw("pushes", &Scenario::pushes)
       .def_rw("boxes", &Scenario::boxes)
       .def_rw("gains", &Scenario::gains)
+      .def_rw("source", &Scenario::source)
       .def_prop_rw(
           "stepping", [](const Scenario& s) { return s.options.stepping; },
           [](Scenario& s, bool v) { s.options.stepping = v; })
@@ -470,7 +471,7 @@ NB_MODULE(_core, m) {
           [](Scenario& s, const std::string& v) { s.options.priority = v; })
       .def("to_yaml", [](const Scenario& s) { return ToYaml(s); });
   m.def("load_scenario", &LoadScenario, "path"_a);
-  m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, "scenario"); });
+  m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, s.source); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);
   // A sweep's pushes, as the grid, modes, files, gains, simulated time and

@@ -335,6 +335,7 @@ Scenario LoadScenario(const std::string& path) {
   auto gains = TakeGains(root, path);
   Scenario s = LoadStrict<Scenario>(root, path);
   s.gains = std::move(gains);
+  s.source = path;
   if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);

@@ -85,9 +85,17 @@ void Simulation::CheckScenario() {
   if (!scenario_.options.priority.empty())
     config_.balance_priority = config_.balance_priority_stepping =
         ParsePriority(scenario_.options.priority, "options.priority");
-  for (const Push& p : scenario_.pushes)
-    if (!p.body.empty() && mj_name2id(robot_.m(), mjOBJ_BODY, p.body.c_str()) < 0)
-      throw Error("pushes: body: no body named '" + p.body + "' in the robot");
+  for (std::size_t i = 0; i < scenario_.pushes.size(); ++i) {
+    const std::string& body = scenario_.pushes[i].body;
+    if (body.empty() || mj_name2id(robot_.m(), mjOBJ_BODY, body.c_str()) >= 0) continue;
+    std::vector<std::string> bodies;
+    for (int b = 1; b < robot_.m()->nbody; ++b)
+      if (const char* name = mj_id2name(robot_.m(), mjOBJ_BODY, b)) bodies.emplace_back(name);
+    const std::string nearest = NearestWord(body, bodies);
+    throw Error(fmt::format("{}: pushes[{}].body: no body named '{}' in the robot ({}){}",
+                            scenario_.source, i, body, scenario_.robot,
+                            nearest.empty() ? "" : "; did you mean '" + nearest + "'?"));
+  }
 }
 
 void Simulation::Init() {

@@ -182,6 +182,14 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "push: --time: expected a time before --sim-time (3 s)");
   std::ofstream(bad) << "sim_time: 2\npushes:\n  - {time: 3, duration: 0.5, force: 10}\n";
   expect_bad("run " + bad + out, "pushes[0].time: expected a time before sim_time (2 s), got 3");
+  // A pushed body not in the robot: the scenario file or the option, the push, a suggestion.
+  std::ofstream(bad) << "sim_time: 2\npushes:\n  - {time: 1, duration: 0.2, force: 10}\n"
+                        "  - {time: 1, duration: 0.2, force: 10, body: pelvs}\n";
+  expect_bad("run " + bad + out,
+             "cli_bad.yaml: pushes[1].body: no body named 'pelvs' in the robot (");
+  expect_bad("run " + bad + out, "humanoid56.yaml); did you mean 'pelvis'?");
+  expect_bad("push --force 30 --duration 0.2 --heading 0 --body hip --sim-time 2" + out,
+             "push: --body: no body named 'hip' in the robot (");
   expect_bad("sweep --forces 10 --times 1,5 --sim-time 3" + out,
              "sweep: --times: expected start times before --sim-time (3 s)");
   // Flags that contradict each other.

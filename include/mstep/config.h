@@ -283,6 +283,9 @@ struct Scenario {
   // (("stepping.alpha", "0.6")): applied last, over the gains file and the
   // robot's own gains. A scenario file's `gains:` mapping.
   std::vector<std::pair<std::string, std::string>> gains;
+  // What the scenario's errors name it by: its file, as LoadScenario sets it,
+  // or "scenario" for one built in code. Not a key of the file.
+  std::string source = "scenario";
 };
 
 // How many one-letter edits (insert, delete, change, or swap two neighbours)

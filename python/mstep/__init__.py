@@ -525,6 +525,7 @@ class Scenario:
         s.collision_avoidance = bool(self.collision_avoidance)
         s.priority = self.priority or ""
         s.gains = _gain_items(self.gains)
+        s.source = name
         _core.check_scenario(s)
         return s
 
@@ -673,11 +674,13 @@ def run(scenario: Scenario | PathLike, *, config: ControllerConfig | None = None
     run folder is written as ``mstep run`` writes it (summary.json, log.csv,
     steps.csv, scenario.yaml, controller.yaml); otherwise nothing is written.
     """
+    name = "scenario"
     if not isinstance(scenario, Scenario):
+        name = os.fspath(scenario)  # its errors name the file
         scenario = Scenario.load(scenario)
     if config is not None and config.overrides:
         scenario = dataclasses.replace(scenario, gains={**config.overrides, **scenario.gains})
-    core = scenario._to_core()
+    core = scenario._to_core(name)
     if config is None:
         config = load_config(core.controller)
     summary, log = _core.run(core, config._config, _path(out))

@@ -302,7 +302,8 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
         (lambda: mstep.push(math.inf, 0.5, 0), ValueError, "force"),
         (lambda: mstep.push(-10, 0.5, 0), ValueError, "push: force: expected a number >= 0"),
         (lambda: mstep.push(100, 0.5, 0, priority="sideways"), ValueError, "priority"),
-        (lambda: mstep.push(100, 0.5, 0, body="tail"), ValueError, "tail"),
+        (lambda: mstep.push(100, 0.5, 0, body="tail"), ValueError,
+         "push: body: no body named 'tail' in the robot ("),
         (lambda: mstep.push(100, 0.5, 0, robot="/no/robot.yaml"), FileNotFoundError, "robot"),
         (lambda: mstep.run("/no/such/scenario.yaml"), FileNotFoundError, "scenario.yaml"),
         (lambda: mstep.Scenario(sim_time=0).to_yaml(), ValueError, "sim_time"),
@@ -336,6 +337,16 @@ def test_errors_say_what_the_cli_says(tmp_path):
         mstep.load_config(bad)
     cli = run_cli("push", "--force", "1", "--duration", "0.1", "--heading", "0", "--controller",
                   str(bad), "--out", str(tmp_path / "o"))
+    assert cli.returncode == 2
+    assert cli.stderr.strip() == f"mstep: error: {info.value}"
+    # A scenario file run from Python is named as mstep run names it, to the body it pushes.
+    scenario = tmp_path / "scenario.yaml"
+    scenario.write_text("sim_time: 2\npushes:\n  - {time: 1, duration: 0.2, force: 10, "
+                        "body: pelvs}\n")
+    with pytest.raises(ValueError) as info:
+        mstep.run(scenario)
+    assert str(info.value).startswith(f"{scenario}: pushes[0].body: no body named 'pelvs'")
+    cli = run_cli("run", str(scenario), "--out", str(tmp_path / "o"))
     assert cli.returncode == 2
     assert cli.stderr.strip() == f"mstep: error: {info.value}"
 
