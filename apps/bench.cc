@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <vector>
 
 #include "mstep/simulation.h"
@@ -26,7 +27,8 @@ int RunBench(const BenchOptions& o) {
   scenario.robot = o.robot.empty() ? DefaultRobotPath() : o.robot;
   scenario.controller = o.controller.empty() ? DefaultControllerPath() : o.controller;
   if (o.samples < 1) throw Error("bench: --samples: expected a whole number >= 1");
-  if (!(o.delta_v >= 0)) throw Error("bench: --delta-v: expected a number >= 0 (m/s)");
+  if (!(o.delta_v >= 0) || !std::isfinite(o.delta_v))
+    throw Error("bench: --delta-v: expected a finite number >= 0 (m/s)");
   Simulation sim(scenario);
   const mjModel* m = sim.m();
   mjData* d = sim.d();

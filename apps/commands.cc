@@ -5,13 +5,17 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "mstep/envelope.h"
 #include "mstep/reach.h"
+#include "mstep/render.h"
 #include "mstep/simulation.h"
 
 namespace mstep {
@@ -22,6 +26,14 @@ void MakeFolder(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create the output folder: " + ec.message());
+  if (!fs::is_directory(dir)) throw Error(dir + ": expected an output folder, got a file");
+  // Written to before anything runs, so that a folder nothing can be written
+  // in (a read-only file system, /proc) is said at once and as such.
+  const std::string probe = fmt::format("{}/.mstep-write-{}", dir, getpid());
+  std::FILE* f = std::fopen(probe.c_str(), "w");
+  if (!f) throw Error(dir + ": cannot write in the output folder: " + std::strerror(errno));
+  std::fclose(f);
+  std::remove(probe.c_str());
 }
 
 void WriteScenarioFiles(const Simulation& sim, const std::string& out_dir) {
@@ -353,17 +365,26 @@ void Require(bool ok, const std::string& what) {
 void Gnuplot(const std::string& script, const std::string& dir, const std::string& vars) {
   const std::string path = DataDir() + "/plots/" + script + ".gp";
   Require(fs::exists(path), "plot: " + path + ": file not found");
+  // A gnuplot string: single quotes, a quote in it doubled.
+  std::string dir_string = "'";
+  for (char c : dir) dir_string += c == '\'' ? std::string("''") : std::string(1, c);
+  dir_string += "'";
   for (const char* ext : {"png", "svg"}) {
-    const std::string cmd =
-        fmt::format("gnuplot -e \"dir='{}'; ext='{}'; {}\" '{}' 2>&1", dir, ext, vars, path);
+    const std::string cmd = fmt::format(
+        "gnuplot -e {} {} 2>&1",
+        ShellQuote(fmt::format("dir={}; ext='{}'; {}", dir_string, ext, vars)), ShellQuote(path));
     std::FILE* p = popen(cmd.c_str(), "r");
     Require(p != nullptr, "plot: cannot run gnuplot");
     std::string output;
     char buf[512];
     while (std::fgets(buf, sizeof(buf), p)) output += buf;
     const int status = pclose(p);
-    Require(status == 0, fmt::format("plot: gnuplot failed on {} for {}: {}", script, dir,
-                                     output.substr(0, output.find('\n'))));
+    // gnuplot's error is its last line (before it: the line it failed on, and warnings).
+    std::string last;
+    std::istringstream lines(output);
+    for (std::string line; std::getline(lines, line);)
+      if (line.find_first_not_of(" \t^") != std::string::npos) last = line;
+    Require(status == 0, fmt::format("plot: gnuplot failed on {} for {}: {}", script, dir, last));
   }
 }
 

@@ -375,9 +375,6 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
     }
     if (*render) {
       const Scenario s = LoadScenario(render_scenario);
-      std::error_code ec;
-      fs::create_directories(out_dir, ec);
-      if (ec) throw Error(out_dir + ": cannot create the output folder: " + ec.message());
       const int frames = RenderScenario(s, out_dir, render_options);
       fmt::print("{}: {} frames in video.mp4, key frames and strip.png\n", out_dir, frames);
       return 0;

@@ -18,10 +18,25 @@ std::string PaperOutcome(const RunSummary& s) {
 }
 
 std::string PaperSteps(const RunSummary& s) {
-  if (s.steps.empty()) return "none";
-  std::string out = fmt::format("{}:", s.steps.size());
-  for (const StepRecord& st : s.steps) out += fmt::format(" {:.2f}", st.length);
-  return out + " m";
+  // The steps that landed before any fall; those after it, or still in the
+  // air, are counted apart: they are not the recovery's.
+  std::string lengths;
+  int landed = 0, after_fall = 0, in_air = 0;
+  for (const StepRecord& st : s.steps) {
+    if (st.land_time < 0) {
+      ++in_air;
+    } else if (s.fell && st.land_time > s.fall_time) {
+      ++after_fall;
+    } else {
+      ++landed;
+      lengths += fmt::format(" {:.2f}", st.length);
+    }
+  }
+  std::string out = landed ? fmt::format("{}:{} m", landed, lengths) : "none";
+  std::string extra;
+  if (after_fall) extra += fmt::format("{} landed after the fall", after_fall);
+  if (in_air) extra += fmt::format("{}{} in the air at the end", extra.empty() ? "" : ", ", in_air);
+  return extra.empty() ? out : out + " (" + extra + ")";
 }
 
 std::string PaperTableRow(const PaperExperiment& e, const RunSummary& r) {

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <fstream>
 
 #include "commands.h"
@@ -29,6 +31,7 @@ std::vector<unsigned char> Half(const std::vector<unsigned char>& rgb, int w, in
 }  // namespace
 
 int RenderScenario(const Scenario& scenario, const std::string& out_dir, const RenderOptions& o) {
+  MakeFolder(out_dir);
   std::string reason;
   if (!EnsureDisplay(&reason)) throw Error("render: " + reason);
   Simulation sim(scenario);
@@ -38,37 +41,56 @@ int RenderScenario(const Scenario& scenario, const std::string& out_dir, const R
   WriteScenarioFiles(sim, out_dir);  // what ran, as every run folder has it
   sim.OpenLog(out_dir + "/log.csv");
 
-  // Key frames: evenly spread from just before the first perturbation to the end.
+  // Key frames: video frames evenly spread from just before the first
+  // perturbation to the last frame.
+  const double frame_dt = 1.0 / o.fps;
+  const long frames = std::max(1L, std::lround(std::ceil(scenario.sim_time * o.fps - 1e-6)));
+  const double last_frame = (frames - 1) * frame_dt;
   double first = scenario.sim_time;
   for (const Push& p : scenario.pushes) first = std::min(first, p.time);
   for (const Box& b : scenario.boxes) first = std::min(first, b.time);
   if (first >= scenario.sim_time) first = 0;
-  const double start = std::max(0.0, first - 0.2);
+  const double start = std::min(std::max(0.0, first - 0.2), last_frame);
   std::vector<double> key_times;
   for (int k = 0; k < o.keyframes; ++k)
-    key_times.push_back(start + (scenario.sim_time - start) * k / std::max(1, o.keyframes - 1) -
-                        (k == o.keyframes - 1 ? 0.01 : 0.0));
+    key_times.push_back(o.keyframes == 1 ? last_frame
+                                         : start + (last_frame - start) * k / (o.keyframes - 1));
   std::vector<std::vector<unsigned char>> keys;
 
-  const double frame_dt = 1.0 / o.fps;
-  double next_frame = 0;
+  // The run's wall time is the simulation's (as mstep run measures it), not
+  // the rendering's; like a run, a render stops at max_wall_time.
+  const auto began = std::chrono::steady_clock::now();
+  double simulating = 0;
+  bool timed_out = false;
+  long frame = 0;
   std::size_t next_key = 0;
   while (sim.d()->time < scenario.sim_time - 1e-9) {
-    if (sim.d()->time >= next_frame - 1e-9) {
+    if (frame < frames && sim.d()->time >= frame * frame_dt - 1e-9) {
       renderer.FollowRobot(sim);
       const auto& rgb = renderer.Capture(sim, StatusText(sim));
       video.Write(rgb);
-      next_frame += frame_dt;
       while (next_key < key_times.size() && sim.d()->time >= key_times[next_key] - 1e-9) {
         WritePng(fmt::format("{}/keyframe_{}.png", out_dir, next_key + 1), rgb, w, h);
         keys.push_back(Half(rgb, w, h));
         ++next_key;
       }
+      ++frame;
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count() >
+          scenario.options.max_wall_time) {
+        timed_out = true;
+        break;
+      }
     }
+    const auto step = std::chrono::steady_clock::now();
     sim.Step();
+    simulating += std::chrono::duration<double>(std::chrono::steady_clock::now() - step).count();
   }
   sim.CloseLog();
-  WriteRunOutputs(sim.Summary(), sim.robot(), out_dir);
+  video.Close();
+  RunSummary summary = sim.Summary();
+  summary.wall_time = simulating;
+  summary.timed_out = timed_out;
+  WriteRunOutputs(summary, sim.robot(), out_dir);
 
   // The strip: key frames side by side, at half size.
   if (!keys.empty()) {

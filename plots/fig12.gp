@@ -36,5 +36,17 @@ set ytics autofreq
 set xlabel 'x (m)'
 set ylabel 'z (m)'
 set yrange [0:*]
-plot dir.'/log.csv' using 'swing_x':'swing_z' with lines lw 2 lc rgb '#1f77b4' title 'swing foot (sole centre)'
+# A log column's value, or NaN where it is empty (no foot swings): NaN breaks
+# the line, so separate swings are not joined.
+swing(c) = strlen(strcol(c)) > 0 ? column(c) : NaN
+stats dir.'/log.csv' using (swing('swing_x') == swing('swing_x') ? 1 : 0) name 'W' nooutput
+if (W_sum > 0) {
+  plot dir.'/log.csv' using (swing('swing_x')):(swing('swing_z')) with lines lw 2 lc rgb '#1f77b4' title 'swing foot (sole centre)'
+} else {
+  set xrange [-0.5:0.5]
+  set yrange [0:0.2]
+  set label 1 'no step taken' at graph 0.5,0.5 center
+  unset key
+  plot NaN notitle
+}
 unset multiplot

@@ -1,14 +1,15 @@
 #include "mstep/render.h"
 
-#include <poll.h>
-
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 
 namespace mstep {
@@ -164,8 +165,16 @@ Renderer::Renderer(const mjModel* m, int width, int height, bool visible, const 
     mjr_setBuffer(mjFB_OFFSCREEN, &con_);
     if (con_.currentBuffer != mjFB_OFFSCREEN)
       throw Error("render: no offscreen buffer (raise <visual><global offwidth/offheight>)");
-    width_ = std::min(width_, con_.offWidth);
-    height_ = std::min(height_, con_.offHeight);
+    // The model's <visual><global offwidth/offheight> (640×480 unless it says)
+    // is only a default: the frame asked for is made.
+    if (width_ > con_.offWidth || height_ > con_.offHeight) {
+      mjr_resizeOffscreen(std::max(width_, con_.offWidth), std::max(height_, con_.offHeight),
+                          &con_);
+      mjr_setBuffer(mjFB_OFFSCREEN, &con_);
+    }
+    if (con_.offWidth < width_ || con_.offHeight < height_)
+      throw Error(fmt::format("render: no offscreen buffer of {}×{} (the largest made: {}×{})",
+                              width_, height_, con_.offWidth, con_.offHeight));
   }
   cam_.type = mjCAMERA_FREE;
   cam_.distance = 3.2;
@@ -211,35 +220,69 @@ const std::vector<unsigned char>& Renderer::Capture(Simulation& sim, const std::
   return rgb_;
 }
 
-VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps)
-    : width_(width), height_(height) {
-  const std::string cmd = fmt::format(
-      "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s {}x{} -r {} -i - "
-      "-c:v libx264 -pix_fmt yuv420p -preset veryfast -crf 23 '{}'",
-      width, height, fps, path);
-  pipe_ = popen(cmd.c_str(), "w");
-  if (!pipe_) throw Error(path + ": cannot start ffmpeg");
+std::string ShellQuote(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
 }
 
-VideoWriter::~VideoWriter() {
-  if (pipe_) pclose(pipe_);
+FfmpegPipe::FfmpegPipe(const std::string& args, const std::string& path) : path_(path) {
+  char log[] = "/tmp/mstep-ffmpeg-XXXXXX";
+  const int fd = mkstemp(log);
+  if (fd < 0) throw Error(path + ": cannot make a temporary file for ffmpeg's messages");
+  close(fd);
+  log_ = log;
+  const std::string cmd =
+      fmt::format("ffmpeg -loglevel error -y {} {} 2>{}", args, ShellQuote(path), ShellQuote(log_));
+  pipe_ = popen(cmd.c_str(), "w");
+  if (!pipe_) {
+    std::remove(log_.c_str());
+    throw Error(path + ": cannot start ffmpeg");
+  }
 }
+
+FfmpegPipe::~FfmpegPipe() {
+  if (pipe_) pclose(pipe_);
+  std::remove(log_.c_str());
+}
+
+void FfmpegPipe::Write(const std::vector<unsigned char>& bytes) {
+  // A write to an ffmpeg that has stopped fails (EPIPE: the command ignores
+  // SIGPIPE) rather than ending the program.
+  if (std::fwrite(bytes.data(), 1, bytes.size(), pipe_) != bytes.size()) Close();
+}
+
+void FfmpegPipe::Close() {
+  if (!pipe_) return;
+  const int status = pclose(pipe_);
+  pipe_ = nullptr;
+  if (status == 0) return;
+  std::ifstream in(log_);
+  std::string line;
+  std::getline(in, line);
+  throw Error(path_ + ": ffmpeg could not write it" + (line.empty() ? "" : ": " + line));
+}
+
+VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps)
+    : pipe_(fmt::format("-f rawvideo -pix_fmt rgb24 -s {}x{} -r {} -i - -c:v libx264 -pix_fmt "
+                        "yuv420p -preset veryfast -crf 23",
+                        width, height, fps),
+            path),
+      width_(width),
+      height_(height) {}
 
 void VideoWriter::Write(const std::vector<unsigned char>& rgb) {
   if (rgb.size() != static_cast<std::size_t>(3 * width_ * height_)) return;
-  std::fwrite(rgb.data(), 1, rgb.size(), pipe_);
+  pipe_.Write(rgb);
   ++frames_;
 }
 
 void WritePng(const std::string& path, const std::vector<unsigned char>& rgb, int width,
               int height) {
-  const std::string cmd = fmt::format(
-      "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s {}x{} -i - -frames:v 1 '{}'", width,
-      height, path);
-  std::FILE* p = popen(cmd.c_str(), "w");
-  if (!p) throw Error(path + ": cannot start ffmpeg");
-  std::fwrite(rgb.data(), 1, rgb.size(), p);
-  if (pclose(p) != 0) throw Error(path + ": ffmpeg could not write the image");
+  FfmpegPipe png(fmt::format("-f rawvideo -pix_fmt rgb24 -s {}x{} -i - -frames:v 1", width, height),
+                 path);
+  png.Write(rgb);
+  png.Close();
 }
 
 }  // namespace mstep

@@ -346,7 +346,7 @@ void Simulation::ReadWarnings() {
     unstable_ = true;
     if (!summary_.fell) {
       summary_.fell = true;
-      summary_.fall_time = state_.time;
+      summary_.fall_time = last_time_;  // the time MuJoCo found the bad number at
       fall_body_ = -2;
     }
   }

@@ -140,8 +140,9 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "sweep: --controller: file not found: /no/gains.yaml");
   expect_bad("run /no/scenario.yaml" + out, "/no/scenario.yaml: cannot open file");
   expect_bad("bench --samples 0", "bench: --samples: expected a whole number >= 1");
-  expect_bad("bench --delta-v -1", "bench: --delta-v: expected a number >= 0 (m/s)");
-  expect_bad("bench --delta-v nan", "bench: --delta-v: expected a number >= 0 (m/s)");
+  for (const char* v : {"-1", "nan", "inf"})
+    expect_bad(std::string("bench --delta-v ") + v,
+               "bench: --delta-v: expected a finite number >= 0 (m/s)");
   const std::string bad = Temp("cli_bad.yaml");
   std::ofstream(bad) << "pushes:\n  - {time: 1, duration: 0.5, force: 10, heading: 3}\n";
   expect_bad("run " + bad + out,

@@ -3,10 +3,6 @@
 // robot.
 #include <gtest/gtest.h>
 
-#include "paper_command.h"
-
-#include "test_util.h"
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +12,9 @@
 #include <vector>
 
 #include "cli_util.h"
+#include "mstep/render.h"
+#include "paper_command.h"
+#include "test_util.h"
 
 namespace {
 
@@ -88,6 +87,25 @@ TEST(Figures, Fig12FootprintsAreWhereTheStepsLanded) {
   EXPECT_NE(s.str().find("CoM"), std::string::npos);
 }
 
+// A run in which no foot swings (postural balance, or standing) has every
+// figure; panel (b) says no step was taken.
+TEST(Figures, ARunWithoutAStepIsPlottedToo) {
+  const std::string dir = Temp("fig_no_step");
+  std::string out;
+  ASSERT_EQ(
+      Mstep("push --force 40 --duration 0.2 --heading 180 --no-stepping --sim-time 2 --out " + dir,
+            &out),
+      0)
+      << out;
+  ASSERT_EQ(Mstep("plot " + dir, &out), 0) << out;
+  for (const char* f : {"fig12.png", "fig12.svg", "cop.png", "cop.svg", "lift_cop.png"})
+    EXPECT_GT(fs::file_size(dir + "/" + f), 1000u) << f;
+  std::ifstream svg(dir + "/fig12.svg");
+  std::stringstream s;
+  s << svg.rdbuf();
+  EXPECT_NE(s.str().find("no step taken"), std::string::npos);
+}
+
 TEST(Figures, SweepGivesStepLengthAgainstForce) {
   const std::string dir = Temp("fig_sweep");
   std::string out;
@@ -115,29 +133,40 @@ std::array<double, 3> Mean(const std::vector<unsigned char>& rgb, int w, int x0,
 }
 
 TEST(Figures, HeadlessRenderGivesFramesThatShowTheRobot) {
-  const std::string dir = Temp("fig_render");
+  // A folder whose name the shell would split or end: the files are written
+  // there all the same.
+  const std::string dir = Temp("fig render's");
   const std::string scenario = dir + ".yaml";
   std::ofstream(scenario) << "sim_time: 1.5\nrobot: " MSTEP_SOURCE_DIR
                              "/models/humanoid56.yaml\n"
                              "pushes:\n  - {time: 0.5, duration: 0.2, force: 40, heading_deg: 0}\n";
   std::string out;
   ASSERT_EQ(
-      Mstep("render " + scenario + " --fps 10 --width 320 --height 240 --keyframes 3 --out " + dir,
+      Mstep("render " + mstep::ShellQuote(scenario) +
+                " --fps 10 --width 320 --height 240 --keyframes 3 --out " + mstep::ShellQuote(dir),
             &out),
       0)
       << out;
   EXPECT_NE(out.find("15 frames"), std::string::npos) << out;  // 1.5 s at 10 fps
   EXPECT_GT(fs::file_size(dir + "/video.mp4"), 1000u);
-  ASSERT_TRUE(fs::exists(dir + "/keyframe_1.png"));
-  ASSERT_TRUE(fs::exists(dir + "/strip.png"));
+  for (const char* f : {"keyframe_1.png", "keyframe_2.png", "keyframe_3.png", "strip.png"})
+    ASSERT_TRUE(fs::exists(dir + "/" + f)) << f;  // the last key frame is the last frame
+  EXPECT_FALSE(fs::exists(dir + "/keyframe_4.png"));
+  std::ifstream js(dir + "/summary.json");
+  std::stringstream summary;
+  summary << js.rdbuf();
+  EXPECT_EQ(summary.str().find("\"wall_time\": 0.0000"), std::string::npos) << summary.str();
+  ASSERT_EQ(Mstep("plot " + mstep::ShellQuote(dir), &out), 0) << out;
+  EXPECT_GT(fs::file_size(dir + "/fig12.png"), 1000u);
   for (const char* f : {"summary.json", "log.csv", "steps.csv", "scenario.yaml", "controller.yaml"})
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;  // what ran, as every run folder has it
   // Decode a key frame: the robot in the middle differs from the floor below.
   const std::string raw = dir + "/key.rgb";
-  ASSERT_EQ(std::system(("ffmpeg -loglevel error -y -i " + dir + "/keyframe_1.png -f rawvideo " +
-                         "-pix_fmt rgb24 " + raw)
-                            .c_str()),
-            0);
+  ASSERT_EQ(
+      std::system(("ffmpeg -loglevel error -y -i " + mstep::ShellQuote(dir + "/keyframe_1.png") +
+                   " -f rawvideo -pix_fmt rgb24 " + mstep::ShellQuote(raw))
+                      .c_str()),
+      0);
   std::ifstream in(raw, std::ios::binary);
   std::vector<unsigned char> rgb((std::istreambuf_iterator<char>(in)), {});
   ASSERT_EQ(rgb.size(), 320u * 240u * 3u);
@@ -146,6 +175,40 @@ TEST(Figures, HeadlessRenderGivesFramesThatShowTheRobot) {
   double diff = 0;
   for (int c = 0; c < 3; ++c) diff += std::abs(robot[c] - floor[c]);
   EXPECT_GT(diff, 30.0) << "robot and floor look alike: the frame may be blank";
+}
+
+// The frame asked for is the frame made, beyond a model's own offscreen size
+// (MuJoCo's default 640×480 in Menagerie's G1).
+TEST(Figures, RenderMakesTheFrameSizeAskedFor) {
+  const std::string dir = Temp("fig_render_g1");
+  const std::string scenario = dir + ".yaml";
+  std::ofstream(scenario) << "sim_time: 0.2\nrobot: " MSTEP_SOURCE_DIR "/models/unitree_g1.yaml\n";
+  std::string out;
+  ASSERT_EQ(
+      Mstep("render " + scenario + " --fps 10 --width 1280 --height 720 --keyframes 1 --out " + dir,
+            &out),
+      0)
+      << out;
+  std::string probe;
+  FILE* p = popen(("ffprobe -v error -select_streams v:0 -show_entries stream=width,height -of "
+                   "csv=p=0 " +
+                   dir + "/video.mp4")
+                      .c_str(),
+                  "r");
+  ASSERT_NE(p, nullptr);
+  char buf[256];
+  while (std::fgets(buf, sizeof(buf), p)) probe += buf;
+  pclose(p);
+  EXPECT_EQ(probe, "1280,720\n");
+}
+
+// An output folder nothing can be written in is said at once, in one line.
+TEST(Figures, RenderToAFolderThatCannotBeWrittenSaysSo) {
+  std::string out;
+  EXPECT_EQ(Mstep("render " MSTEP_SOURCE_DIR "/scenarios/demo.yaml --out /proc", &out), 2);
+  EXPECT_EQ(out,
+            "mstep: error: /proc: cannot write in the output folder: No such file or "
+            "directory\n");
 }
 
 }  // namespace
@@ -164,11 +227,21 @@ TEST(Figures, PaperReportRowsStateEachOutcome) {
   fell.foot_collisions = 11;
   StepRecord a, b;
   a.length = 0.726;
+  a.land_time = 1.5;
   b.length = 0.8171;
+  b.land_time = 1.7;
   fell.steps = {a, b};
   EXPECT_EQ(PaperTableRow(e, fell),
             "| [Diagonal push](diagonal_120/) | recovered with several steps | fell at 1.89 s | "
             "2: 0.73 0.82 m | 11 |\n");
+  // A step that lands after the fall, or never, is not the recovery's.
+  StepRecord late, hanging;
+  late.length = 2.34;
+  late.land_time = 2.7;
+  fell.steps = {a, late, hanging};
+  EXPECT_EQ(PaperSteps(fell), "1: 0.73 m (1 landed after the fall, 1 in the air at the end)");
+  fell.steps = {hanging};
+  EXPECT_EQ(PaperSteps(fell), "none (1 in the air at the end)");
   RunSummary ok;
   ok.recovered = true;
   EXPECT_EQ(PaperOutcome(ok), "recovered");

@@ -203,6 +203,9 @@ TEST(Simulation, AnUnstableSimulationEndsTheRunAsFallen) {
   EXPECT_FALSE(r.recovered);
   EXPECT_TRUE(r.unstable);
   EXPECT_FALSE(r.upright);  // MuJoCo's reset put the robot back standing
+  // The fall is when MuJoCo found the bad number, not the reset's time zero.
+  EXPECT_GT(r.fall_time, 0.5);
+  EXPECT_LE(r.fall_time, r.sim_time);
 }
 
 TEST(Simulation, NonFiniteStateIsCaughtAndTheRunEnds) {
@@ -213,6 +216,7 @@ TEST(Simulation, NonFiniteStateIsCaughtAndTheRunEnds) {
   const RunSummary r = sim.Summary();
   EXPECT_TRUE(r.fell);
   EXPECT_EQ(r.fall_reason, "simulation unstable");
+  EXPECT_NEAR(r.fall_time, 0.2, 0.0015);  // when the NaN was found
   EXPECT_TRUE(sim.unstable());
   EXPECT_TRUE(r.unstable);
   EXPECT_FALSE(r.upright);

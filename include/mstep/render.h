@@ -6,6 +6,7 @@
 #include <GLFW/glfw3.h>
 #include <mujoco/mujoco.h>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -61,16 +62,36 @@ class Renderer {
   std::vector<unsigned char> rgb_, flipped_;
 };
 
-// Writes frames to an MP4 through ffmpeg.
+// A word for /bin/sh: the text in single quotes, a quote in it escaped.
+std::string ShellQuote(const std::string& text);
+
+// ffmpeg writing one file from what is written to its standard input; its
+// messages are kept, and Close() (or a write it stopped reading) throws with
+// the first of them if it failed.
+class FfmpegPipe {
+ public:
+  FfmpegPipe(const std::string& args, const std::string& path);
+  ~FfmpegPipe();
+  FfmpegPipe(const FfmpegPipe&) = delete;
+  FfmpegPipe& operator=(const FfmpegPipe&) = delete;
+  void Write(const std::vector<unsigned char>& bytes);
+  void Close();
+
+ private:
+  std::string path_, log_;
+  std::FILE* pipe_ = nullptr;
+};
+
+// Writes frames to an MP4 through ffmpeg; Close() finishes the file.
 class VideoWriter {
  public:
   VideoWriter(const std::string& path, int width, int height, int fps);
-  ~VideoWriter();
   void Write(const std::vector<unsigned char>& rgb);
+  void Close() { pipe_.Close(); }
   int frames() const { return frames_; }
 
  private:
-  std::FILE* pipe_ = nullptr;
+  FfmpegPipe pipe_;
   int width_, height_, frames_ = 0;
 };
 
