@@ -361,6 +361,11 @@ void Require(bool ok, const std::string& what) {
   if (!ok) throw Error(what);
 }
 
+void RequireFile(const std::string& path, const std::string& what) {
+  Require(fs::exists(path), what + ": file not found: " + path);
+  Require(!fs::is_directory(path), what + ": expected a file, got a folder: " + path);
+}
+
 // Runs gnuplot on one of plots/*.gp for the folder, as PNG and SVG.
 void Gnuplot(const std::string& script, const std::string& dir, const std::string& vars) {
   const std::string path = DataDir() + "/plots/" + script + ".gp";
@@ -394,7 +399,17 @@ int PlotRun(const std::string& dir) {
     Require(fs::exists(dir + "/" + f),
             "plot: " + dir + "/" + f + ": file not found (run mstep run or push first)");
   Gnuplot("fig12", dir);
-  Gnuplot("cop", dir);
+  // The indicators' gains in cop's legend, from what the run ran with.
+  std::string gains;
+  if (fs::is_regular_file(dir + "/controller.yaml")) {
+    const SteppingConfig c = LoadControllerConfig(dir + "/controller.yaml").stepping;
+    auto pair = [](const IndicatorGains& g) { return fmt::format("({:g},{:g})", g.d_l, g.d_k); };
+    gains = fmt::format(
+        "trigger_title='trigger {}'; lift_title='lift {}'; target_title='target {}'",
+        pair(c.trigger), pair(c.lift),
+        c.target_indicator == StepIndicator::kCapturePoint ? "(capture point)" : pair(c.target));
+  }
+  Gnuplot("cop", dir, gains);
   Gnuplot("lift_cop", dir);
   fmt::print(
       "{}: fig12 (CoM from the top, swing foot), cop (CoP, indicators, momentum), lift_cop "

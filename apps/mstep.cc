@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -111,11 +112,18 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   auto* render = app.add_subcommand("render", "Render a scenario to MP4, key frames and a strip");
   render->add_option("scenario", render_scenario, "Scenario YAML")->required();
   render->add_option("--out", out_dir, "Output folder")->required();
-  render->add_option("--fps", render_options.fps, "Frames per second")->check(CLI::Range(1, 240));
-  render->add_option("--width", render_options.width, "Frame width")->check(CLI::Range(64, 1280));
-  render->add_option("--height", render_options.height, "Frame height")->check(CLI::Range(64, 720));
+  render->add_option("--fps", render_options.fps, "Frames per second")
+      ->check(CLI::Range(1, 240))
+      ->capture_default_str();
+  render->add_option("--width", render_options.width, "Frame width (pixels)")
+      ->check(CLI::Range(64, 1280))
+      ->capture_default_str();
+  render->add_option("--height", render_options.height, "Frame height (pixels)")
+      ->check(CLI::Range(64, 720))
+      ->capture_default_str();
   render->add_option("--keyframes", render_options.keyframes, "Key frames in the strip")
-      ->check(CLI::Range(1, 20));
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
 
   std::string view_scenario;
   int view_frames = 0;
@@ -260,12 +268,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       Scenario s;
       s.robot = robot.empty() ? DefaultRobotPath() : robot;
       s.controller = controller.empty() ? DefaultControllerPath() : controller;
-      Require(fs::exists(s.robot), "push: --robot: file not found: " + s.robot);
-      Require(fs::exists(s.controller), "push: --controller: file not found: " + s.controller);
-      Require(!fs::is_directory(s.robot),
-              "push: --robot: expected a file, got a folder: " + s.robot);
-      Require(!fs::is_directory(s.controller),
-              "push: --controller: expected a file, got a folder: " + s.controller);
+      RequireFile(s.robot, "push: --robot");
+      RequireFile(s.controller, "push: --controller");
       // Absolute, so the scenario.yaml the run writes runs again from anywhere.
       s.robot = fs::absolute(s.robot).lexically_normal().string();
       s.controller = fs::absolute(s.controller).lexically_normal().string();
@@ -288,14 +292,19 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
     }
     if (*check) {
       const std::string path = check_robot.empty() ? DefaultRobotPath() : check_robot;
-      Require(fs::is_regular_file(path), "check: file not found: " + path);
+      RequireFile(path, "check");
       const RobotModel robot = LoadRobot(path);
       if (parse_only) return 0;
       fmt::print("{}", CheckReport(robot));
       return 0;
     }
     if (*stand_pose) {
-      Require(fs::is_regular_file(stand_robot), "stand-pose: file not found: " + stand_robot);
+      RequireFile(stand_robot, "stand-pose");
+      std::string extension = fs::path(stand_out).extension().string();
+      for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      const bool xml = extension == ".xml";
+      Require(!(xml && stand_yaml),
+              "stand-pose: --yaml: excludes an --out ending .xml (an MJCF <keyframe>)");
       const bool given = stand_pose->count("--knee-bend") > 0;
       Require(!given || (std::isfinite(knee_bend) && knee_bend >= 0),
               "stand-pose: --knee-bend: expected a finite number >= 0");
@@ -303,7 +312,6 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       const double bend = given ? knee_bend : robot.knee_bend;
       const Eigen::VectorXd qpos = ComputeStandingPose(robot, bend, robot.default_qpos);
       if (parse_only) return 0;
-      const bool xml = !stand_out.empty() && fs::path(stand_out).extension() == ".xml";
       const std::string text =
           StandPoseText(robot, qpos, bend, !xml && (stand_yaml || !stand_out.empty()));
       if (stand_out.empty()) {
@@ -339,16 +347,13 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       sweep_options.stepping = !sweep_no_stepping;
       for (auto [flag, path] :
            {std::pair{"--robot", sweep_options.robot}, {"--controller", sweep_options.controller}})
-        Require(path.empty() || fs::exists(path),
-                std::string("sweep: ") + flag + ": file not found: " + path);
+        if (!path.empty()) RequireFile(path, std::string("sweep: ") + flag);
       Sweep(sweep_options, out_dir);
       return 0;
     }
     if (*tune) {
-      Require(fs::is_regular_file(tune_spec.robot),
-              "tune: --robot: file not found: " + tune_spec.robot);
-      Require(tune_spec.controller.empty() || fs::is_regular_file(tune_spec.controller),
-              "tune: --controller: file not found: " + tune_spec.controller);
+      RequireFile(tune_spec.robot, "tune: --robot");
+      if (!tune_spec.controller.empty()) RequireFile(tune_spec.controller, "tune: --controller");
       if (!tune_candidates.empty()) {
         tune_spec.candidates.clear();
         std::stringstream list(tune_candidates);

@@ -62,7 +62,7 @@ int RunPaper(const std::string& dir, const PaperOptions& o) {
        "backward_80.yaml"},
       {"multistep_140", "Backward push, 140 N × 0.5 s", "several steps, then still",
        "multistep_140.yaml"},
-      {"sideways_120", "Sideways push, 120 N × 0.5 s", "a crossover step (Sec. III-B)",
+      {"sideways_120", "Sideways push, 120 N × 0.5 s", "a crossover step (Sec. III-A)",
        "sideways_120.yaml"},
   };
   std::string table =

@@ -36,6 +36,7 @@ int RenderScenario(const Scenario& scenario, const std::string& out_dir, const R
   if (!EnsureDisplay(&reason)) throw Error("render: " + reason);
   Simulation sim(scenario);
   Renderer renderer(sim.m(), o.width, o.height, false);
+  renderer.FrameRobot(sim.robot());
   const int w = renderer.width(), h = renderer.height();
   VideoWriter video(out_dir + "/video.mp4", w, h, o.fps);
   WriteScenarioFiles(sim, out_dir);  // what ran, as every run folder has it

@@ -26,7 +26,7 @@ momentum:                    # Sec. II, eq. (1)-(2)
   gamma_lp: [40, 40, 40]     # Γ_lp (1/s²): CoM stiffness; ~1 Hz, as in Lee & Goswami's examples
   gamma_ld: [12, 12, 12]     # Γ_ld (1/s): ≈ 2√Γ_lp, critically damped CoM
   gamma_kd: [8, 8, 8]        # Γ_kd (1/s): angular momentum damping
-  upright_rate: 2            # 1/s (chosen, not searched: a trunk bent 0.4 rad at the waist is upright in about 1.5 s): k_d, in postural balance and while stepping, is the angular momentum of the upper body turning back to its default pose at this rate (0: the paper's k_d = 0, with which a bent trunk stays bent)
+  upright_rate: 2            # 1/s (chosen, not searched: a trunk bent 0.4 rad at the waist is upright in about 1.5 s): k_d, in postural balance and while stepping, is the angular momentum of the upper body turning back to its default pose at this rate (0: eq. 2 with the paper's k_d = 0, with which a bent trunk stays bent; while stepping the paper also says k̇_d = 0, and mstep keeps eq. 2: README, "Where mstep departs")
 
 contact:                     # stage 1: admissible contact forces
   friction: 0.8              # μ of the friction pyramid, below the soles' 1.0 for margin

@@ -142,17 +142,24 @@ void Controller::SteppingInputs(const RobotState& s) {
   const FootState& sup = s.foot(support);
   MomentumInputs& in = inputs_;
   in.priority = config_.stepping_priority;
-  // k_d: the paper's 0 for the body as a whole, but the upper body turning
-  // back to its default pose (as in postural balance): with the momentum met
-  // exactly, k_d = 0 leaves a trunk that a swing has bent bent. Not the
+  // k̇_d by eq. 2, k̇_d = Γ_kd (k_d - k). The paper says both that it uses
+  // eq. 2 while stepping and that k̇_d is set to zero (Sec. III); mstep takes
+  // eq. 2, so k is damped (with upright_rate 0 that is eq. 2 with k_d = 0,
+  // not k̇_d = 0). k_d is not 0 but the upper body turning back to its
+  // default pose (as in postural balance): with the momentum met exactly,
+  // k_d = 0 leaves a trunk that a swing has bent bent. Not the
   // pelvis turning back upright, as postural balance adds: measured with it
   // (8 headings, 3 start times), humanoid56 recovered 368 of 576 pushes
   // against 406 (forward 110 N against 200 N), the H1 227 of 456 against 243.
   in.kdot_d = DesiredAngularMomentumRate(config_.momentum, s,
                                          UprightAngularMomentum(robot_, s, config_.momentum));
 
-  // r*_Gd over the middle of the feet and l_d = l horizontally (eq. 3-6): the
-  // momentum the push gave is accepted, not damped. The paper holds the
+  // r*_Gd over the middle of the feet (eq. 4, 6) and l_d = l horizontally in
+  // eq. 1, in every phase of the step: the horizontal momentum the push gave
+  // is accepted, not damped. The paper's eq. 3 (preparatory phase) is
+  // l̇_d = l̇; read as l_d = l, as eq. 5 has it for lifting and landing, the
+  // CoM spring Γ_lp toward r_Gd still acts, which eq. 4's shift toward the
+  // support foot needs. Vertically l_d = 0, and the CoM is held at r_Gd. The paper holds the
   // current CoM height; here the height is that at which both legs reach
   // across the stride to s_des (lower for a longer step), so the legs are
   // never asked to reach beyond their length.

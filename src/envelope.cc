@@ -206,7 +206,25 @@ std::string MujocoMessageLine(const char* msg) {
   return text;
 }
 
+namespace {
+thread_local std::vector<std::string>* held_warnings = nullptr;
+}  // namespace
+
+HeldMujocoWarnings::HeldMujocoWarnings() : before_(held_warnings) { held_warnings = &held_; }
+
+HeldMujocoWarnings::~HeldMujocoWarnings() { held_warnings = before_; }
+
+void HeldMujocoWarnings::Release() {
+  held_warnings = before_;
+  for (const std::string& msg : held_) PrintMujocoWarning(msg.c_str());
+  held_.clear();
+}
+
 void PrintMujocoWarning(const char* msg) {
+  if (held_warnings) {
+    held_warnings->push_back(msg ? msg : "");
+    return;
+  }
   if (current_run.empty())
     fmt::print(stderr, "mstep: warning: MuJoCo: {}\n", MujocoMessageLine(msg));
   else

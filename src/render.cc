@@ -147,7 +147,14 @@ bool EnsureDisplay(std::string* reason, bool* virtual_screen) {
 
 Renderer::Renderer(const mjModel* m, int width, int height, bool visible, const char* title)
     : m_(m), width_(width), height_(height), visible_(visible) {
-  if (!glfwInit()) throw Error("render: cannot initialise GLFW (is there a display?)");
+  if (!glfwInit()) {
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display && g_xvfb <= 0)
+      throw Error(fmt::format(
+          "render: cannot open the display DISPLAY={}; unset DISPLAY to draw on a virtual screen",
+          display));
+    throw Error("render: cannot initialise GLFW (is there a display?)");
+  }
   glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
   glfwWindowHint(GLFW_DOUBLEBUFFER, visible ? GLFW_TRUE : GLFW_FALSE);
   window_ = glfwCreateWindow(width, height, title, nullptr, nullptr);
@@ -190,11 +197,18 @@ Renderer::~Renderer() {
   if (window_) glfwDestroyWindow(window_);
 }
 
+void Renderer::FrameRobot(const RobotModel& robot) {
+  // humanoid56 (its CoM 0.87 m up) seen from 3.2 m, the view's centre 0.75 m
+  // up; a robot of another size from as far in its own size.
+  cam_.distance = 3.68 * robot.standing_com_height;
+  look_height_ = 0.86 * robot.standing_com_height;
+}
+
 void Renderer::FollowRobot(const Simulation& sim) {
   const Eigen::Vector3d& com = sim.state().com;
   cam_.lookat[0] = com.x();
   cam_.lookat[1] = com.y();
-  cam_.lookat[2] = 0.75;
+  cam_.lookat[2] = look_height_;
 }
 
 void Renderer::Draw(Simulation& sim, const std::string& overlay) {

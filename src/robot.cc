@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "mstep/config.h"
+#include "mstep/envelope.h"
 #include "yaml_archive.h"
 
 namespace mstep {
@@ -602,9 +603,7 @@ Eigen::VectorXd GivenPose(const mjModel* m, const RobotDescription& desc, const 
 RobotModel Describe(const RobotDescription& desc, const std::string& file,
                     const std::string& mjcf_path, MjModelPtr model, const SpecChanges& changes);
 
-}  // namespace
-
-RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody) {
+RobotModel LoadRobotModel(const std::string& description_path, const std::string& extra_worldbody) {
   const std::string& file = description_path;
   const RobotDescription desc = ReadDescription(file);
   const std::string mjcf_path = ResolveMjcf(desc, file);
@@ -621,6 +620,15 @@ RobotModel LoadRobot(const std::string& description_path, const std::string& ext
   const Eigen::VectorXd q = robot.default_qpos;
   robot.default_qpos = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);
   robot.default_qpos.head(q.size()) = q;
+  return robot;
+}
+
+}  // namespace
+
+RobotModel LoadRobot(const std::string& description_path, const std::string& extra_worldbody) {
+  HeldMujocoWarnings warnings;  // printed once the robot loads; an error says it alone
+  RobotModel robot = LoadRobotModel(description_path, extra_worldbody);
+  warnings.Release();
   return robot;
 }
 

@@ -52,7 +52,7 @@ Side ChooseSwingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
       }
     }
   }
-  // Sec. III-B: the foot farther from the target stepping point.
+  // Sec. III-A: the foot farther from the target stepping point.
   return (left - target).norm() > (right - target).norm() ? Side::kLeft : Side::kRight;
 }
 

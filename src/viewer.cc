@@ -205,6 +205,7 @@ int RunViewer(const Scenario& scenario, int frames) {
                "nobody sees; set DISPLAY to watch, or use mstep render for a video\n");
   Simulation sim(scenario);
   Renderer renderer(sim.m(), 1280, 720, true, "mstep");
+  renderer.FrameRobot(sim.robot());
   ViewerSettings settings;
   g_input = Input{&renderer, &sim, &settings};
   GLFWwindow* w = renderer.window();

@@ -2,6 +2,7 @@
 // one line on stderr.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -122,6 +123,27 @@ TEST(Cli, AMujocoWarningInASweepNamesThePush) {
   EXPECT_EQ(r.out.find("mstep: warning: MuJoCo: "), std::string::npos) << r.out;
 }
 
+// MuJoCo's warnings while a robot loads are printed once it has loaded; a
+// robot that cannot load says why in one line, not after a warning of it.
+TEST(Cli, AModelThatCannotLoadSaysWhyInOneLineAndOneThatLoadsKeepsItsWarnings) {
+  const std::string bad = mstep::test::EditedRobot("cli_nan_step", [](std::string xml) {
+    return xml.replace(xml.find("timestep=\"0.001\""), 16, "timestep=\"nan\"");
+  });
+  const mstep::test::CliResult no = RunCli("check " + bad);
+  EXPECT_EQ(no.code, 2);
+  EXPECT_EQ(std::count(no.out.begin(), no.out.end(), '\n'), 1) << no.out;
+  EXPECT_NE(no.out.find("option timestep: expected a finite number > 0, got nan"),
+            std::string::npos)
+      << no.out;
+  const std::string warned = mstep::test::EditedRobot("cli_nan_comment", [](std::string xml) {
+    return xml.replace(xml.find("<option"), 0,
+                       "<custom><numeric name=\"unused\" data=\"nan\"/></custom>\n  ");
+  });
+  const mstep::test::CliResult yes = RunCli("check " + warned);
+  EXPECT_EQ(yes.code, 0) << yes.out;
+  EXPECT_EQ(yes.out.rfind("mstep: warning: MuJoCo: XML contains a 'NaN'", 0), 0u) << yes.out;
+}
+
 TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   auto expect_bad = [](const std::string& args, const std::string& needle) {
     const mstep::test::CliResult r = RunCli(args);
@@ -152,6 +174,9 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models/humanoid56.yaml --knee-bend 3",
              "knee_bend: 3 rad is beyond the range of the knee knee_left");
   expect_bad("stand-pose /no/robot.yaml", "stand-pose: file not found: /no/robot.yaml");
+  expect_bad("stand-pose " MSTEP_SOURCE_DIR "/models",
+             "stand-pose: expected a file, got a folder: ");
+  expect_bad("check " MSTEP_SOURCE_DIR "/models", "check: expected a file, got a folder: ");
   expect_bad("push --force 30 --duration 1 --heading 0 --set stepping.nope=1" + out,
              "push: --set: stepping.nope: unknown key");
   expect_bad("push --force 30 --duration 1 --heading 0 --set stepping.swing_kp=600" + out,
@@ -532,6 +557,18 @@ TEST(Cli, StandPoseWritesAKeyframeOrAFileTheDescriptionNames) {
   const int knee = mstep::test::JointQpos(given, "left_knee");
   EXPECT_EQ(given.default_qpos[knee], 0.5);
   EXPECT_EQ(computed.default_qpos[knee], 0.3);
+  // An MJCF keyframe whatever the case of its extension; not YAML as well.
+  const std::string upper = dir + "/h1_stand.XML";
+  ASSERT_EQ(RunCli("stand-pose " + h1 + " --out " + upper).code, 0);
+  std::ifstream in(upper);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first.rfind("<!-- mstep stand-pose", 0), 0u) << first;
+  const mstep::test::CliResult both = RunCli("stand-pose " + h1 + " --yaml --out " + upper);
+  EXPECT_EQ(both.code, 2);
+  EXPECT_EQ(both.out,
+            "mstep: error: stand-pose: --yaml: excludes an --out ending .xml (an MJCF "
+            "<keyframe>)\n");
 }
 
 // The number a JSON line gives for key.

@@ -92,10 +92,11 @@ TEST(Figures, Fig12FootprintsAreWhereTheStepsLanded) {
 TEST(Figures, ARunWithoutAStepIsPlottedToo) {
   const std::string dir = Temp("fig_no_step");
   std::string out;
-  ASSERT_EQ(
-      Mstep("push --force 40 --duration 0.2 --heading 180 --no-stepping --sim-time 2 --out " + dir,
-            &out),
-      0)
+  ASSERT_EQ(Mstep("push --force 40 --duration 0.2 --heading 180 --no-stepping --sim-time 2 "
+                  "--set stepping.trigger.d_l=5 --out " +
+                      dir,
+                  &out),
+            0)
       << out;
   ASSERT_EQ(Mstep("plot " + dir, &out), 0) << out;
   for (const char* f : {"fig12.png", "fig12.svg", "cop.png", "cop.svg", "lift_cop.png"})
@@ -104,6 +105,12 @@ TEST(Figures, ARunWithoutAStepIsPlottedToo) {
   std::stringstream s;
   s << svg.rdbuf();
   EXPECT_NE(s.str().find("no step taken"), std::string::npos);
+  // cop's legend gives the indicators' gains the run ran with.
+  std::ifstream cop(dir + "/cop.svg");
+  std::stringstream c;
+  c << cop.rdbuf();
+  EXPECT_NE(c.str().find("trigger (5,4)"), std::string::npos);
+  EXPECT_NE(c.str().find("target (4,25)"), std::string::npos);
 }
 
 TEST(Figures, SweepGivesStepLengthAgainstForce) {

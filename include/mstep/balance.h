@@ -66,8 +66,11 @@ Eigen::Vector3d UprightAngularMomentum(const RobotModel& robot, const RobotState
 Eigen::Vector3d PelvisUprightAngularMomentum(const RobotModel& robot, const RobotState& s,
                                              const MomentumGains& g);
 
-// Postural balance: eq. (1)-(2) with l_d = 0, k_d = 0, r_Gd over the middle
-// of the feet at the standing CoM height; both feet support.
+// Postural balance: eq. (1)-(2) with l_d = 0; k_d the upper body and the
+// pelvis turning back upright (0 with upright_rate 0, the paper's k_d); r_Gd
+// over the middle of the feet at the CoM height the legs reach on the stance
+// (StanceComHeight: the standing height unless the feet are apart); both
+// feet support.
 MomentumInputs PosturalBalance(const RobotModel& robot, const RobotState& s,
                                const ControllerConfig& config, Priority priority);
 

@@ -64,11 +64,17 @@ struct StepRecord {
 struct ControllerTelemetry {
   Phase phase = Phase::kBalance;
   Side swing = Side::kRight;
-  Eigen::Vector2d p_trigger = Eigen::Vector2d::Zero();  // desired CoPs, eq. 9-10
+  // The desired CoPs of eq. 9-10 with the trigger's, the lift's (the paper's
+  // p_l) and the target's gains; the paper's s_des is p_target's, and with
+  // target_indicator: capture_point p_target is the capture point.
+  Eigen::Vector2d p_trigger = Eigen::Vector2d::Zero();
   Eigen::Vector2d p_lift = Eigen::Vector2d::Zero();
   Eigen::Vector2d p_target = Eigen::Vector2d::Zero();
-  Eigen::Vector2d s_des = Eigen::Vector2d::Zero();      // after avoidance
-  Eigen::Vector2d s_des_raw = Eigen::Vector2d::Zero();  // before avoidance
+  // The step's target: the paper's s'_des (Sec. III-D, after collision
+  // avoidance); s_des_raw is s_des before avoidance, after the reach bound,
+  // the stance width and the crossover rules.
+  Eigen::Vector2d s_des = Eigen::Vector2d::Zero();
+  Eigen::Vector2d s_des_raw = Eigen::Vector2d::Zero();
   Eigen::Vector3d s_proj = Eigen::Vector3d::Zero();
   Eigen::Vector3d r_Gd = Eigen::Vector3d::Zero();
   SupportPolygon polygon;

@@ -87,6 +87,22 @@ std::string MujocoMessageLine(const char* msg);
 // thread.
 void PrintMujocoWarning(const char* msg);
 
+// PrintMujocoWarning's warnings on this thread held while one lives, and
+// printed by Release(): a model load that then fails says why in its error
+// alone, not after a warning of the same.
+class HeldMujocoWarnings {
+ public:
+  HeldMujocoWarnings();
+  ~HeldMujocoWarnings();  // drops what it holds
+  HeldMujocoWarnings(const HeldMujocoWarnings&) = delete;
+  HeldMujocoWarnings& operator=(const HeldMujocoWarnings&) = delete;
+  void Release();
+
+ private:
+  std::vector<std::string> held_;
+  std::vector<std::string>* before_;
+};
+
 std::vector<EnvelopeLimit> EnvelopeLimits(const EnvelopeSpec& spec,
                                           const std::vector<EnvelopeRun>& runs);
 

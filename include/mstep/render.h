@@ -34,6 +34,8 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
+  // The camera's distance and height for the robot's size.
+  void FrameRobot(const RobotModel& robot);
   // Camera looking at the robot's CoM from the side and front.
   void FollowRobot(const Simulation& sim);
   // Renders the simulation with decorations and the overlay text.
@@ -53,6 +55,7 @@ class Renderer {
   const mjModel* m_;
   int width_, height_;
   bool visible_;
+  double look_height_ = 0.75;  // the view's centre above the floor (m)
   GLFWwindow* window_ = nullptr;
   mjvCamera cam_;
   mjvOption opt_;

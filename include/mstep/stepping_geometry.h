@@ -1,4 +1,4 @@
-// The stepping geometry (Sec. III-B to III-D and beyond): which foot swings,
+// The stepping geometry (Sec. III-A to III-D and beyond): which foot swings,
 // the collision-avoidance triangle, the swing foot's way round the support
 // foot, where a sole over the support foot is planted, and s_proj. Pure
 // functions of positions and the feet's sizes, each with its unit tests.
@@ -44,7 +44,7 @@ StepLengths ScaleStepLengths(const SteppingConfig& c, const RobotLengths& robot)
 inline constexpr double kDetourLookahead = 0.1;
 
 // Which foot swings toward `target` (the target indicator, at the
-// preparatory phase's start): the farther one (Sec. III-B), or with
+// preparatory phase's start): the farther one (Sec. III-A), or with
 // side_step, for a target beside the stance beyond a foot, that foot (a side
 // step) -- unless it was `last_swing` (the step just taken), when the other
 // follows it.
@@ -64,8 +64,10 @@ bool TrailingFoot(const Eigen::Vector2d& left, const Eigen::Vector2d& right,
 // Collision avoidance (Sec. III-D): moves s_des out of the isosceles
 // triangle with base 2 L_0 at the support foot's centre, height L_d along the
 // line from the swing foot's ground point through it, to the nearest point
-// of its two long edges (the paper) or, given `side`, to the nearest point of
-// the edge that lies toward `side` (a direction in the ground plane).
+// of its two long edges or, given `side`, to the nearest point of the edge
+// that lies toward `side` (a direction in the ground plane). The paper moves
+// s_des to the nearest point outside the triangle, its base included; mstep
+// never moves it back across the base, toward the swing foot.
 // Returns true if moved.
 bool AvoidFootCollision(const Eigen::Vector2d& swing, const Eigen::Vector2d& support, double l0,
                         double ld, Eigen::Vector2d* s_des, const Eigen::Vector2d* side = nullptr);
