@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <tuple>
 
 #include "commands.h"
 #include "mstep/render.h"
@@ -30,11 +31,27 @@ std::vector<unsigned char> Half(const std::vector<unsigned char>& rgb, int w, in
 }
 }  // namespace
 
+void CheckRenderOptions(const RenderOptions& o) {
+  for (auto [key, v, lo, hi, unit] : {std::tuple{"width", o.width, 64, 1280, " pixels"},
+                                      {"height", o.height, 64, 720, " pixels"},
+                                      {"fps", o.fps, 1, 240, " frames a second"},
+                                      {"keyframes", o.keyframes, 1, 20, ""}})
+    if (v < lo || v > hi)
+      throw Error(fmt::format("render: {}: expected {} to {}{}, got {}", key, lo, hi, unit, v));
+}
+
 int RenderScenario(const Scenario& scenario, const std::string& out_dir, const RenderOptions& o) {
+  Simulation sim(scenario);
+  return RenderRun(sim, out_dir, o, nullptr);
+}
+
+int RenderRun(Simulation& sim, const std::string& out_dir, const RenderOptions& o,
+              RunSummary* result) {
+  CheckRenderOptions(o);
+  const Scenario& scenario = sim.scenario();
   MakeFolder(out_dir);
   std::string reason;
   if (!EnsureDisplay(&reason)) throw Error("render: " + reason);
-  Simulation sim(scenario);
   Renderer renderer(sim.m(), o.width, o.height, false);
   renderer.FrameRobot(sim.robot());
   const int w = renderer.width(), h = renderer.height();
@@ -92,6 +109,7 @@ int RenderScenario(const Scenario& scenario, const std::string& out_dir, const R
   summary.wall_time = simulating;
   summary.timed_out = timed_out;
   WriteRunOutputs(summary, sim.robot(), out_dir);
+  if (result) *result = summary;
 
   // The strip: key frames side by side, at half size.
   if (!keys.empty()) {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "mstep/config.h"
+#include "mstep/simulation.h"
 
 namespace mstep {
 
@@ -14,9 +15,17 @@ struct RenderOptions {
   int keyframes = 6;
 };
 
+// Each option within its range, or an error naming it.
+void CheckRenderOptions(const RenderOptions& options);
+
 // Runs the scenario, writing DIR/{video.mp4, keyframe_N.png, strip.png}
 // besides the run's usual outputs. Returns the number of video frames.
 int RenderScenario(const Scenario& scenario, const std::string& out_dir,
                    const RenderOptions& options);
+
+// The same for a simulation made by the caller (its own gains, a log kept in
+// memory), from its start; `summary`, if given, is set to the run's.
+int RenderRun(Simulation& sim, const std::string& out_dir, const RenderOptions& options,
+              RunSummary* summary);
 
 }  // namespace mstep

@@ -24,6 +24,7 @@
 #include "mstep/reach.h"
 #include "mstep/simulation.h"
 #include "mstep/tune.h"
+#include "render_command.h"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -119,6 +120,24 @@ nb::tuple Run(const Scenario& scenario, const ControllerConfig& config, const st
     summary = sim->Run();
     sim->CloseLog();
     if (!out.empty()) WriteRunOutputs(summary, sim->robot(), out);
+  }
+  return nb::make_tuple(SummaryDict(summary), LogArray(*sim));
+}
+
+// Runs a scenario with a config and renders it to a run folder, as mstep
+// render does.
+nb::tuple Render(const Scenario& scenario, const ControllerConfig& config, const std::string& out,
+                 int width, int height, int fps, int keyframes) {
+  std::unique_ptr<Simulation> sim;
+  RunSummary summary;
+  {
+    nb::gil_scoped_release release;
+    const RenderOptions options{width, height, fps, keyframes};
+    CheckRenderOptions(options);
+    sim = std::make_unique<Simulation>(scenario, config);
+    const double dt = sim->m()->opt.timestep;
+    sim->RecordLog(static_cast<std::size_t>(scenario.sim_time / dt) + 600);
+    RenderRun(*sim, out, options, &summary);
   }
   return nb::make_tuple(SummaryDict(summary), LogArray(*sim));
 }
@@ -474,6 +493,8 @@ NB_MODULE(_core, m) {
   m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, s.source); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);
+  m.def("render", &Render, "scenario"_a, "config"_a, "out"_a, "width"_a, "height"_a, "fps"_a,
+        "keyframes"_a);
   // A sweep's pushes, as the grid, modes, files, gains, simulated time and
   // workers of mstep sweep; then run here (sweep), or in parts elsewhere
   // (sweep_part: a part's runs as numbers) put together (sweep_finish).

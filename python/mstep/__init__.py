@@ -72,6 +72,7 @@ __all__ = [
     "log_columns",
     "mujoco_version",
     "push",
+    "render",
     "run",
     "sweep",
     "sweep_controller",
@@ -664,6 +665,19 @@ class Result:
     log: Log
 
 
+def _prepared(scenario: Scenario | PathLike,
+              config: ControllerConfig | None) -> tuple[Any, ControllerConfig]:
+    """The core scenario and the config a run of it takes."""
+    name = "scenario"
+    if not isinstance(scenario, Scenario):
+        name = os.fspath(scenario)  # its errors name the file
+        scenario = Scenario.load(scenario)
+    if config is not None and config.overrides:
+        scenario = dataclasses.replace(scenario, gains={**config.overrides, **scenario.gains})
+    core = scenario._to_core(name)
+    return core, load_config(core.controller) if config is None else config
+
+
 def run(scenario: Scenario | PathLike, *, config: ControllerConfig | None = None,
         out: PathLike | None = None) -> Result:
     """Runs a scenario (a :class:`Scenario` or a scenario YAML file).
@@ -674,16 +688,29 @@ def run(scenario: Scenario | PathLike, *, config: ControllerConfig | None = None
     run folder is written as ``mstep run`` writes it (summary.json, log.csv,
     steps.csv, scenario.yaml, controller.yaml); otherwise nothing is written.
     """
-    name = "scenario"
-    if not isinstance(scenario, Scenario):
-        name = os.fspath(scenario)  # its errors name the file
-        scenario = Scenario.load(scenario)
-    if config is not None and config.overrides:
-        scenario = dataclasses.replace(scenario, gains={**config.overrides, **scenario.gains})
-    core = scenario._to_core(name)
-    if config is None:
-        config = load_config(core.controller)
+    core, config = _prepared(scenario, config)
     summary, log = _core.run(core, config._config, _path(out))
+    return Result(Summary._from_core(summary), Log(log))
+
+
+def render(scenario: Scenario | PathLike, out: PathLike, *,
+           config: ControllerConfig | None = None, width: int = 960, height: int = 540,
+           fps: int = 30, keyframes: int = 6) -> Result:
+    """Runs a scenario and renders it, as ``mstep render`` does.
+
+    ``out`` gets ``video.mp4`` (``width`` x ``height`` at ``fps``, with the
+    controller's quantities drawn and a status overlay), ``keyframe_N.png``,
+    ``strip.png`` (the key frames side by side) and the run folder of
+    :func:`run`. Without a display an Xvfb is started for the rendering (and
+    stopped at exit). ``config`` as for :func:`run`.
+    """
+    core, config = _prepared(scenario, config)
+    for key, value in (("width", width), ("height", height), ("fps", fps),
+                       ("keyframes", keyframes)):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise TypeError(f"render: {key}: expected a whole number, got {value!r}")
+    summary, log = _core.render(core, config._config, os.fspath(out), width, height, fps,
+                                keyframes)
     return Result(Summary._from_core(summary), Log(log))
 
 

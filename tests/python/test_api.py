@@ -192,6 +192,27 @@ def test_the_callers_own_forces_are_kept():
     assert np.allclose(data.xfrc_applied[trunk], 0, atol=1e-12)  # the push has ended
 
 
+def test_render_writes_the_video_and_the_run_is_the_run_without_it(tmp_path):
+    scenario = mstep.Scenario(sim_time=1.0, pushes=[mstep.Push(40, 0.2, 0, 0.5)])
+    rendered = mstep.render(scenario, tmp_path / "r", width=320, height=240, fps=10, keyframes=2)
+    plain = mstep.run(scenario)
+    # Rendering changes nothing of the run (the log is empty, NaN, where no foot swings).
+    assert np.array_equal(rendered.log.array, plain.log.array, equal_nan=True)
+    assert rendered.summary.recovered == plain.summary.recovered
+    assert rendered.summary.wall_time > 0
+    probe = subprocess.run(
+        ["ffprobe", "-v", "error", "-count_frames", "-show_entries",
+         "stream=width,height,nb_read_frames", "-of", "csv=p=0", str(tmp_path / "r" / "video.mp4")],
+        capture_output=True, text=True, check=True)
+    assert probe.stdout.strip() == "320,240,10"  # 1 s at 10 fps
+    for name in ("keyframe_1.png", "keyframe_2.png", "strip.png", "log.csv", "summary.json"):
+        assert (tmp_path / "r" / name).stat().st_size > 0, name
+    with pytest.raises(ValueError, match="render: fps: expected 1 to 240 frames a second, got 0"):
+        mstep.render(scenario, tmp_path / "bad", fps=0)
+    with pytest.raises(TypeError, match="render: width: expected a whole number"):
+        mstep.render(scenario, tmp_path / "bad", width=320.5)
+
+
 def test_scenario_files_load_and_run_as_from_yaml(tmp_path):
     scenario = mstep.Scenario.load(ROOT / "scenarios" / "boxes.yaml")
     assert len(scenario.boxes) == 3 and scenario.boxes[0].mass > 0
