@@ -262,6 +262,9 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       Require(duration >= 0, "push: --duration: expected a number >= 0");
       Require(push_time >= 0, "push: --time: expected a number >= 0");
       Require(sim_time > 0, "push: --sim-time: expected a number > 0");
+      Require(sim_time <= kMaxSimTime,
+              fmt::format("push: --sim-time: expected at most {:g} s, got {:g}", kMaxSimTime,
+                          sim_time));
       Require(push_time < sim_time, fmt::format("push: --time: expected a time before --sim-time "
                                                 "({:g} s): the push would never happen",
                                                 sim_time));

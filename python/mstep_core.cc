@@ -434,6 +434,7 @@ NB_MODULE(_core, m) {
   m.def("set_data_dir", &SetDataDir);
   m.def("data_dir", &DataDir);
   m.def("default_robot_path", &DefaultRobotPath);
+  m.attr("max_sim_time") = kMaxSimTime;
   m.def("default_controller_path", &DefaultControllerPath);
   m.def("log_columns", &LogColumnNames);
   m.def("cli_main", &CliMainFromPython);

@@ -400,6 +400,9 @@ ControllerConfig ScaleTimes(const ControllerConfig& config, double com_height) {
 }
 
 void CheckScenarioTimes(const Scenario& scenario, const std::string& name) {
+  if (scenario.sim_time > kMaxSimTime)
+    throw Error(fmt::format("{}: sim_time: expected at most {:g} s, got {:g}", name, kMaxSimTime,
+                            scenario.sim_time));
   auto before_the_end = [&](double t, const std::string& key) {
     if (t >= scenario.sim_time)
       throw Error(

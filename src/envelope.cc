@@ -138,6 +138,9 @@ std::vector<EnvelopeRun> RunEnvelopePart(const EnvelopeSpec& spec_in, int first,
   Check(!spec.stepping.empty(), "sweep: no mode to run");
   Check(std::isfinite(spec.sim_time) && spec.sim_time > 0,
         "sweep: --sim-time: expected a number > 0");
+  Check(spec.sim_time <= kMaxSimTime,
+        fmt::format("sweep: --sim-time: expected at most {:g} s, got {:g}", kMaxSimTime,
+                    spec.sim_time));
   Check(*std::max_element(spec.start_times.begin(), spec.start_times.end()) < spec.sim_time,
         fmt::format("sweep: --times: expected start times before --sim-time ({:g} s): a later "
                     "push would never happen",

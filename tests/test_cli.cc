@@ -216,6 +216,13 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("run " + bad + out, "humanoid56.yaml); did you mean 'pelvis'?");
   expect_bad("push --force 30 --duration 0.2 --heading 0 --body hip --sim-time 2" + out,
              "push: --body: no body named 'hip' in the robot (");
+  // A run longer than an hour is taken for a slip, not run for max_wall_time.
+  expect_bad("push --force 30 --duration 1 --heading 0 --sim-time 1e9" + out,
+             "push: --sim-time: expected at most 3600 s, got 1e+09");
+  expect_bad("sweep --forces 10 --sim-time 4000" + out,
+             "sweep: --sim-time: expected at most 3600 s, got 4000");
+  std::ofstream(bad) << "sim_time: 1e300\n";
+  expect_bad("run " + bad + out, "cli_bad.yaml: sim_time: expected at most 3600 s, got 1e+300");
   expect_bad("sweep --forces 10 --times 1,5 --sim-time 3" + out,
              "sweep: --times: expected start times before --sim-time (3 s)");
   // Flags that contradict each other.

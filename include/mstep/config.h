@@ -272,6 +272,12 @@ struct ScenarioOptions {
   double max_wall_time = 600.0;
 };
 
+// The longest run a scenario, a push or a sweep may ask for (s). A push and
+// its recovery take seconds; an hour is 3.6 M control ticks, whose log is
+// 2.4 GB (kept in memory from Python). Longer is taken for a slip of the
+// keyboard, not run until max_wall_time stops it.
+inline constexpr double kMaxSimTime = 3600.0;
+
 struct Scenario {
   std::string robot;       // robot description (resolved path)
   std::string controller;  // controller gains (resolved path)

@@ -816,7 +816,9 @@ class Controller:
             config = load_config(config)
         if gains is not None and not isinstance(gains, Mapping):
             raise TypeError(f"gains: expected a mapping of dotted keys to values, got {gains!r}")
-        scenario = Scenario(sim_time=1e9, pushes=list(pushes), robot=robot,
+        # Your loop runs as long as it steps; the pushes are checked against the
+        # longest run a scenario may ask for.
+        scenario = Scenario(sim_time=_core.max_sim_time, pushes=list(pushes), robot=robot,
                             controller=config.path, stepping=stepping,
                             collision_avoidance=collision_avoidance, priority=priority,
                             gains={**config.overrides, **({} if gains is None else gains)})
@@ -1217,6 +1219,9 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     _check_backend(backend, "sweep_controller")
     if not (math.isfinite(sim_time) and sim_time > 0):
         raise ValueError(f"sweep_controller: sim_time: expected a number > 0, got {sim_time!r}")
+    if sim_time > _core.max_sim_time:
+        raise ValueError(f"sweep_controller: sim_time: expected at most "
+                         f"{_core.max_sim_time:g} s, got {sim_time:g}")
     if max(ts) >= sim_time:
         raise ValueError(f"sweep_controller: start_times: expected start times before sim_time "
                          f"({sim_time:g} s): a later push would never happen")

@@ -328,6 +328,8 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
         (lambda: mstep.push(100, 0.5, 0, robot="/no/robot.yaml"), FileNotFoundError, "robot"),
         (lambda: mstep.run("/no/such/scenario.yaml"), FileNotFoundError, "scenario.yaml"),
         (lambda: mstep.Scenario(sim_time=0).to_yaml(), ValueError, "sim_time"),
+        (lambda: mstep.run(mstep.Scenario(sim_time=1e300)), ValueError,
+         "scenario: sim_time: expected at most 3600 s, got 1e+300"),
         (lambda: mstep.push(10, 0.1, 0, gains={"stepping.nope": 1}), ValueError, "stepping.nope"),
         (lambda: mstep.push(10, 0.1, 0, gains={"stepping.swing_kp": 600}), ValueError,
          "stepping.swing_kp: unknown key; did you mean tasks.swing_kp?"),
@@ -340,6 +342,8 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
          "sweep: --times: expected start times before --sim-time (1 s)"),
         (lambda: mstep.sweep_controller(print, 0, [10], sim_time=0.5), ValueError,
          "sweep_controller: start_times: expected start times before sim_time (0.5 s)"),
+        (lambda: mstep.sweep_controller(print, 0, [10], sim_time=7200), ValueError,
+         "sweep_controller: sim_time: expected at most 3600 s, got 7200"),
     ],
 )
 def test_bad_input_raises_with_a_one_line_message(call, error, words):
