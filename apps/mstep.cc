@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +28,20 @@ namespace fs = std::filesystem;
 namespace mstep {
 
 namespace {
+// A whole number from lo to hi; the error says which it is not.
+CLI::Validator WholeNumberIn(int lo, int hi, const std::string& unit = "") {
+  return CLI::Validator(
+      [=](std::string& text) {
+        int v = 0;
+        const char* end = text.data() + text.size();
+        const auto [p, ec] = std::from_chars(text.data(), end, v);
+        if (ec != std::errc() || p != end) return "expected a whole number, got " + text;
+        if (v < lo || v > hi) return fmt::format("expected {} to {}{}, got {}", lo, hi, unit, v);
+        return std::string();
+      },
+      fmt::format("INT in [{} - {}]", lo, hi));
+}
+
 // A word of the command line that neither names a command nor an option of
 // the command it follows, with the one it most likely misspells ("" when
 // every word is known). CLI11 reports a missing required option before an
@@ -113,16 +128,16 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   render->add_option("scenario", render_scenario, "Scenario YAML")->required();
   render->add_option("--out", out_dir, "Output folder")->required();
   render->add_option("--fps", render_options.fps, "Frames per second")
-      ->check(CLI::Range(1, 240))
+      ->check(WholeNumberIn(1, 240))
       ->capture_default_str();
   render->add_option("--width", render_options.width, "Frame width (pixels)")
-      ->check(CLI::Range(64, 1280))
+      ->check(WholeNumberIn(64, 1280, " pixels"))
       ->capture_default_str();
   render->add_option("--height", render_options.height, "Frame height (pixels)")
-      ->check(CLI::Range(64, 720))
+      ->check(WholeNumberIn(64, 720, " pixels"))
       ->capture_default_str();
   render->add_option("--keyframes", render_options.keyframes, "Key frames in the strip")
-      ->check(CLI::Range(1, 20))
+      ->check(WholeNumberIn(1, 20))
       ->capture_default_str();
 
   std::string view_scenario;

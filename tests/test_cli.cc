@@ -230,6 +230,10 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "--heading excludes --headings");
   expect_bad("sweep --forces 10 --both --no-stepping" + out, "--no-stepping excludes --both");
   expect_bad("view --frames -1", "--frames: expected a number of frames >= 0, got -1");
+  const std::string demo = " " MSTEP_SOURCE_DIR "/scenarios/demo.yaml";
+  expect_bad("render" + demo + " --fps abc" + out, "--fps: expected a whole number, got abc");
+  expect_bad("render" + demo + " --width 5000" + out,
+             "--width: expected 64 to 1280 pixels, got 5000");
   // A misspelled option is named, not hidden behind a required one it leaves out.
   expect_bad("push --forse 30 --duration 1 --heading 0" + out,
              "push: unknown option --forse; did you mean --force?");
