@@ -418,11 +418,13 @@ int PlotRun(const std::string& dir) {
   return 0;
 }
 
-std::string EnvelopePlotVars(const EnvelopeSpec& spec) {
+std::string EnvelopePlotVars(const EnvelopeSpec& spec, const std::vector<EnvelopeLimit>& limits) {
   auto has = [&](bool mode) {
     return std::find(spec.stepping.begin(), spec.stepping.end(), mode) != spec.stepping.end();
   };
-  return fmt::format("has_stepping={:d}; has_postural={:d}", has(true), has(false));
+  double top = 0;  // the largest limit; 0 where nothing was recovered
+  for (const EnvelopeLimit& l : limits) top = std::max({top, l.stepping, l.postural});
+  return fmt::format("has_stepping={:d}; has_postural={:d}; top={:g}", has(true), has(false), top);
 }
 
 std::vector<std::pair<std::string, std::string>> ParseGainSettings(
@@ -520,7 +522,7 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
     csv.close();
     Gnuplot("sweep", dir);
   } else {
-    Gnuplot("envelope", dir, EnvelopePlotVars(spec));
+    Gnuplot("envelope", dir, EnvelopePlotVars(spec, limits));
   }
   if (!o.quiet) {
     if (one_heading)

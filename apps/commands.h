@@ -51,7 +51,7 @@ int RunScenario(const Scenario& scenario, const std::string& out_dir);
 void Gnuplot(const std::string& script, const std::string& dir, const std::string& vars = "");
 
 // The envelope plot's variables: which modes the sweep ran.
-std::string EnvelopePlotVars(const EnvelopeSpec& spec);
+std::string EnvelopePlotVars(const EnvelopeSpec& spec, const std::vector<EnvelopeLimit>& limits);
 
 // mstep plot DIR: fig12 and cop figures of a run folder.
 int PlotRun(const std::string& dir);

@@ -42,6 +42,14 @@ CLI::Validator WholeNumberIn(int lo, int hi, const std::string& unit = "") {
       fmt::format("INT in [{} - {}]", lo, hi));
 }
 
+// A list of numbers given as nothing ("--headings ''") is an error, not the
+// option left out.
+const CLI::Validator kNonEmptyList(
+    [](std::string& text) {
+      return text.empty() ? std::string("expected a list of numbers, got nothing") : std::string();
+    },
+    "LIST");
+
 // A word of the command line that neither names a command nor an option of
 // the command it follows, with the one it most likely misspells ("" when
 // every word is known). CLI11 reports a missing required option before an
@@ -172,10 +180,12 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   sweep
       ->add_option("--headings", sweep_options.headings,
                    "Headings (deg): FROM:TO:STEP or A,B,... (e.g. 0:345:15)")
+      ->check(kNonEmptyList)
       ->excludes(one_heading);
   auto* one_duration =
       sweep->add_option("--duration", sweep_options.duration, "Push duration (s), one");
   sweep->add_option("--durations", sweep_options.durations, "Push durations (s): list")
+      ->check(kNonEmptyList)
       ->excludes(one_duration);
   sweep->add_option("--forces", sweep_options.forces, "FROM:TO:STEP in N (default 40:200:10)");
   sweep->add_option("--times", sweep_options.times, "Push start times (s): list (default 1.0)");

@@ -73,12 +73,13 @@ def main() -> None:
         print(f"{name}: {recovered} of {len(e.runs['recovered'])} pushes recovered")
 
     ax = plt.figure(figsize=(5, 5)).add_subplot(projection="polar")
+    ax.set_theta_zero_location("N")  # as mstep's envelope.png: 0° forward up, 90° left
     for name, e in (("shipped", shipped), (label, changed)):
         theta = np.deg2rad(np.append(e.headings, e.headings[0]))
         limit = np.nan_to_num(np.append(e.stepping_limit, e.stepping_limit[0]))
         ax.plot(theta, limit, marker="o", label=name)
     ax.set_title("largest force recovered (N), 0° forward, 90° left")
-    ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), fontsize="small")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2, fontsize="small")
     plt.savefig(args.out, dpi=120, bbox_inches="tight")
     print(f"figure in {args.out}")
 

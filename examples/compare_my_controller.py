@@ -104,13 +104,14 @@ def main(argv: list[str] | None = None) -> int:
 
         theta = np.radians(np.append(mine.headings, mine.headings[0]))
         ax = plt.figure(figsize=(6, 6)).add_subplot(projection="polar")
+        ax.set_theta_zero_location("N")  # as mstep's envelope.png: 0° forward up, 90° left
         for limits, name in ((mine.stepping_limit, label),
                              (ours.postural_limit, "mstep, standing"),
                              (ours.stepping_limit, "mstep, stepping")):
             r = np.nan_to_num(np.append(limits, limits[0]))
             ax.plot(theta, r, marker="o", label=name)
         ax.set_title("largest push recovered (N), by heading (0: forward, 90: left)")
-        ax.legend(loc="lower left", bbox_to_anchor=(0.0, -0.15), ncol=3)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3)
         plt.savefig(args.out, dpi=100, bbox_inches="tight")
         print(f"plot: {args.out}")
     return 0

@@ -11,10 +11,16 @@ set datafile separator ','
 # has_stepping, has_postural: which modes the sweep ran (mstep sets them).
 if (!exists("has_stepping")) has_stepping = 1
 if (!exists("has_postural")) has_postural = 1
-rmax = 0
-if (has_stepping) { stats dir.'/envelope.csv' using 'stepping' nooutput; rmax = STATS_max }
-if (has_postural) { stats dir.'/envelope.csv' using 'postural' nooutput; rmax = STATS_max > rmax ? STATS_max : rmax }
-rmax = rmax > 0 ? rmax * 1.15 : 100
+# top: the largest limit (mstep passes it; 0 where nothing was recovered, and
+# every field of envelope.csv is then empty, which stats cannot read).
+if (!exists("top")) { \
+  top = 0; \
+  if (has_stepping) { stats dir.'/envelope.csv' using 'stepping' nooutput; top = STATS_max }; \
+  if (has_postural) { stats dir.'/envelope.csv' using 'postural' nooutput; top = STATS_max > top ? STATS_max : top } \
+}
+rmax = top > 0 ? top * 1.15 : 100
+set xrange [-rmax:rmax]
+set yrange [-rmax:rmax]
 set polar
 set angles degrees
 set theta top counterclockwise

@@ -309,7 +309,7 @@ nb::tuple FinishSweep(const EnvelopeSpec& spec, const std::vector<EnvelopeRun>& 
       WriteEnvelopeCsv(runs, limits, out);
       WriteEnvelopeConfig(spec, out);
       WriteLimitsTable(LimitsTable(spec, runs, limits), out);
-      if (spec.headings_deg.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec));
+      if (spec.headings_deg.size() > 1) Gnuplot("envelope", out, EnvelopePlotVars(spec, limits));
     }
   }
   // The runs array: RunRow's numbers but the mass, fall_time NaN where no fall.

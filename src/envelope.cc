@@ -12,6 +12,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 #include "mstep/config.h"
@@ -134,8 +135,23 @@ std::vector<EnvelopeRun> RunEnvelopePart(const EnvelopeSpec& spec_in, int first,
         "sweep: --times: expected numbers >= 0");
   Check(!spec.durations.empty() && AllFinite(spec.durations) &&
             *std::min_element(spec.durations.begin(), spec.durations.end()) >= 0,
-        "sweep: --duration: expected numbers >= 0");
+        "sweep: --durations: expected numbers >= 0");
   Check(!spec.stepping.empty(), "sweep: no mode to run");
+  // A value given twice would run its pushes twice; a heading is the same as
+  // itself plus 360°.
+  for (auto [option, values, turn] : {std::tuple{"--headings", &spec.headings_deg, 360.0},
+                                      {"--forces", &spec.forces, 0.0},
+                                      {"--times", &spec.start_times, 0.0},
+                                      {"--durations", &spec.durations, 0.0}})
+    for (std::size_t i = 0; i < values->size(); ++i)
+      for (std::size_t j = 0; j < i; ++j) {
+        const double a = (*values)[i], b = (*values)[j];
+        Check(
+            turn > 0 ? std::fmod(a - b, turn) != 0 : a != b,
+            fmt::format(
+                "sweep: {}: {:g} given twice{}", option, a,
+                turn > 0 && a != b ? " (the same heading as " + fmt::format("{:g}", b) + ")" : ""));
+      }
   Check(std::isfinite(spec.sim_time) && spec.sim_time > 0,
         "sweep: --sim-time: expected a number > 0");
   Check(spec.sim_time <= kMaxSimTime,

@@ -229,6 +229,12 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("sweep --forces 10 --heading 0 --headings 0,90" + out,
              "--heading excludes --headings");
   expect_bad("sweep --forces 10 --both --no-stepping" + out, "--no-stepping excludes --both");
+  // A list given as nothing, or a value given twice (which would run its pushes twice).
+  expect_bad("sweep --forces 10 --headings ''" + out,
+             "--headings: expected a list of numbers, got nothing");
+  expect_bad("sweep --forces 10 --times 1,1" + out, "sweep: --times: 1 given twice");
+  expect_bad("sweep --forces 10 --headings 0,90,360" + out,
+             "sweep: --headings: 360 given twice (the same heading as 0)");
   expect_bad("view --frames -1", "--frames: expected a number of frames >= 0, got -1");
   const std::string demo = " " MSTEP_SOURCE_DIR "/scenarios/demo.yaml";
   expect_bad("render" + demo + " --fps abc" + out, "--fps: expected a whole number, got abc");

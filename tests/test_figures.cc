@@ -113,6 +113,22 @@ TEST(Figures, ARunWithoutAStepIsPlottedToo) {
   EXPECT_NE(c.str().find("target (4,25)"), std::string::npos);
 }
 
+// An envelope in which nothing was recovered is drawn too (every limit of
+// envelope.csv empty).
+TEST(Figures, AnEnvelopeWithNothingRecoveredIsPlotted) {
+  const std::string dir = Temp("fig_all_fall");
+  std::string out;
+  ASSERT_EQ(Mstep("sweep --headings 0,90 --forces 400 --times 0.3 --no-stepping --sim-time 1.5 "
+                  "--out " +
+                      dir,
+                  &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("Recovered: postural balance alone 0 of 2."), std::string::npos) << out;
+  EXPECT_GT(fs::file_size(dir + "/envelope.png"), 1000u);
+  EXPECT_GT(fs::file_size(dir + "/envelope.svg"), 1000u);
+}
+
 TEST(Figures, SweepGivesStepLengthAgainstForce) {
   const std::string dir = Temp("fig_sweep");
   std::string out;

@@ -918,12 +918,15 @@ class Referee(Controller):
 class Envelope:
     """A push-recovery envelope: every push, and the limit per heading.
 
-    ``runs[name]`` is an array with one value a push (columns as in
+    ``runs[name]`` is an array with one value a push (the columns of
     ``runs.csv``: heading_deg, force, start_time, duration, stepping, fell,
-    recovered, steps, crossovers, max_trunk_pitch, min_com_height, ...).
+    recovered, steps, crossovers, max_trunk_pitch, min_com_height, ..., but
+    ``standing_com_height`` in place of ``com_drop``, which is
+    1 - min_com_height / standing_com_height).
     ``stepping_limit[i]`` and ``postural_limit[i]`` are, for ``headings[i]``,
     the largest force recovered with every weaker one at every start time and
-    duration (NaN: none, or that mode was not run).
+    duration (NaN: none, or that mode was not run). Two envelopes are equal
+    when every push and limit is (NaN equal to NaN).
     """
 
     runs: dict[str, np.ndarray]
@@ -931,6 +934,17 @@ class Envelope:
     stepping_limit: np.ndarray
     postural_limit: np.ndarray
     summary_line: str
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Envelope):
+            return NotImplemented
+        same = lambda a, b: a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+        return (self.summary_line == other.summary_line and self.runs.keys() == other.runs.keys()
+                and all(same(self.runs[k], other.runs[k]) for k in self.runs)
+                and all(same(getattr(self, f), getattr(other, f))
+                        for f in ("headings", "stepping_limit", "postural_limit")))
+
+    __hash__ = None  # holds arrays
 
     def summary(self) -> dict[str, float]:
         """The summary line's values: stepping_min_N, postural_median_N, ..."""
@@ -941,9 +955,51 @@ class Envelope:
 def _numbers(values: float | Sequence[float] | str, what: str) -> list[float]:
     if isinstance(values, str):
         return list(_core.parse_number_list(values, what))
-    if isinstance(values, (int, float, np.integer, np.floating)):
+    if isinstance(values, (int, float, np.integer, np.floating)) and not isinstance(values, bool):
         return [float(values)]
-    return [float(v) for v in values]
+    try:
+        return [float(v) for v in values]
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: expected a number, a list of numbers or 'FROM:TO:STEP', got "
+                         f"{values!r}") from None
+
+
+def _push_grid(name: str, headings: Any, forces: Any, start_times: Any,
+               durations: Any) -> tuple[list[float], ...]:
+    """A sweep's lists, checked as ``mstep sweep`` checks them, named as the arguments."""
+    lists = {key: _numbers(values, f"{name}: {key}") for key, values in
+             (("headings", headings), ("forces", forces), ("start_times", start_times),
+              ("durations", durations))}
+    for key, values in lists.items():
+        if not values:
+            raise ValueError(f"{name}: {key}: expected at least one number, got none")
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"{name}: {key}: expected finite numbers, got {values}")
+        seen = [v % 360 for v in values] if key == "headings" else values
+        twice = next((v for i, v in enumerate(values) if seen[i] in seen[:i]), None)
+        if twice is not None:
+            same = " (the same heading as another)" if key == "headings" else ""
+            raise ValueError(f"{name}: {key}: {twice:g} given twice{same}")
+    fs = lists["forces"]
+    if fs != sorted(fs) or fs[0] < 0:
+        raise ValueError(f"{name}: forces: expected ascending forces >= 0 (N), got {fs}")
+    for key in ("start_times", "durations"):
+        if min(lists[key]) < 0:
+            raise ValueError(f"{name}: {key}: expected times >= 0 (s), got {lists[key]}")
+    return tuple(lists.values())
+
+
+def _modes(stepping: bool | Sequence[bool], name: str) -> list[bool]:
+    """Stepping on, off, or both, each once."""
+    modes = [stepping] if isinstance(stepping, (bool, np.bool_)) else stepping
+    if isinstance(modes, (str, bytes)) or not all(isinstance(m, (bool, np.bool_)) for m in modes):
+        raise TypeError(f"{name}: stepping: expected True, False or a list of them, got "
+                        f"{stepping!r}")
+    modes = [bool(m) for m in modes]
+    if not modes or len(set(modes)) != len(modes):
+        raise ValueError(f"{name}: stepping: expected True, False or both once each, got "
+                         f"{stepping!r}")
+    return modes
 
 
 _BACKENDS = ("threads", "ray")
@@ -1067,12 +1123,11 @@ def sweep(headings: float | Sequence[float] | str = 0.0,
     bit for bit, as on threads here.
     """
     _check_backend(backend, "sweep")
-    modes = [stepping] if isinstance(stepping, bool) else [bool(s) for s in stepping]
+    modes = _modes(stepping, "sweep")
+    hs, fs, ts, ds = _push_grid("sweep", headings, forces, start_times, durations)
     on_ray = backend == "ray"
     threads = int(workers if workers is not None else (1 if on_ray else os.cpu_count() or 1))
-    args = (_numbers(headings, "sweep: headings"), _numbers(forces, "sweep: forces"),
-            _numbers(start_times, "sweep: start_times"), _numbers(durations, "sweep: durations"),
-            modes, _node_path(robot) if on_ray else _path(robot),
+    args = (hs, fs, ts, ds, modes, _node_path(robot) if on_ray else _path(robot),
             _node_path(controller) if on_ray else _path(controller), _gain_items(gains),
             float(sim_time), threads)
     spec = _core.sweep_spec(*args)
@@ -1212,10 +1267,7 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
         raise SystemExit(1)
     if not callable(make_controller):
         raise TypeError(f"make_controller: expected a function, got {make_controller!r}")
-    hs = _numbers(headings, "sweep_controller: headings")
-    fs = _numbers(forces, "sweep_controller: forces")
-    ts = _numbers(start_times, "sweep_controller: start_times")
-    ds = _numbers(durations, "sweep_controller: durations")
+    hs, fs, ts, ds = _push_grid("sweep_controller", headings, forces, start_times, durations)
     _check_backend(backend, "sweep_controller")
     if not (math.isfinite(sim_time) and sim_time > 0):
         raise ValueError(f"sweep_controller: sim_time: expected a number > 0, got {sim_time!r}")

@@ -213,6 +213,16 @@ def test_render_writes_the_video_and_the_run_is_the_run_without_it(tmp_path):
         mstep.render(scenario, tmp_path / "bad", width=320.5)
 
 
+def test_two_envelopes_of_the_same_pushes_are_equal_and_of_others_not():
+    a = mstep.sweep([0, 90], [40, 300], start_times=0.3, sim_time=1.5, stepping=False)
+    b = mstep.sweep([0, 90], [40, 300], start_times=0.3, sim_time=1.5, stepping=False)
+    c = mstep.sweep([0, 90], [40, 310], start_times=0.3, sim_time=1.5, stepping=False)
+    assert a == b and not (a != b)
+    assert a != c
+    with pytest.raises(TypeError):
+        hash(a)
+
+
 def test_scenario_files_load_and_run_as_from_yaml(tmp_path):
     scenario = mstep.Scenario.load(ROOT / "scenarios" / "boxes.yaml")
     assert len(scenario.boxes) == 3 and scenario.boxes[0].mass > 0
@@ -344,6 +354,23 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
          "sweep_controller: start_times: expected start times before sim_time (0.5 s)"),
         (lambda: mstep.sweep_controller(print, 0, [10], sim_time=7200), ValueError,
          "sweep_controller: sim_time: expected at most 3600 s, got 7200"),
+        # The sweeps' lists, checked as mstep sweep checks them, named as the arguments.
+        (lambda: mstep.sweep_controller(print, 0, [300, 150, 60]), ValueError,
+         "sweep_controller: forces: expected ascending forces >= 0 (N), got [300.0, 150.0, 60.0]"),
+        (lambda: mstep.sweep_controller(print, 0, []), ValueError,
+         "sweep_controller: forces: expected at least one number, got none"),
+        (lambda: mstep.sweep_controller(print, [], [10]), ValueError,
+         "sweep_controller: headings: expected at least one number"),
+        (lambda: mstep.sweep_controller(print, 0, [10], start_times=[]), ValueError,
+         "sweep_controller: start_times: expected at least one number"),
+        (lambda: mstep.sweep(["a"], [10]), ValueError,
+         "sweep: headings: expected a number, a list of numbers or 'FROM:TO:STEP', got ['a']"),
+        (lambda: mstep.sweep([0, 360], [10]), ValueError,
+         "sweep: headings: 360 given twice (the same heading as another)"),
+        (lambda: mstep.sweep(0, [10], stepping="yes"), TypeError,
+         "sweep: stepping: expected True, False or a list of them, got 'yes'"),
+        (lambda: mstep.sweep(0, [10], stepping=[True, True]), ValueError,
+         "sweep: stepping: expected True, False or both once each"),
     ],
 )
 def test_bad_input_raises_with_a_one_line_message(call, error, words):
