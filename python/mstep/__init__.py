@@ -1223,13 +1223,22 @@ def _controller_push(make_controller: Any, robot: str, heading: float, force: fl
     referee = Referee(model, data, robot or None,
                       pushes=[Push(force, duration, heading, start_time)], record_log=False)
     referee.reset()
-    step = make_controller(model, data, description)
-    while data.time < sim_time - 1e-9:
-        referee.step()
-        if referee.run_over:
-            break
-        step()
-        _mujoco.mj_step(model, data)
+    try:
+        step = make_controller(model, data, description)
+        if not callable(step):
+            raise TypeError(f"sweep_controller: make_controller: expected it to return a "
+                            f"function of no arguments, got {step!r}")
+        while data.time < sim_time - 1e-9:
+            referee.step()
+            if referee.run_over:
+                break
+            step()
+            _mujoco.mj_step(model, data)
+    except Exception as e:  # the caller's code failed: say in which push
+        if hasattr(e, "add_note"):
+            e.add_note(f"sweep_controller: in the push at {heading:g}°, {force:g} N for "
+                       f"{duration:g} s from {start_time:g} s")
+        raise
     return referee.summary().recovered
 
 
@@ -1256,7 +1265,8 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     pickles it by value; the robot's files must be at the same paths on every
     node). The envelope's ``stepping_limit`` holds the controller's
     limits, ``postural_limit`` is NaN; ``runs`` has heading_deg, force,
-    start_time, duration and recovered.
+    start_time, duration and recovered. An exception in ``make_controller`` or
+    the function it returns is raised as it is, with a note naming the push.
     """
     import concurrent.futures
     import multiprocessing
@@ -1292,6 +1302,16 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     elif n <= 1:
         recovered = [_controller_push(make_controller, path, *p, sim_time) for p in pushes]
     else:
+        import pickle
+
+        try:
+            pickle.dumps(make_controller)
+        except (pickle.PicklingError, AttributeError, TypeError):
+            raise TypeError(
+                f"sweep_controller: make_controller: the pool's processes cannot be given "
+                f"{getattr(make_controller, '__qualname__', make_controller)!r} (a lambda or a "
+                f"function defined inside another): define it at a module's top level, or pass "
+                f"workers=1") from None
         try:
             with concurrent.futures.ProcessPoolExecutor(
                     n, mp_context=multiprocessing.get_context("spawn")) as pool:

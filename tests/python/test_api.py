@@ -371,6 +371,13 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
          "sweep: stepping: expected True, False or a list of them, got 'yes'"),
         (lambda: mstep.sweep(0, [10], stepping=[True, True]), ValueError,
          "sweep: stepping: expected True, False or both once each"),
+        # A controller factory that returns no function, or that the pool cannot be given.
+        (lambda: mstep.sweep_controller(lambda m, d, r: 42, 0, [10], start_times=0.3,
+                                        sim_time=0.5, workers=1), TypeError,
+         "sweep_controller: make_controller: expected it to return a function of no arguments"),
+        (lambda: mstep.sweep_controller(lambda m, d, r: (lambda: None), 0, [10],
+                                        start_times=0.3, sim_time=0.5, workers=2), TypeError,
+         "sweep_controller: make_controller: the pool's processes cannot be given '<lambda>"),
     ],
 )
 def test_bad_input_raises_with_a_one_line_message(call, error, words):
