@@ -527,7 +527,10 @@ double Sweep(const SweepOptions& o, const std::string& dir) {
   if (!o.quiet) {
     if (one_heading)
       fmt::print("largest force recovered from {} N up without a failure: {}\n",
-                 spec.forces.front(), best >= 0 ? fmt::format("{} N", best) : "none");
+                 spec.forces.front(),
+                 best < 0                     ? std::string("none")
+                 : best >= spec.forces.back() ? fmt::format("≥ {} N (the largest swept)", best)
+                                              : fmt::format("{} N", best));
     if (!one_heading) fmt::print("\n{}\n", table);
     fmt::print("{}\n", EnvelopeSummaryLine(runs, limits));
     fmt::print(

@@ -133,6 +133,8 @@ TEST(Figures, SweepGivesStepLengthAgainstForce) {
   const std::string dir = Temp("fig_sweep");
   std::string out;
   ASSERT_EQ(Mstep("sweep --forces 70:90:20 --sim-time 3 --out " + dir, &out), 0) << out;
+  // Both recovered: the limit is a bound from below, as limits.md marks it.
+  EXPECT_NE(out.find("without a failure: ≥ 90 N (the largest swept)"), std::string::npos) << out;
   const auto rows = ReadCsv(dir + "/sweep.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1][0], "70");
