@@ -399,15 +399,25 @@ int PlotRun(const std::string& dir) {
     Require(fs::exists(dir + "/" + f),
             "plot: " + dir + "/" + f + ": file not found (run mstep run or push first)");
   Gnuplot("fig12", dir);
-  // The indicators' gains in cop's legend, from what the run ran with.
+  // The indicators' gains in cop's legend, as the run ran them: its
+  // controller.yaml scaled to its robot's size (ScaleTimes, as the controller
+  // does). Without the two files, or where they no longer load, plain names.
   std::string gains;
-  if (fs::is_regular_file(dir + "/controller.yaml")) {
-    const SteppingConfig c = LoadControllerConfig(dir + "/controller.yaml").stepping;
-    auto pair = [](const IndicatorGains& g) { return fmt::format("({:g},{:g})", g.d_l, g.d_k); };
+  try {
+    const Scenario run = LoadScenario(dir + "/scenario.yaml");
+    const RobotModel robot = LoadRobot(run.robot);
+    const SteppingConfig c =
+        ScaleTimes(LoadControllerConfig(dir + "/controller.yaml"), robot.standing_com_height)
+            .stepping;
+    auto pair = [](const IndicatorGains& g) {
+      return fmt::format("({:.3g},{:.3g})", g.d_l, g.d_k);
+    };
     gains = fmt::format(
         "trigger_title='trigger {}'; lift_title='lift {}'; target_title='target {}'",
         pair(c.trigger), pair(c.lift),
         c.target_indicator == StepIndicator::kCapturePoint ? "(capture point)" : pair(c.target));
+  } catch (const Error&) {
+    gains.clear();
   }
   Gnuplot("cop", dir, gains);
   Gnuplot("lift_cop", dir);

@@ -28,8 +28,10 @@ namespace fs = std::filesystem;
 namespace mstep {
 
 namespace {
-// A whole number from lo to hi; the error says which it is not.
-CLI::Validator WholeNumberIn(int lo, int hi, const std::string& unit = "") {
+// A whole number in the range; the error says which it is not.
+CLI::Validator WholeNumberIn(const RenderRange& range) {
+  const int lo = range.lo, hi = range.hi;
+  const std::string unit = range.unit;
   return CLI::Validator(
       [=](std::string& text) {
         int v = 0;
@@ -136,16 +138,16 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   render->add_option("scenario", render_scenario, "Scenario YAML")->required();
   render->add_option("--out", out_dir, "Output folder")->required();
   render->add_option("--fps", render_options.fps, "Frames per second")
-      ->check(WholeNumberIn(1, 240))
+      ->check(WholeNumberIn(kRenderFps))
       ->capture_default_str();
   render->add_option("--width", render_options.width, "Frame width (pixels)")
-      ->check(WholeNumberIn(64, 1280, " pixels"))
+      ->check(WholeNumberIn(kRenderWidth))
       ->capture_default_str();
   render->add_option("--height", render_options.height, "Frame height (pixels)")
-      ->check(WholeNumberIn(64, 720, " pixels"))
+      ->check(WholeNumberIn(kRenderHeight))
       ->capture_default_str();
   render->add_option("--keyframes", render_options.keyframes, "Key frames in the strip")
-      ->check(WholeNumberIn(1, 20))
+      ->check(WholeNumberIn(kRenderKeyframes))
       ->capture_default_str();
 
   std::string view_scenario;

@@ -6,7 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <tuple>
+#include <mutex>
+#include <utility>
 
 #include "commands.h"
 #include "mstep/render.h"
@@ -32,12 +33,13 @@ std::vector<unsigned char> Half(const std::vector<unsigned char>& rgb, int w, in
 }  // namespace
 
 void CheckRenderOptions(const RenderOptions& o) {
-  for (auto [key, v, lo, hi, unit] : {std::tuple{"width", o.width, 64, 1280, " pixels"},
-                                      {"height", o.height, 64, 720, " pixels"},
-                                      {"fps", o.fps, 1, 240, " frames a second"},
-                                      {"keyframes", o.keyframes, 1, 20, ""}})
-    if (v < lo || v > hi)
-      throw Error(fmt::format("render: {}: expected {} to {}{}, got {}", key, lo, hi, unit, v));
+  for (auto [r, v] : {std::pair{kRenderWidth, o.width},
+                      {kRenderHeight, o.height},
+                      {kRenderFps, o.fps},
+                      {kRenderKeyframes, o.keyframes}})
+    if (v < r.lo || v > r.hi)
+      throw Error(
+          fmt::format("render: {}: expected {} to {}{}, got {}", r.key, r.lo, r.hi, r.unit, v));
 }
 
 int RenderScenario(const Scenario& scenario, const std::string& out_dir, const RenderOptions& o) {
@@ -48,6 +50,10 @@ int RenderScenario(const Scenario& scenario, const std::string& out_dir, const R
 int RenderRun(Simulation& sim, const std::string& out_dir, const RenderOptions& o,
               RunSummary* result) {
   CheckRenderOptions(o);
+  // One render at a time in a process: the display, GLFW and the Xvfb it
+  // may start are the process's (Python may call this from several threads).
+  static std::mutex one_at_a_time;
+  const std::lock_guard<std::mutex> lock(one_at_a_time);
   const Scenario& scenario = sim.scenario();
   MakeFolder(out_dir);
   std::string reason;
@@ -75,34 +81,48 @@ int RenderRun(Simulation& sim, const std::string& out_dir, const RenderOptions& 
                                          : start + (last_frame - start) * k / (o.keyframes - 1));
   std::vector<std::vector<unsigned char>> keys;
 
-  // The run's wall time is the simulation's (as mstep run measures it), not
-  // the rendering's; like a run, a render stops at max_wall_time.
+  // The run is Simulation::Run's: it ends where that ends (0.5 s after a
+  // fall, or at once when the simulation goes unstable), and at
+  // max_wall_time, which counts the rendering too. Its wall_time is the
+  // simulation's alone, as mstep run measures it.
   const auto began = std::chrono::steady_clock::now();
   double simulating = 0;
   bool timed_out = false;
   long frame = 0;
   std::size_t next_key = 0;
-  while (sim.d()->time < scenario.sim_time - 1e-9) {
+  auto capture = [&] {
+    renderer.FollowRobot(sim);
+    return renderer.Capture(sim, StatusText(sim));
+  };
+  auto write_keys = [&](const std::vector<unsigned char>& rgb, bool all) {
+    while (next_key < key_times.size() && (all || sim.d()->time >= key_times[next_key] - 1e-9)) {
+      WritePng(fmt::format("{}/keyframe_{}.png", out_dir, next_key + 1), rgb, w, h);
+      keys.push_back(Half(rgb, w, h));
+      ++next_key;
+      if (all) break;  // a run ended early: its last frame once, not again for every key
+    }
+  };
+  for (long tick = 0; sim.d()->time < scenario.sim_time - 1e-9; ++tick) {
     if (frame < frames && sim.d()->time >= frame * frame_dt - 1e-9) {
-      renderer.FollowRobot(sim);
-      const auto& rgb = renderer.Capture(sim, StatusText(sim));
+      const auto& rgb = capture();
       video.Write(rgb);
-      while (next_key < key_times.size() && sim.d()->time >= key_times[next_key] - 1e-9) {
-        WritePng(fmt::format("{}/keyframe_{}.png", out_dir, next_key + 1), rgb, w, h);
-        keys.push_back(Half(rgb, w, h));
-        ++next_key;
-      }
+      write_keys(rgb, false);
       ++frame;
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count() >
-          scenario.options.max_wall_time) {
-        timed_out = true;
-        break;
-      }
     }
     const auto step = std::chrono::steady_clock::now();
     sim.Step();
     simulating += std::chrono::duration<double>(std::chrono::steady_clock::now() - step).count();
+    if (sim.RunOver()) break;
+    if (tick % 256 == 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count() >
+            scenario.options.max_wall_time) {
+      timed_out = true;
+      break;
+    }
   }
+  // The last frame where the loop ended before reaching it (a fall, the wall
+  // clock, or a sim_time within a tick of a frame's time).
+  if (next_key < key_times.size() && !sim.unstable()) write_keys(capture(), true);
   sim.CloseLog();
   video.Close();
   RunSummary summary = sim.Summary();

@@ -15,6 +15,17 @@ struct RenderOptions {
   int keyframes = 6;
 };
 
+// The options' ranges, for the command line's checks and CheckRenderOptions.
+struct RenderRange {
+  const char* key;
+  int lo, hi;
+  const char* unit;
+};
+inline constexpr RenderRange kRenderWidth{"width", 64, 1280, " pixels"};
+inline constexpr RenderRange kRenderHeight{"height", 64, 720, " pixels"};
+inline constexpr RenderRange kRenderFps{"fps", 1, 240, " frames a second"};
+inline constexpr RenderRange kRenderKeyframes{"keyframes", 1, 20, ""};
+
 // Each option within its range, or an error naming it.
 void CheckRenderOptions(const RenderOptions& options);
 

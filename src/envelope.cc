@@ -138,20 +138,25 @@ std::vector<EnvelopeRun> RunEnvelopePart(const EnvelopeSpec& spec_in, int first,
         "sweep: --durations: expected numbers >= 0");
   Check(!spec.stepping.empty(), "sweep: no mode to run");
   // A value given twice would run its pushes twice; a heading is the same as
-  // itself plus 360°.
+  // itself plus 360°. Sorted, the same values are neighbours.
   for (auto [option, values, turn] : {std::tuple{"--headings", &spec.headings_deg, 360.0},
                                       {"--forces", &spec.forces, 0.0},
                                       {"--times", &spec.start_times, 0.0},
-                                      {"--durations", &spec.durations, 0.0}})
-    for (std::size_t i = 0; i < values->size(); ++i)
-      for (std::size_t j = 0; j < i; ++j) {
-        const double a = (*values)[i], b = (*values)[j];
-        Check(
-            turn > 0 ? std::fmod(a - b, turn) != 0 : a != b,
-            fmt::format(
-                "sweep: {}: {:g} given twice{}", option, a,
-                turn > 0 && a != b ? " (the same heading as " + fmt::format("{:g}", b) + ")" : ""));
-      }
+                                      {"--durations", &spec.durations, 0.0}}) {
+    std::vector<std::pair<double, double>> seen;  // (value as compared, as given)
+    for (double v : *values) {
+      const double turned = turn > 0 ? std::fmod(std::fmod(v, turn) + turn, turn) : v;
+      seen.emplace_back(turned, v);
+    }
+    std::sort(seen.begin(), seen.end());
+    for (std::size_t i = 1; i < seen.size(); ++i) {
+      const auto [same, a] = seen[i];
+      const double b = seen[i - 1].second;
+      Check(same != seen[i - 1].first,
+            fmt::format("sweep: {}: {:g} given twice{}", option, std::max(a, b),
+                        a != b ? fmt::format(" (the same heading as {:g})", std::min(a, b)) : ""));
+    }
+  }
   Check(std::isfinite(spec.sim_time) && spec.sim_time > 0,
         "sweep: --sim-time: expected a number > 0");
   Check(spec.sim_time <= kMaxSimTime,

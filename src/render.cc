@@ -105,6 +105,7 @@ bool EnsureDisplay(std::string* reason, bool* virtual_screen) {
   // processes starting one at once never share or race for a number.
   int fds[2];
   if (pipe(fds) == 0) {
+    const std::string fd = std::to_string(fds[1]);  // before fork: the child only execs
     const pid_t pid = fork();
     if (pid == 0) {
       close(fds[0]);
@@ -115,7 +116,6 @@ bool EnsureDisplay(std::string* reason, bool* virtual_screen) {
         dup2(null, 1);
         dup2(null, 2);
       }
-      const std::string fd = std::to_string(fds[1]);
       execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1920x1080x24",
              "-nolisten", "tcp", static_cast<char*>(nullptr));
       _exit(127);
@@ -170,8 +170,10 @@ Renderer::Renderer(const mjModel* m, int width, int height, bool visible, const 
   mjr_makeContext(m, &con_, mjFONTSCALE_150);
   if (!visible) {
     mjr_setBuffer(mjFB_OFFSCREEN, &con_);
-    if (con_.currentBuffer != mjFB_OFFSCREEN)
+    if (con_.currentBuffer != mjFB_OFFSCREEN) {
+      Free();
       throw Error("render: no offscreen buffer (raise <visual><global offwidth/offheight>)");
+    }
     // The model's <visual><global offwidth/offheight> (640×480 unless it says)
     // is only a default: the frame asked for is made.
     if (width_ > con_.offWidth || height_ > con_.offHeight) {
@@ -179,9 +181,13 @@ Renderer::Renderer(const mjModel* m, int width, int height, bool visible, const 
                           &con_);
       mjr_setBuffer(mjFB_OFFSCREEN, &con_);
     }
-    if (con_.offWidth < width_ || con_.offHeight < height_)
-      throw Error(fmt::format("render: no offscreen buffer of {}×{} (the largest made: {}×{})",
-                              width_, height_, con_.offWidth, con_.offHeight));
+    if (con_.offWidth < width_ || con_.offHeight < height_) {
+      const std::string what =
+          fmt::format("render: no offscreen buffer of {}×{} (the largest made: {}×{})", width_,
+                      height_, con_.offWidth, con_.offHeight);
+      Free();  // the destructor does not run for a constructor that throws
+      throw Error(what);
+    }
   }
   cam_.type = mjCAMERA_FREE;
   cam_.distance = 3.2;
@@ -191,10 +197,13 @@ Renderer::Renderer(const mjModel* m, int width, int height, bool visible, const 
   flipped_.resize(rgb_.size());
 }
 
-Renderer::~Renderer() {
+Renderer::~Renderer() { Free(); }
+
+void Renderer::Free() {
   mjv_freeScene(&scn_);
   mjr_freeContext(&con_);
   if (window_) glfwDestroyWindow(window_);
+  window_ = nullptr;
 }
 
 void Renderer::FrameRobot(const RobotModel& robot) {
@@ -246,8 +255,10 @@ FfmpegPipe::FfmpegPipe(const std::string& args, const std::string& path) : path_
   if (fd < 0) throw Error(path + ": cannot make a temporary file for ffmpeg's messages");
   close(fd);
   log_ = log;
-  const std::string cmd =
-      fmt::format("ffmpeg -loglevel error -y {} {} 2>{}", args, ShellQuote(path), ShellQuote(log_));
+  // "file:": the path is a file's, whatever it begins with; not an option
+  // ("-x.mp4") nor an image pattern ("%d").
+  const std::string cmd = fmt::format("ffmpeg -loglevel error -y {} {} 2>{}", args,
+                                      ShellQuote("file:" + path), ShellQuote(log_));
   pipe_ = popen(cmd.c_str(), "w");
   if (!pipe_) {
     std::remove(log_.c_str());
@@ -261,9 +272,12 @@ FfmpegPipe::~FfmpegPipe() {
 }
 
 void FfmpegPipe::Write(const std::vector<unsigned char>& bytes) {
+  if (!pipe_) throw Error(path_ + ": ffmpeg has already finished it");
   // A write to an ffmpeg that has stopped fails (EPIPE: the command ignores
   // SIGPIPE) rather than ending the program.
-  if (std::fwrite(bytes.data(), 1, bytes.size(), pipe_) != bytes.size()) Close();
+  if (std::fwrite(bytes.data(), 1, bytes.size(), pipe_) == bytes.size()) return;
+  Close();  // throws with ffmpeg's message if it failed
+  throw Error(path_ + ": ffmpeg stopped reading the frames");
 }
 
 void FfmpegPipe::Close() {
@@ -293,8 +307,9 @@ void VideoWriter::Write(const std::vector<unsigned char>& rgb) {
 
 void WritePng(const std::string& path, const std::vector<unsigned char>& rgb, int width,
               int height) {
-  FfmpegPipe png(fmt::format("-f rawvideo -pix_fmt rgb24 -s {}x{} -i - -frames:v 1", width, height),
-                 path);
+  FfmpegPipe png(
+      fmt::format("-f rawvideo -pix_fmt rgb24 -s {}x{} -i - -frames:v 1 -update 1", width, height),
+      path);
   png.Write(rgb);
   png.Close();
 }

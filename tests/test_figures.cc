@@ -227,6 +227,26 @@ TEST(Figures, RenderMakesTheFrameSizeAskedFor) {
   EXPECT_EQ(probe, "1280,720\n");
 }
 
+// ffmpeg's failure is an error with its own first message, in one line; a
+// path that looks like an option or an image pattern is a file's all the same.
+TEST(Figures, FfmpegFailuresAreOneLineAndPathsAreFiles) {
+  const std::vector<unsigned char> rgb(3 * 4 * 4, 128);
+  try {
+    mstep::WritePng("/no/such/folder/x.png", rgb, 4, 4);
+    FAIL() << "no error";
+  } catch (const mstep::Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("/no/such/folder/x.png: ffmpeg could not write it: ", 0), 0u) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  const std::string dir = Temp("fig_ffmpeg_names");
+  fs::create_directories(dir);
+  for (const char* name : {"-frame.png", "frame_%d.png"}) {
+    mstep::WritePng(dir + "/" + name, rgb, 4, 4);
+    EXPECT_TRUE(fs::exists(dir + "/" + name)) << name;
+  }
+}
+
 // An output folder nothing can be written in is said at once, in one line.
 TEST(Figures, RenderToAFolderThatCannotBeWrittenSaysSo) {
   std::string out;

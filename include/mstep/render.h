@@ -52,6 +52,8 @@ class Renderer {
   int height() const { return height_; }
 
  private:
+  void Free();  // the scene, the rendering context and the window
+
   const mjModel* m_;
   int width_, height_;
   bool visible_;

@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import operator
 import os
 import socket
 from dataclasses import dataclass, field
@@ -705,12 +706,18 @@ def render(scenario: Scenario | PathLike, out: PathLike, *,
     stopped at exit). ``config`` as for :func:`run`.
     """
     core, config = _prepared(scenario, config)
+    sizes = []
     for key, value in (("width", width), ("height", height), ("fps", fps),
                        ("keyframes", keyframes)):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise TypeError(f"render: {key}: expected a whole number, got {value!r}")
-    summary, log = _core.render(core, config._config, os.fspath(out), width, height, fps,
-                                keyframes)
+        try:
+            if isinstance(value, bool):
+                raise TypeError
+            number = operator.index(value)  # int, NumPy integers
+        except TypeError:
+            raise TypeError(f"render: {key}: expected a whole number, got {value!r}") from None
+        # Far out of range is out of range (the core's check gives the range).
+        sizes.append(max(-1, min(number, 1 << 30)))
+    summary, log = _core.render(core, config._config, os.fspath(out), *sizes)
     return Result(Summary._from_core(summary), Log(log))
 
 
@@ -914,7 +921,7 @@ class Referee(Controller):
 # ----------------------------------------------------------------- sweeps
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # its own __eq__: the fields hold arrays
 class Envelope:
     """A push-recovery envelope: every push, and the limit per heading.
 
@@ -944,7 +951,7 @@ class Envelope:
                 and all(same(getattr(self, f), getattr(other, f))
                         for f in ("headings", "stepping_limit", "postural_limit")))
 
-    __hash__ = None  # holds arrays
+    __hash__ = None  # equal by value, and its arrays could change
 
     def summary(self) -> dict[str, float]:
         """The summary line's values: stepping_min_N, postural_median_N, ..."""
@@ -975,11 +982,14 @@ def _push_grid(name: str, headings: Any, forces: Any, start_times: Any,
             raise ValueError(f"{name}: {key}: expected at least one number, got none")
         if not all(math.isfinite(v) for v in values):
             raise ValueError(f"{name}: {key}: expected finite numbers, got {values}")
-        seen = [v % 360 for v in values] if key == "headings" else values
-        twice = next((v for i, v in enumerate(values) if seen[i] in seen[:i]), None)
-        if twice is not None:
-            same = " (the same heading as another)" if key == "headings" else ""
-            raise ValueError(f"{name}: {key}: {twice:g} given twice{same}")
+        first: dict[float, float] = {}  # value as compared (a heading mod 360): as given
+        for v in values:
+            seen = v % 360 if key == "headings" else v
+            if seen in first:
+                a, b = sorted((first[seen], v))
+                same = f" (the same heading as {a:g})" if a != b else ""
+                raise ValueError(f"{name}: {key}: {b:g} given twice{same}")
+            first[seen] = v
     fs = lists["forces"]
     if fs != sorted(fs) or fs[0] < 0:
         raise ValueError(f"{name}: forces: expected ascending forces >= 0 (N), got {fs}")

@@ -207,6 +207,16 @@ def test_render_writes_the_video_and_the_run_is_the_run_without_it(tmp_path):
     assert probe.stdout.strip() == "320,240,10"  # 1 s at 10 fps
     for name in ("keyframe_1.png", "keyframe_2.png", "strip.png", "log.csv", "summary.json"):
         assert (tmp_path / "r" / name).stat().st_size > 0, name
+    # A fall: the render ends where the run does (0.5 s after the fall), with the same log.
+    falling = mstep.Scenario(sim_time=3.0, pushes=[mstep.Push(400, 0.3, 0, 0.3)])
+    fell = mstep.render(falling, tmp_path / "f", width=np.int64(160), height=120, fps=5,
+                        keyframes=3)
+    ran = mstep.run(falling)
+    assert fell.summary.fell and fell.summary.sim_time == ran.summary.sim_time < 3.0
+    assert np.array_equal(fell.log.array, ran.log.array, equal_nan=True)
+    # The key frames up to the end, the last one where the run ended (once, not one a key).
+    keys = sorted((tmp_path / "f").glob("keyframe_*.png"))
+    assert 2 <= len(keys) <= 3 and (tmp_path / "f" / f"keyframe_{len(keys)}.png").exists()
     with pytest.raises(ValueError, match="render: fps: expected 1 to 240 frames a second, got 0"):
         mstep.render(scenario, tmp_path / "bad", fps=0)
     with pytest.raises(TypeError, match="render: width: expected a whole number"):
@@ -366,7 +376,7 @@ def test_a_bounded_stage_two_plans_within_the_motors_ranges():
         (lambda: mstep.sweep(["a"], [10]), ValueError,
          "sweep: headings: expected a number, a list of numbers or 'FROM:TO:STEP', got ['a']"),
         (lambda: mstep.sweep([0, 360], [10]), ValueError,
-         "sweep: headings: 360 given twice (the same heading as another)"),
+         "sweep: headings: 360 given twice (the same heading as 0)"),
         (lambda: mstep.sweep(0, [10], stepping="yes"), TypeError,
          "sweep: stepping: expected True, False or a list of them, got 'yes'"),
         (lambda: mstep.sweep(0, [10], stepping=[True, True]), ValueError,
