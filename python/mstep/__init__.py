@@ -1342,6 +1342,7 @@ def sweep_controller(make_controller: Any, headings: float | Sequence[float] | s
     table["recovered"] = np.array(recovered, dtype=float)
     for column in table.values():
         column.flags.writeable = False
-    line = (f"envelope: stepping_min_N={np.nanmin(limits) if np.isfinite(limits).any() else -1:g} "
+    # As the command line's line: a heading with nothing recovered counts as 0 N.
+    line = (f"envelope: stepping_min_N={np.min(np.nan_to_num(limits, nan=0.0)):g} "
             f"stepping_recovered={int(sum(recovered))} stepping_runs={len(pushes)}")
     return Envelope(table, np.array(hs), limits, np.full(len(hs), np.nan), line)

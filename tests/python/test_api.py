@@ -915,6 +915,18 @@ def held_by_joint_pd(model, data, robot):
     return joint_pd(model, data, robot)
 
 
+def test_sweep_controller_counts_a_heading_with_nothing_recovered_as_the_cli_does():
+    def limp(model, data, robot):
+        def step():
+            data.ctrl[:] = 0
+        return step
+
+    envelope = mstep.sweep_controller(limp, [0, 90], [10], start_times=0.3, sim_time=2.0,
+                                      workers=1)
+    assert np.isnan(envelope.stepping_limit).all()
+    assert envelope.summary()["stepping_min_N"] == 0  # as mstep sweep's line says
+
+
 def test_sweep_controller_judges_a_users_controller_the_same_on_any_number_of_workers():
     grid = dict(headings="0,90", forces="20:60:20", start_times=1.0, sim_time=3.0)
     one = mstep.sweep_controller(held_by_joint_pd, workers=1, **grid)
