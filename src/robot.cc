@@ -553,7 +553,8 @@ std::string ResolveMjcf(const RobotDescription& desc, const std::string& file) {
   const ModelCollection* collection = CollectionOf(desc.mjcf);
   if (!collection) {
     const std::string path = (fs::path(file).parent_path() / desc.mjcf).lexically_normal().string();
-    if (!fs::is_regular_file(path)) throw Error(file + ": mjcf: file not found: " + path);
+    std::error_code ec;  // a path too long for the system is not found, not an exception
+    if (!fs::is_regular_file(path, ec)) throw Error(file + ": mjcf: file not found: " + path);
     return path;
   }
   const std::string dir = CollectionDir(*collection);
@@ -566,7 +567,8 @@ std::string ResolveMjcf(const RobotDescription& desc, const std::string& file) {
                 " folder");
   const std::string path =
       (fs::path(dir) / desc.mjcf.substr(std::strlen(collection->prefix))).lexically_normal();
-  if (!fs::is_regular_file(path)) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
     const char* env = std::getenv(collection->env);
     throw Error(file + ": mjcf: " + desc.mjcf + ": file not found: " + path +
                 (env && *env ? std::string(" (in ") + collection->env + ")" : ""));
