@@ -37,7 +37,7 @@ CLI::Validator WholeNumberIn(const RenderRange& range) {
         int v = 0;
         const char* end = text.data() + text.size();
         const auto [p, ec] = std::from_chars(text.data(), end, v);
-        if (ec != std::errc() || p != end) return "expected a whole number, got " + text;
+        if (ec != std::errc() || p != end) return "expected a whole number, got '" + text + "'";
         if (v < lo || v > hi) return fmt::format("expected {} to {}{}, got {}", lo, hi, unit, v);
         return std::string();
       },
@@ -82,6 +82,46 @@ std::string UnknownWord(const CLI::App& app, int argc, const char* const* argv) 
       return fmt::format("{}: unknown option {}{}", argv[1], name, near(name, options));
   }
   return "";
+}
+
+// A command-line error as one line in mstep's form, "COMMAND: OPTION: what
+// was expected": CLI11's own wording ("Could not convert: --force = abc",
+// "--duration is required") is put so, and the command named.
+std::string ParseErrorLine(const CLI::App& app, const CLI::ParseError& e, int argc,
+                           const char* const* argv) {
+  if (std::string unknown = UnknownWord(app, argc, argv); !unknown.empty()) return unknown;
+  const CLI::App* command = nullptr;
+  for (const CLI::App* s : app.get_subcommands({}))
+    if (argc >= 2 && s->get_name() == argv[1]) command = s;
+  if (command == nullptr) {
+    std::string names;
+    for (const CLI::App* s : app.get_subcommands({}))
+      names += (names.empty() ? "" : ", ") + s->get_name();
+    return "expected a command: " + names + " (mstep --help)";
+  }
+  std::string line = e.what();
+  const std::string convert = "Could not convert: ";
+  if (line.compare(0, convert.size(), convert) == 0) {
+    const std::string rest = line.substr(convert.size());
+    const size_t eq = rest.find(" = ");
+    const std::string name = rest.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : rest.substr(eq + 3);
+    std::string expected = "a value of another kind";
+    for (const CLI::Option* o : command->get_options({}))
+      if (o->check_name(name)) {
+        const std::string type = o->get_type_name();
+        if (type == "FLOAT") expected = "a number";
+        if (type == "INT" || type == "UINT") expected = "a whole number";
+      }
+    line = fmt::format("{}: expected {}, got '{}'", name, expected, value);
+  }
+  const std::string required = " is required";
+  if (line.size() > required.size() &&
+      line.compare(line.size() - required.size(), required.size(), required) == 0)
+    line = line.substr(0, line.size() - required.size()) + ": required, not given";
+  const std::string prefix = command->get_name() + ": ";
+  if (line.compare(0, prefix.size(), prefix) != 0) line = prefix + line;
+  return line;
 }
 }  // namespace
 
@@ -268,8 +308,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    const std::string unknown = UnknownWord(app, argc, argv);
-    fmt::print(stderr, "mstep: error: {}\n", unknown.empty() ? std::string(e.what()) : unknown);
+    fmt::print(stderr, "mstep: error: {}\n", ParseErrorLine(app, e, argc, argv));
     return 2;
   }
 

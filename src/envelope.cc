@@ -428,9 +428,11 @@ std::string EnvelopeSummaryLine(const std::vector<EnvelopeRun>& runs,
     if (!ran || v.empty()) continue;
     std::sort(v.begin(), v.end());
     const char* mode = stepping ? "stepping" : "postural";
+    // The median of an even count is the mean of the two middle limits.
+    const size_t mid = v.size() / 2;
+    const double median = v.size() % 2 ? v[mid].first : 0.5 * (v[mid - 1].first + v[mid].first);
     line += fmt::format(" {0}_min_N={1} {0}_min_heading_deg={2} {0}_median_N={3} {0}_max_N={4}",
-                        mode, v.front().first, v.front().second, v[v.size() / 2].first,
-                        v.back().first);
+                        mode, v.front().first, v.front().second, median, v.back().first);
     int n = 0, ok = 0;
     double pitch = 0, roll = 0, tilt = 0, drop = 0;
     for (const EnvelopeRun& r : runs) {

@@ -227,19 +227,29 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
              "sweep: --times: expected start times before --sim-time (3 s)");
   // Flags that contradict each other.
   expect_bad("sweep --forces 10 --heading 0 --headings 0,90" + out,
-             "--heading excludes --headings");
-  expect_bad("sweep --forces 10 --both --no-stepping" + out, "--no-stepping excludes --both");
+             "mstep: error: sweep: --heading excludes --headings");
+  expect_bad("sweep --forces 10 --both --no-stepping" + out,
+             "sweep: --no-stepping excludes --both");
   // A list given as nothing, or a value given twice (which would run its pushes twice).
   expect_bad("sweep --forces 10 --headings ''" + out,
-             "--headings: expected a list of numbers, got nothing");
+             "mstep: error: sweep: --headings: expected a list of numbers, got nothing");
   expect_bad("sweep --forces 10 --times 1,1" + out, "sweep: --times: 1 given twice");
   expect_bad("sweep --forces 10 --headings 0,90,360" + out,
              "sweep: --headings: 360 given twice (the same heading as 0)");
-  expect_bad("view --frames -1", "--frames: expected a number of frames >= 0, got -1");
+  expect_bad("view --frames -1", "view: --frames: expected a number of frames >= 0, got -1");
   const std::string demo = " " MSTEP_SOURCE_DIR "/scenarios/demo.yaml";
-  expect_bad("render" + demo + " --fps abc" + out, "--fps: expected a whole number, got abc");
+  expect_bad("render" + demo + " --fps abc" + out,
+             "render: --fps: expected a whole number, got 'abc'");
+  // CLI11's own errors, put as mstep's: the command, the option, what was expected.
+  expect_bad("push --force abc --duration 1 --heading 0" + out,
+             "mstep: error: push: --force: expected a number, got 'abc'");
+  expect_bad("bench --samples 1.5",
+             "mstep: error: bench: --samples: expected a whole number, got '1.5'");
+  expect_bad("push --force 30 --heading 0" + out,
+             "mstep: error: push: --duration: required, not given");
+  expect_bad("", "mstep: error: expected a command: run, push, render");
   expect_bad("render" + demo + " --width 5000" + out,
-             "--width: expected 64 to 1280 pixels, got 5000");
+             "render: --width: expected 64 to 1280 pixels, got 5000");
   // A misspelled option is named, not hidden behind a required one it leaves out.
   expect_bad("push --forse 30 --duration 1 --heading 0" + out,
              "push: unknown option --forse; did you mean --force?");

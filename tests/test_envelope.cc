@@ -46,6 +46,8 @@ TEST(Envelope, TheLimitIsTheLargestForceRecoveredWithEveryWeakerOneAtEveryStart)
   const std::string line = EnvelopeSummaryLine(runs, limits);
   EXPECT_NE(line.find("stepping_min_N=50 stepping_min_heading_deg=0"), std::string::npos) << line;
   EXPECT_NE(line.find("postural_max_N=50"), std::string::npos) << line;
+  // Two headings: the median is the mean of their limits, not the larger one.
+  EXPECT_NE(line.find("stepping_median_N=125 "), std::string::npos) << line;
 }
 
 TEST(Envelope, TheLimitsTableGivesDeltaVTheRatioAndBoundsAtTheLargestForce) {
