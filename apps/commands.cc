@@ -361,11 +361,6 @@ void Require(bool ok, const std::string& what) {
   if (!ok) throw Error(what);
 }
 
-void RequireFile(const std::string& path, const std::string& what) {
-  Require(fs::exists(path), what + ": file not found: " + path);
-  Require(!fs::is_directory(path), what + ": expected a file, got a folder: " + path);
-}
-
 // Runs gnuplot on one of plots/*.gp for the folder, as PNG and SVG.
 void Gnuplot(const std::string& script, const std::string& dir, const std::string& vars) {
   const std::string path = DataDir() + "/plots/" + script + ".gp";

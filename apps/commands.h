@@ -28,8 +28,6 @@ std::string StandPoseText(const RobotModel& robot, const Eigen::VectorXd& qpos, 
 
 void MakeFolder(const std::string& dir);
 void Require(bool ok, const std::string& what);
-// "WHAT: file not found: PATH", or "WHAT: expected a file, got a folder: PATH".
-void RequireFile(const std::string& path, const std::string& what);
 
 // --set KEY=VALUE options as (dotted key, YAML value) pairs, each checked as
 // the gains file's keys are; errors name `what`.

@@ -337,8 +337,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       Scenario s;
       s.robot = robot.empty() ? DefaultRobotPath() : robot;
       s.controller = controller.empty() ? DefaultControllerPath() : controller;
-      RequireFile(s.robot, "push: --robot");
-      RequireFile(s.controller, "push: --controller");
+      CheckFile(s.robot, "push: --robot");
+      CheckFile(s.controller, "push: --controller");
       // Absolute, so the scenario.yaml the run writes runs again from anywhere.
       s.robot = fs::absolute(s.robot).lexically_normal().string();
       s.controller = fs::absolute(s.controller).lexically_normal().string();
@@ -361,14 +361,14 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
     }
     if (*check) {
       const std::string path = check_robot.empty() ? DefaultRobotPath() : check_robot;
-      RequireFile(path, "check");
+      CheckFile(path, "check");
       const RobotModel robot = LoadRobot(path);
       if (parse_only) return 0;
       fmt::print("{}", CheckReport(robot));
       return 0;
     }
     if (*stand_pose) {
-      RequireFile(stand_robot, "stand-pose");
+      CheckFile(stand_robot, "stand-pose");
       std::string extension = fs::path(stand_out).extension().string();
       for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       const bool xml = extension == ".xml";
@@ -416,13 +416,13 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       sweep_options.stepping = !sweep_no_stepping;
       for (auto [flag, path] :
            {std::pair{"--robot", sweep_options.robot}, {"--controller", sweep_options.controller}})
-        if (!path.empty()) RequireFile(path, std::string("sweep: ") + flag);
+        if (!path.empty()) CheckFile(path, std::string("sweep: ") + flag);
       Sweep(sweep_options, out_dir);
       return 0;
     }
     if (*tune) {
-      RequireFile(tune_spec.robot, "tune: --robot");
-      if (!tune_spec.controller.empty()) RequireFile(tune_spec.controller, "tune: --controller");
+      CheckFile(tune_spec.robot, "tune: --robot");
+      if (!tune_spec.controller.empty()) CheckFile(tune_spec.controller, "tune: --controller");
       if (!tune_candidates.empty()) {
         tune_spec.candidates.clear();
         std::stringstream list(tune_candidates);

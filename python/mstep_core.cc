@@ -103,15 +103,23 @@ std::string ConfigPath(const std::string& path) {
   return path.empty() ? DefaultControllerPath() : path;
 }
 
+// A simulation of the scenario that keeps its log in memory, room made for
+// the whole run.
+std::unique_ptr<Simulation> LoggedSimulation(const Scenario& scenario,
+                                             const ControllerConfig& config) {
+  auto sim = std::make_unique<Simulation>(scenario, config);
+  const double dt = sim->m()->opt.timestep;
+  sim->RecordLog(static_cast<std::size_t>(scenario.sim_time / dt) + 600);
+  return sim;
+}
+
 // Runs a scenario with a config; writes a run folder when out is given.
 nb::tuple Run(const Scenario& scenario, const ControllerConfig& config, const std::string& out) {
   std::unique_ptr<Simulation> sim;
   RunSummary summary;
   {
     nb::gil_scoped_release release;
-    sim = std::make_unique<Simulation>(scenario, config);
-    const double dt = sim->m()->opt.timestep;
-    sim->RecordLog(static_cast<std::size_t>(scenario.sim_time / dt) + 600);
+    sim = LoggedSimulation(scenario, config);
     if (!out.empty()) {
       MakeFolder(out);
       WriteScenarioFiles(*sim, out);
@@ -134,9 +142,7 @@ nb::tuple Render(const Scenario& scenario, const ControllerConfig& config, const
     nb::gil_scoped_release release;
     const RenderOptions options{width, height, fps, keyframes};
     CheckRenderOptions(options);
-    sim = std::make_unique<Simulation>(scenario, config);
-    const double dt = sim->m()->opt.timestep;
-    sim->RecordLog(static_cast<std::size_t>(scenario.sim_time / dt) + 600);
+    sim = LoggedSimulation(scenario, config);
     RenderRun(*sim, out, options, &summary);
   }
   return nb::make_tuple(SummaryDict(summary), LogArray(*sim));

@@ -224,6 +224,13 @@ std::string CannotOpen(const std::string& path) {
 std::string DefaultRobotPath() { return DataDir() + "/models/humanoid56.yaml"; }
 std::string DefaultControllerPath() { return DataDir() + "/config/paper.yaml"; }
 
+void CheckFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) throw Error(what + ": file not found: " + path);
+  if (fs::is_directory(status)) throw Error(what + ": expected a file, got a folder: " + path);
+}
+
 Priority ParsePriority(const std::string& text, const std::string& where) {
   if (text == "linear") return Priority::kLinear;
   if (text == "angular") return Priority::kAngular;
@@ -339,12 +346,8 @@ Scenario LoadScenario(const std::string& path) {
   if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
-  for (const std::string* f : {&s.robot, &s.controller}) {
-    const std::string key = f == &s.robot ? "robot" : "controller";
-    if (!fs::exists(*f)) throw Error(path + ": " + key + ": file not found: " + *f);
-    if (fs::is_directory(*f))
-      throw Error(path + ": " + key + ": expected a file, got a folder: " + *f);
-  }
+  CheckFile(s.robot, path + ": robot");
+  CheckFile(s.controller, path + ": controller");
   CheckScenarioTimes(s, path);
   return s;
 }
@@ -422,11 +425,8 @@ void CheckScenarioValues(const Scenario& scenario, const std::string& name) {
   WithOverrides(ControllerConfig{}, scenario.gains, name + ": gains");
   if (!scenario.options.priority.empty())
     ParsePriority(scenario.options.priority, name + ": options.priority");
-  for (const std::string* f : {&scenario.robot, &scenario.controller}) {
-    if (!fs::is_regular_file(*f))
-      throw Error(name + ": " + (f == &scenario.robot ? "robot" : "controller") +
-                  ": file not found: " + *f);
-  }
+  CheckFile(scenario.robot, name + ": robot");
+  CheckFile(scenario.controller, name + ": controller");
 }
 std::string ToYaml(const Scenario& scenario) {
   std::string text = Emit(scenario);

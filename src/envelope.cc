@@ -122,9 +122,8 @@ std::vector<EnvelopeRun> RunEnvelopePart(const EnvelopeSpec& spec_in, int first,
   EnvelopeSpec spec = spec_in;
   if (spec.robot.empty()) spec.robot = DefaultRobotPath();
   if (spec.controller.empty()) spec.controller = DefaultControllerPath();
-  Check(fs::is_regular_file(spec.robot), "sweep: --robot: file not found: " + spec.robot);
-  Check(fs::is_regular_file(spec.controller),
-        "sweep: --controller: file not found: " + spec.controller);
+  CheckFile(spec.robot, "sweep: --robot");
+  CheckFile(spec.controller, "sweep: --controller");
   Check(!spec.headings_deg.empty() && AllFinite(spec.headings_deg),
         "sweep: --headings: expected finite numbers");
   Check(!spec.forces.empty() && AllFinite(spec.forces) &&

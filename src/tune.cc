@@ -247,10 +247,8 @@ TuneResult Tune(const TuneSpec& spec, const std::function<void(const std::string
   const std::string robot_path = spec.robot.empty() ? DefaultRobotPath() : spec.robot;
   const std::string controller_path =
       spec.controller.empty() ? DefaultControllerPath() : spec.controller;
-  Check(std::filesystem::is_regular_file(robot_path),
-        "tune: --robot: file not found: " + robot_path);
-  Check(std::filesystem::is_regular_file(controller_path),
-        "tune: --controller: file not found: " + controller_path);
+  CheckFile(robot_path, "tune: --robot");
+  CheckFile(controller_path, "tune: --controller");
   const RobotModel robot = LoadRobot(robot_path);
   result.mass = robot.mass;
   result.own_gains = robot.controller_overrides;

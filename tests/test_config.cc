@@ -231,6 +231,41 @@ TEST(Scenario, BadInputIsAnError) {
               "gains: stepping.alpha: expected a number, got 'far'");
 }
 
+// A file named where a file belongs: missing, a folder, or a path too long
+// for the system are each one line naming what was asked for, never an
+// exception of the file system's.
+TEST(Config, CheckFileNamesWhatWasAskedForAndWhy) {
+  auto message = [](const std::string& path) {
+    try {
+      CheckFile(path, "sweep: --robot");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("/no/robot.yaml"), "sweep: --robot: file not found: /no/robot.yaml");
+  EXPECT_EQ(message(MSTEP_SOURCE_DIR "/models"),
+            "sweep: --robot: expected a file, got a folder: " MSTEP_SOURCE_DIR "/models");
+  const std::string long_path = "/" + std::string(5000, 'a') + ".yaml";
+  EXPECT_EQ(message(long_path), "sweep: --robot: file not found: " + long_path);
+  EXPECT_EQ(message(MSTEP_SOURCE_DIR "/models/humanoid56.yaml"), "no error");
+  Scenario s;
+  s.robot = MSTEP_SOURCE_DIR "/models";
+  s.controller = DefaultControllerPath();
+  EXPECT_THROW(
+      {
+        try {
+          CheckScenarioValues(s, "my scenario");
+        } catch (const Error& e) {
+          EXPECT_STREQ(e.what(),
+                       "my scenario: robot: expected a file, got a folder: " MSTEP_SOURCE_DIR
+                       "/models");
+          throw;
+        }
+      },
+      Error);
+}
+
 // A key given twice is refused, at any depth and in every kind of file: the
 // parser keeps both, and a lookup would take the first without a word.
 TEST(Config, AKeyGivenTwiceIsAnErrorNamingItsLine) {

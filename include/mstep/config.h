@@ -308,6 +308,9 @@ std::string DataDir();
 std::string CannotOpen(const std::string& path);
 std::string DefaultRobotPath();
 std::string DefaultControllerPath();
+// Throws Error "what: file not found: path", or "what: expected a file, got a
+// folder: path"; a path the system cannot take (too long) is not found.
+void CheckFile(const std::string& path, const std::string& what);
 
 // Each throws Error with "file: key: expected ..." on bad input.
 ControllerConfig LoadControllerConfig(const std::string& path);
