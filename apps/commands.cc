@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "mstep/envelope.h"
 #include "mstep/reach.h"
@@ -443,6 +444,23 @@ std::vector<std::pair<std::string, std::string>> ParseGainSettings(
   }
   WithOverrides(ControllerConfig{}, gains, what);  // known keys, valid values
   return gains;
+}
+
+void ApplyScenarioOverrides(const ScenarioOverrides& o, const std::string& command, Scenario* s) {
+  for (auto [flag, path, target] : {std::tuple{"--robot", &o.robot, &s->robot},
+                                    {"--controller", &o.controller, &s->controller}}) {
+    if (path->empty()) continue;
+    CheckFile(*path, command + ": " + flag);
+    *target = fs::absolute(*path).lexically_normal().string();
+  }
+  for (const auto& [key, value] : ParseGainSettings(o.set, command + ": --set")) {
+    auto same = std::find_if(s->gains.begin(), s->gains.end(),
+                             [&key = key](const auto& gain) { return gain.first == key; });
+    if (same != s->gains.end())
+      same->second = value;
+    else
+      s->gains.emplace_back(key, value);
+  }
 }
 
 namespace {

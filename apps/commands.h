@@ -34,6 +34,16 @@ void Require(bool ok, const std::string& what);
 std::vector<std::pair<std::string, std::string>> ParseGainSettings(
     const std::vector<std::string>& settings, const std::string& what);
 
+// A scenario file's robot, gains file and gains, replaced from the command
+// line (run, render, view): --robot, --controller, --set KEY=VALUE.
+struct ScenarioOverrides {
+  std::string robot, controller;
+  std::vector<std::string> set;
+};
+// Sets them on `s`: the files checked and made absolute, each --set over the
+// scenario's gain of that key (or added). Errors name `command` and the option.
+void ApplyScenarioOverrides(const ScenarioOverrides& o, const std::string& command, Scenario* s);
+
 // scenario.yaml and controller.yaml in DIR: exactly what the simulation runs.
 void WriteScenarioFiles(const Simulation& sim, const std::string& out_dir);
 

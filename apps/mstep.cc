@@ -52,6 +52,17 @@ const CLI::Validator kNonEmptyList(
     },
     "LIST");
 
+// --robot, --controller and --set on a command that runs a scenario file.
+void AddScenarioOverrides(CLI::App* command, ScenarioOverrides* o) {
+  command->add_option("--robot", o->robot, "Robot description YAML, in place of the scenario's");
+  command->add_option("--controller", o->controller,
+                      "Controller gains YAML, in place of the scenario's");
+  command->add_option("--set", o->set,
+                      "A gain for this run, KEY=VALUE in the gains file's dotted keys "
+                      "(e.g. stepping.leg_use=1.0); repeatable; over the scenario's gains and "
+                      "the robot's own");
+}
+
 // A word of the command line that neither names a command nor an option of
 // the command it follows, with the one it most likely misspells ("" when
 // every word is known). CLI11 reports a missing required option before an
@@ -150,6 +161,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   auto* run = app.add_subcommand("run", "Run a scenario file");
   run->add_option("scenario", scenario_path, "Scenario YAML")->required();
   run->add_option("--out", out_dir, "Output folder")->required();
+  ScenarioOverrides run_overrides;
+  AddScenarioOverrides(run, &run_overrides);
 
   double force = 0, duration = 0, heading = 0, push_time = 1.0, sim_time = 5.0;
   bool no_stepping = false, no_avoidance = false;
@@ -189,6 +202,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
   render->add_option("--keyframes", render_options.keyframes, "Key frames in the strip")
       ->check(WholeNumberIn(kRenderKeyframes))
       ->capture_default_str();
+  ScenarioOverrides render_overrides;
+  AddScenarioOverrides(render, &render_overrides);
 
   std::string view_scenario;
   int view_frames = 0;
@@ -202,6 +217,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
                        : "expected a number of frames >= 0, got " + text;
           },
           "FRAMES"));
+  ScenarioOverrides view_overrides;
+  AddScenarioOverrides(view, &view_overrides);
 
   PaperOptions paper_options;
   bool paper_no_video = false, paper_no_sweeps = false;
@@ -314,7 +331,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
 
   try {
     if (*run) {
-      const Scenario s = LoadScenario(scenario_path);
+      Scenario s = LoadScenario(scenario_path);
+      ApplyScenarioOverrides(run_overrides, "run", &s);
       return parse_only ? 0 : RunScenario(s, out_dir);
     }
     if (*push) {
@@ -409,6 +427,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       } else {
         s = LoadScenario(view_scenario);
       }
+      ApplyScenarioOverrides(view_overrides, "view", &s);
       s.sim_time = 1e9;
       return RunViewer(s, view_frames);
     }
@@ -448,7 +467,8 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       return 0;
     }
     if (*render) {
-      const Scenario s = LoadScenario(render_scenario);
+      Scenario s = LoadScenario(render_scenario);
+      ApplyScenarioOverrides(render_overrides, "render", &s);
       const int frames = RenderScenario(s, out_dir, render_options);
       fmt::print("{}: {} frames in video.mp4, key frames and strip.png\n", out_dir, frames);
       return 0;

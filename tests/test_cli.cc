@@ -283,6 +283,49 @@ TEST(Cli, AScenarioWithRelativePathsRunsAgainFromItsRunFolder) {
   EXPECT_EQ(Read(dir + "/first/log.csv"), Read(dir + "/again/log.csv"));
 }
 
+// run, render and view take the scenario's robot, gains file and gains from
+// the command line; the scenario.yaml written holds them, and runs the same.
+TEST(Cli, RunTakesTheRobotGainsFileAndGainsFromTheCommandLine) {
+  namespace fs = std::filesystem;
+  const std::string dir = Temp("cli_overrides");
+  fs::create_directories(dir + "/mine");
+  for (const char* f : {"models/humanoid56.yaml", "models/humanoid56.xml", "config/paper.yaml"})
+    fs::copy_file(MSTEP_SOURCE_DIR "/" + std::string(f),
+                  dir + "/mine/" + fs::path(f).filename().string(),
+                  fs::copy_options::overwrite_existing);
+  const std::string scenario = dir + "/push.yaml";
+  std::ofstream(scenario) << "sim_time: 1.5\ngains: {stepping.alpha: 0.4, tasks.swing_kp: 500}\n"
+                             "pushes:\n  - {time: 0.5, duration: 0.3, force: 120, heading_deg: 30}\n";
+  const std::string mine = " --robot " + dir + "/mine/humanoid56.yaml --controller " + dir +
+                           "/mine/paper.yaml --set stepping.alpha=0.3";
+  mstep::test::CliResult r = RunCli("run " + scenario + mine + " --out " + dir + "/first");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string saved = Read(dir + "/first/scenario.yaml");
+  const std::string mine_dir = fs::absolute(dir + "/mine").lexically_normal().string();
+  EXPECT_NE(saved.find("robot: " + mine_dir + "/humanoid56.yaml"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("controller: " + mine_dir + "/paper.yaml"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("stepping.alpha: 0.3"), std::string::npos) << saved;
+  EXPECT_EQ(saved.find("stepping.alpha: 0.4"), std::string::npos) << saved;  // replaced, not twice
+  EXPECT_NE(saved.find("tasks.swing_kp: 500"), std::string::npos) << saved;  // the scenario's kept
+  EXPECT_NE(Read(dir + "/first/controller.yaml").find("alpha: 0.3"), std::string::npos);
+  r = RunCli("run " + dir + "/first/scenario.yaml --out " + dir + "/again");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Read(dir + "/first/log.csv"), Read(dir + "/again/log.csv"));
+  r = RunCli("run " + scenario + " --out " + dir + "/as_written");  // alpha 0.4: another run
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(Read(dir + "/first/log.csv"), Read(dir + "/as_written/log.csv"));
+  for (const std::string command : {"run", "render", "view"}) {
+    const std::string out = command == "view" ? " --frames 1" : " --out " + dir + "/bad";
+    r = RunCli(command + " " + scenario + " --robot " + dir + "/none.yaml" + out);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.out,
+              "mstep: error: " + command + ": --robot: file not found: " + dir + "/none.yaml\n");
+    r = RunCli(command + " " + scenario + " --set stepping.alfa=1" + out);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.out, "mstep: error: " + command + ": --set: stepping.alfa: unknown key\n");
+  }
+}
+
 TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
   const mstep::test::CliResult r = RunCli("check " MSTEP_SOURCE_DIR "/models/humanoid56.yaml");
   ASSERT_EQ(r.code, 0) << r.out;
