@@ -93,7 +93,7 @@ nb::dict SummaryDict(const RunSummary& s) {
 // The recorded log as (rows, columns) doubles, owned by the array.
 nb::ndarray<nb::numpy, double, nb::ndim<2>> LogArray(const Simulation& sim) {
   const std::size_t cols = LogColumnNames().size();
-  auto* rows = new std::vector<double>(sim.log_rows());
+  auto* rows = new std::vector<double>(sim.LogRows());
   nb::capsule owner(rows, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
   return nb::ndarray<nb::numpy, double, nb::ndim<2>>(rows->data(), {rows->size() / cols, cols},
                                                      owner);
@@ -153,13 +153,17 @@ nb::tuple Render(const Scenario& scenario, const ControllerConfig& config, const
 class LoopController {
  public:
   LoopController(nb::object model, nb::object data, const Scenario& scenario,
-                 const ControllerConfig& config, bool record_log, bool drive)
+                 const ControllerConfig& config, bool record_log, double log_seconds, bool drive)
       : model_(std::move(model)), data_(std::move(data)) {
     auto* m = reinterpret_cast<mjModel*>(nb::cast<std::uintptr_t>(model_.attr("_address")));
     auto* d = reinterpret_cast<mjData*>(nb::cast<std::uintptr_t>(data_.attr("_address")));
     sim_ = std::make_unique<Simulation>(scenario, config, m, d);
     sim_->SetDrive(drive);
-    if (record_log) sim_->RecordLog(static_cast<std::size_t>(10.0 / m->opt.timestep));
+    // Room for 10 s; with log_seconds > 0, the last that many seconds kept.
+    const double dt = m->opt.timestep;
+    const auto max_rows =
+        log_seconds > 0 ? static_cast<std::size_t>(std::ceil(log_seconds / dt - 1e-9)) : 0;
+    if (record_log) sim_->RecordLog(static_cast<std::size_t>(10.0 / dt), max_rows);
   }
   void Step() { sim_->Control(); }
   void Reset() { sim_->Reset(); }
@@ -693,8 +697,10 @@ NB_MODULE(_core, m) {
       "path"_a);
 
   nb::class_<LoopController>(m, "LoopController")
-      .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool, bool>(),
-           "model"_a, "data"_a, "scenario"_a, "config"_a, "record_log"_a, "drive"_a = true)
+      .def(nb::init<nb::object, nb::object, const Scenario&, const ControllerConfig&, bool, double,
+                    bool>(),
+           "model"_a, "data"_a, "scenario"_a, "config"_a, "record_log"_a, "log_seconds"_a,
+           "drive"_a = true)
       .def("step", &LoopController::Step)
       .def("reset", &LoopController::Reset)
       .def("summary", &LoopController::Summary)

@@ -173,6 +173,7 @@ void Simulation::ResetRun() {
   for (int w = 0; w < mjNWARNING; ++w) warnings_seen_[w] = data_->warning[w].number;
   last_time_ = data_->time;
   log_rows_.clear();
+  log_oldest_ = 0;
 }
 
 void Simulation::RecordStart() {
@@ -511,10 +512,20 @@ void Simulation::CloseLog() {
   log_ = nullptr;
 }
 
-void Simulation::RecordLog(std::size_t reserve_rows) {
+void Simulation::RecordLog(std::size_t reserve_rows, std::size_t max_rows) {
   log_rows_.clear();
+  log_max_rows_ = max_rows;
+  log_oldest_ = 0;
+  if (max_rows > 0) reserve_rows = std::min(reserve_rows, max_rows);
   log_rows_.reserve(reserve_rows * kNumLogColumns);
   record_log_ = true;
+}
+
+std::vector<double> Simulation::LogRows() const {
+  const auto oldest = log_rows_.begin() + static_cast<std::ptrdiff_t>(log_oldest_ * kNumLogColumns);
+  std::vector<double> rows(oldest, log_rows_.end());
+  rows.insert(rows.end(), log_rows_.begin(), oldest);
+  return rows;
 }
 
 Eigen::Matrix3d Simulation::TrunkFrame() const {
@@ -567,7 +578,14 @@ void Simulation::WriteLogRow() {
   FillLogRow(row);
   if (!drive_)
     for (int i : ControllerLogColumns()) row[i] = kNone;
-  if (record_log_) log_rows_.insert(log_rows_.end(), row, row + kNumLogColumns);
+  if (record_log_) {
+    if (log_max_rows_ > 0 && log_rows_.size() == log_max_rows_ * kNumLogColumns) {
+      std::copy(row, row + kNumLogColumns, log_rows_.begin() + log_oldest_ * kNumLogColumns);
+      log_oldest_ = (log_oldest_ + 1) % log_max_rows_;  // the oldest row overwritten
+    } else {
+      log_rows_.insert(log_rows_.end(), row, row + kNumLogColumns);
+    }
+  }
   if (!log_) return;
   fmt::memory_buffer line;
   for (int i = 0; i < kNumLogColumns; ++i) {

@@ -295,9 +295,10 @@ TEST(Simulation, ACallersOwnLoopGivesTheSameRunBitForBit) {
   const RunSummary b = caller.Summary();
   ASSERT_GE(a.steps.size(), 1u);
   test::ExpectSameRun(a, b);
-  ASSERT_EQ(own.log_rows().size(), caller.log_rows().size());
-  for (std::size_t i = 0; i < own.log_rows().size(); ++i) {
-    const double x = own.log_rows()[i], y = caller.log_rows()[i];
+  const std::vector<double> own_rows = own.LogRows(), caller_rows = caller.LogRows();
+  ASSERT_EQ(own_rows.size(), caller_rows.size());
+  for (std::size_t i = 0; i < own_rows.size(); ++i) {
+    const double x = own_rows[i], y = caller_rows[i];
     ASSERT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << "log value " << i;
   }
 }
@@ -347,8 +348,9 @@ TEST(Simulation, WithoutItsControllerTheHarnessJudgesTheCallersTorques) {
     return std::find(names.begin(), names.end(), name) - names.begin();
   };
   double max_push = 0;
-  for (std::size_t row = 0; row < sim.log_rows().size() / columns; ++row) {
-    const double* v = sim.log_rows().data() + row * columns;
+  const std::vector<double> rows = sim.LogRows();
+  for (std::size_t row = 0; row < rows.size() / columns; ++row) {
+    const double* v = rows.data() + row * columns;
     for (const char* name : {"p_trigger_x", "plan_left_fz", "ldot_d_x", "kdot_a_z", "s_des_x"})
       ASSERT_TRUE(std::isnan(v[column(name)])) << name << " at row " << row;
     ASSERT_TRUE(std::isfinite(v[column("com_x")]));
@@ -368,9 +370,30 @@ TEST(Simulation, LogRowsHaveOneValuePerColumn) {
   sim.RecordLog(100);
   sim.Run();
   const std::size_t columns = LogColumnNames().size();
-  EXPECT_EQ(sim.log_rows().size(), 50 * columns);
-  EXPECT_DOUBLE_EQ(sim.log_rows()[0], 0.0);  // time of the first tick
-  EXPECT_DOUBLE_EQ(sim.log_rows()[columns], 0.001);
+  const std::vector<double> rows = sim.LogRows();
+  EXPECT_EQ(rows.size(), 50 * columns);
+  EXPECT_DOUBLE_EQ(rows[0], 0.0);  // time of the first tick
+  EXPECT_DOUBLE_EQ(rows[columns], 0.001);
+}
+
+// A log that keeps only its last rows holds them in time order, the same
+// values as the whole log's last rows.
+TEST(Simulation, ALogOfItsLastRowsKeepsTheLatestInOrder) {
+  const Scenario s = test::PushScenario(60, 0.02, 0, true, 0.08);
+  Simulation all(s), last(s);
+  all.RecordLog(100);
+  last.RecordLog(100, 30);
+  all.Run();
+  last.Run();
+  const std::size_t columns = LogColumnNames().size();
+  const std::vector<double> every = all.LogRows(), kept = last.LogRows();
+  ASSERT_EQ(every.size(), 80 * columns);
+  ASSERT_EQ(kept.size(), 30 * columns);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const double x = every[every.size() - kept.size() + i], y = kept[i];
+    ASSERT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << "value " << i;
+  }
+  EXPECT_NEAR(kept[0], 0.05, 1e-9);  // the time of the first row kept
 }
 
 }  // namespace

@@ -92,10 +92,13 @@ class Simulation {
   void Control();
   // EndStep() for the last physics step of Control()'s loop, if pending.
   void FinishControl();
-  // Keeps each log row in memory from now on (see log_rows()).
-  void RecordLog(std::size_t reserve_rows);
-  // The recorded rows, LogColumnNames().size() values a row (NaN: no value).
-  const std::vector<double>& log_rows() const { return log_rows_; }
+  // Keeps each log row in memory from now on (see LogRows()), with room made
+  // for reserve_rows; with max_rows > 0 only the last max_rows (a loop that
+  // runs for hours would otherwise hold every tick).
+  void RecordLog(std::size_t reserve_rows, std::size_t max_rows = 0);
+  // The recorded rows in time order, LogColumnNames().size() values a row
+  // (NaN: no value).
+  std::vector<double> LogRows() const;
   bool external() const { return external_; }
   // Runs to sim_time (or shortly after a fall), logging if a log is open.
   RunSummary Run();
@@ -195,6 +198,8 @@ class Simulation {
   double last_time_ = 0.0;
   std::vector<Push> scenario_pushes_;  // the scenario's own, without AddPush's
   std::vector<double> log_rows_;
+  std::size_t log_max_rows_ = 0;  // 0: every row
+  std::size_t log_oldest_ = 0;    // with log_max_rows_ rows held, the oldest's index
 };
 
 // Writes summary.json.

@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 import operator
 import os
 import socket
@@ -801,7 +802,9 @@ class Controller:
     same results, bit for bit, as ``mstep push`` / :func:`run` for the same
     pushes, from the standing pose that :meth:`reset` sets. ``gains`` sets
     gains by dotted key, over ``config`` and the robot's own
-    (``{"stepping.leg_use": 1.0}``).
+    (``{"stepping.leg_use": 1.0}``). With ``record_log``, :meth:`log` holds
+    the last ``log_seconds`` of the run (``None``: all of it; a tick's row is
+    84 numbers, 2.4 GB an hour at 1 ms).
     """
 
     _drive = True
@@ -811,7 +814,8 @@ class Controller:
                  config: ControllerConfig | PathLike | None = None, *,
                  pushes: Sequence[Push] = (), stepping: bool = True,
                  collision_avoidance: bool = True, priority: str | None = None,
-                 gains: Mapping[str, Any] | None = None, record_log: bool = True) -> None:
+                 gains: Mapping[str, Any] | None = None, record_log: bool = True,
+                 log_seconds: float | None = 60.0) -> None:
         if not isinstance(model, _mujoco.MjModel):
             raise TypeError(f"model: expected a mujoco.MjModel, got {type(model).__name__}")
         if not isinstance(data, _mujoco.MjData):
@@ -819,6 +823,13 @@ class Controller:
         if (data.qpos.shape[0], data.qvel.shape[0], data.ctrl.shape[0]) != (model.nq, model.nv,
                                                                              model.nu):
             raise ValueError("data: made for another model (its nq, nv or nu differ)")
+        if log_seconds is not None:
+            if isinstance(log_seconds, bool) or not isinstance(log_seconds, numbers.Real):
+                raise TypeError(f"log_seconds: expected a number of seconds or None, got "
+                                f"{log_seconds!r}")
+            if not (math.isfinite(log_seconds) and log_seconds > 0):
+                raise ValueError(f"log_seconds: expected a number > 0 (or None: the whole "
+                                 f"run), got {log_seconds!r}")
         if not isinstance(config, ControllerConfig):
             config = load_config(config)
         if gains is not None and not isinstance(gains, Mapping):
@@ -834,7 +845,8 @@ class Controller:
         self.config = config
         try:
             self._core = _core.LoopController(model, data, scenario._to_core(), config._config,
-                                              record_log, self._drive)
+                                              record_log, float(log_seconds or 0.0),
+                                              self._drive)
         except ValueError as e:
             default = _core.default_robot_path()
             if robot is None and str(e).startswith(default):
@@ -874,7 +886,7 @@ class Controller:
         return Summary._from_core(self._core.summary())
 
     def log(self) -> Log:
-        """The run's log so far (if ``record_log``)."""
+        """The run's log so far (if ``record_log``): its last ``log_seconds``."""
         return Log(self._core.log())
 
 
@@ -905,9 +917,9 @@ class Referee(Controller):
 
     def __init__(self, model: _mujoco.MjModel, data: _mujoco.MjData,
                  robot: PathLike | None = None, *, pushes: Sequence[Push] = (),
-                 record_log: bool = True) -> None:
+                 record_log: bool = True, log_seconds: float | None = 60.0) -> None:
         super().__init__(model, data, robot, pushes=pushes, stepping=False,
-                         record_log=record_log)
+                         record_log=record_log, log_seconds=log_seconds)
 
     def step(self) -> None:
         """Applies the pushes and judges the last physics step (call before ``mj_step``)."""

@@ -176,6 +176,29 @@ def test_controller_telemetry_follows_the_phases_of_a_step():
     assert np.allclose(controller.telemetry.l, robot.mass * data.subtree_linvel[1], atol=1e-9)
 
 
+def test_a_loop_keeps_the_last_log_seconds_of_its_log():
+    # A loop that runs for hours would hold every tick; the log keeps its last seconds.
+    robot = mstep.load_robot()
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    logs = {}
+    for seconds in (None, 0.05):
+        data = mujoco.MjData(model)
+        controller = mstep.Controller(model, data, log_seconds=seconds)
+        controller.reset()
+        for _ in range(200):
+            controller.step()
+            mujoco.mj_step(model, data)
+        logs[seconds] = controller.log()
+    assert logs[None].ticks == 200 and logs[0.05].ticks == 50
+    assert np.array_equal(logs[0.05].array, logs[None].array[-50:], equal_nan=True)
+    assert np.all(np.diff(logs[0.05]["time"]) > 0)  # in time order
+    data = mujoco.MjData(model)
+    for bad, kind in ((0, ValueError), (-1.0, ValueError), (float("nan"), ValueError),
+                      ("60", TypeError), (True, TypeError)):
+        with pytest.raises(kind, match="^log_seconds: expected"):
+            mstep.Controller(model, data, log_seconds=bad)
+
+
 def test_the_callers_own_forces_are_kept():
     robot = mstep.load_robot()
     model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
