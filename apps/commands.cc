@@ -440,7 +440,12 @@ std::vector<std::pair<std::string, std::string>> ParseGainSettings(
     const std::size_t eq = text.find('=');
     Require(eq != std::string::npos && eq > 0 && eq + 1 < text.size(),
             what + ": expected KEY=VALUE (e.g. stepping.leg_use=1.0), got '" + text + "'");
-    gains.emplace_back(text.substr(0, eq), text.substr(eq + 1));
+    // A key given twice: the last one given, once (a saved scenario holds each key once).
+    const std::string key = text.substr(0, eq);
+    gains.erase(
+        std::remove_if(gains.begin(), gains.end(), [&](const auto& g) { return g.first == key; }),
+        gains.end());
+    gains.emplace_back(key, text.substr(eq + 1));
   }
   WithOverrides(ControllerConfig{}, gains, what);  // known keys, valid values
   return gains;
@@ -453,13 +458,15 @@ void ApplyScenarioOverrides(const ScenarioOverrides& o, const std::string& comma
     CheckFile(*path, command + ": " + flag);
     *target = fs::absolute(*path).lexically_normal().string();
   }
-  for (const auto& [key, value] : ParseGainSettings(o.set, command + ": --set")) {
-    auto same = std::find_if(s->gains.begin(), s->gains.end(),
-                             [&key = key](const auto& gain) { return gain.first == key; });
-    if (same != s->gains.end())
-      same->second = value;
-    else
-      s->gains.emplace_back(key, value);
+  CheckFile(s->robot, o.robot.empty() ? s->source + ": robot" : command + ": --robot");
+  CheckFile(s->controller,
+            o.controller.empty() ? s->source + ": controller" : command + ": --controller");
+  for (const auto& gain : ParseGainSettings(o.set, command + ": --set")) {
+    auto& gains = s->gains;
+    gains.erase(std::remove_if(gains.begin(), gains.end(),
+                               [&](const auto& g) { return g.first == gain.first; }),
+                gains.end());
+    gains.push_back(gain);
   }
 }
 

@@ -40,8 +40,10 @@ struct ScenarioOverrides {
   std::string robot, controller;
   std::vector<std::string> set;
 };
-// Sets them on `s`: the files checked and made absolute, each --set over the
-// scenario's gain of that key (or added). Errors name `command` and the option.
+// Sets them on `s` (loaded with LoadScenario(path, false)): the files given
+// checked and made absolute, the scenario's own checked as its loader would,
+// each --set in place of the scenario's gain of that key and applied last.
+// Errors name `command` and the option, or the scenario file and its key.
 void ApplyScenarioOverrides(const ScenarioOverrides& o, const std::string& command, Scenario* s);
 
 // scenario.yaml and controller.yaml in DIR: exactly what the simulation runs.

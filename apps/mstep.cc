@@ -106,8 +106,12 @@ std::string ParseErrorLine(const CLI::App& app, const CLI::ParseError& e, int ar
     if (argc >= 2 && s->get_name() == argv[1]) command = s;
   if (command == nullptr) {
     std::string names;
-    for (const CLI::App* s : app.get_subcommands({}))
+    bool given = false;  // a command, after something else (mstep --foo run ...)
+    for (const CLI::App* s : app.get_subcommands({})) {
       names += (names.empty() ? "" : ", ") + s->get_name();
+      for (int i = 1; i < argc; ++i) given |= s->get_name() == argv[i];
+    }
+    if (given) return e.what();
     return "expected a command: " + names + " (mstep --help)";
   }
   std::string line = e.what();
@@ -120,7 +124,8 @@ std::string ParseErrorLine(const CLI::App& app, const CLI::ParseError& e, int ar
     std::string expected = "a value of another kind";
     for (const CLI::Option* o : command->get_options({}))
       if (o->check_name(name)) {
-        const std::string type = o->get_type_name();
+        // "INT:FRAMES": the type, then the checks' names.
+        const std::string type = o->get_type_name().substr(0, o->get_type_name().find(':'));
         if (type == "FLOAT") expected = "a number";
         if (type == "INT" || type == "UINT") expected = "a whole number";
       }
@@ -331,7 +336,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
 
   try {
     if (*run) {
-      Scenario s = LoadScenario(scenario_path);
+      Scenario s = LoadScenario(scenario_path, false);
       ApplyScenarioOverrides(run_overrides, "run", &s);
       return parse_only ? 0 : RunScenario(s, out_dir);
     }
@@ -425,7 +430,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
         s.robot = DefaultRobotPath();
         s.controller = DefaultControllerPath();
       } else {
-        s = LoadScenario(view_scenario);
+        s = LoadScenario(view_scenario, false);
       }
       ApplyScenarioOverrides(view_overrides, "view", &s);
       s.sim_time = 1e9;
@@ -467,7 +472,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       return 0;
     }
     if (*render) {
-      Scenario s = LoadScenario(render_scenario);
+      Scenario s = LoadScenario(render_scenario, false);
       ApplyScenarioOverrides(render_overrides, "render", &s);
       const int frames = RenderScenario(s, out_dir, render_options);
       fmt::print("{}: {} frames in video.mp4, key frames and strip.png\n", out_dir, frames);

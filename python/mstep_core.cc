@@ -159,10 +159,13 @@ class LoopController {
     auto* d = reinterpret_cast<mjData*>(nb::cast<std::uintptr_t>(data_.attr("_address")));
     sim_ = std::make_unique<Simulation>(scenario, config, m, d);
     sim_->SetDrive(drive);
-    // Room for 10 s; with log_seconds > 0, the last that many seconds kept.
+    // Room for 10 s; with log_seconds > 0, the last that many seconds kept
+    // (at least a tick, at most the longest run a scenario may ask for).
     const double dt = m->opt.timestep;
+    const double seconds = std::min(log_seconds, kMaxSimTime);
     const auto max_rows =
-        log_seconds > 0 ? static_cast<std::size_t>(std::ceil(log_seconds / dt - 1e-9)) : 0;
+        log_seconds > 0 ? static_cast<std::size_t>(std::max(1.0, std::ceil(seconds / dt - 1e-9)))
+                        : 0;
     if (record_log) sim_->RecordLog(static_cast<std::size_t>(10.0 / dt), max_rows);
   }
   void Step() { sim_->Control(); }
@@ -500,7 +503,7 @@ NB_MODULE(_core, m) {
           "priority", [](const Scenario& s) { return s.options.priority; },
           [](Scenario& s, const std::string& v) { s.options.priority = v; })
       .def("to_yaml", [](const Scenario& s) { return ToYaml(s); });
-  m.def("load_scenario", &LoadScenario, "path"_a);
+  m.def("load_scenario", [](const std::string& path) { return LoadScenario(path); }, "path"_a);
   m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, s.source); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);

@@ -227,8 +227,11 @@ std::string DefaultControllerPath() { return DataDir() + "/config/paper.yaml"; }
 void CheckFile(const std::string& path, const std::string& what) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
+  if (ec == std::errc::permission_denied) throw Error(what + ": permission denied: " + path);
   if (!fs::exists(status)) throw Error(what + ": file not found: " + path);
   if (fs::is_directory(status)) throw Error(what + ": expected a file, got a folder: " + path);
+  if (!fs::is_regular_file(status))
+    throw Error(what + ": expected a file, got a device or pipe: " + path);
 }
 
 Priority ParsePriority(const std::string& text, const std::string& where) {
@@ -337,7 +340,7 @@ std::vector<std::pair<std::string, std::string>> TakeGains(YAML::Node root,
 }
 }  // namespace
 
-Scenario LoadScenario(const std::string& path) {
+Scenario LoadScenario(const std::string& path, bool check_files) {
   YAML::Node root = LoadYamlFile(path);
   auto gains = TakeGains(root, path);
   Scenario s = LoadStrict<Scenario>(root, path);
@@ -346,8 +349,10 @@ Scenario LoadScenario(const std::string& path) {
   if (!s.options.priority.empty()) ParsePriority(s.options.priority, path + ": options.priority");
   s.robot = s.robot.empty() ? DefaultRobotPath() : Resolve(s.robot, path);
   s.controller = s.controller.empty() ? DefaultControllerPath() : Resolve(s.controller, path);
-  CheckFile(s.robot, path + ": robot");
-  CheckFile(s.controller, path + ": controller");
+  if (check_files) {
+    CheckFile(s.robot, path + ": robot");
+    CheckFile(s.controller, path + ": controller");
+  }
   CheckScenarioTimes(s, path);
   return s;
 }

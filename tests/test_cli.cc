@@ -248,6 +248,10 @@ TEST(Cli, BadInputExitsWithTwoAndOneLine) {
   expect_bad("push --force 30 --heading 0" + out,
              "mstep: error: push: --duration: required, not given");
   expect_bad("", "mstep: error: expected a command: run, push, render");
+  expect_bad("view --frames abc",
+             "mstep: error: view: --frames: expected a whole number, got 'abc'");
+  // A command after an unknown option: CLI11's own word, not "expected a command".
+  expect_bad("--fast run" + demo + out, "mstep: error: The following argument");
   expect_bad("render" + demo + " --width 5000" + out,
              "render: --width: expected 64 to 1280 pixels, got 5000");
   // A misspelled option is named, not hidden behind a required one it leaves out.
@@ -294,8 +298,9 @@ TEST(Cli, RunTakesTheRobotGainsFileAndGainsFromTheCommandLine) {
                   dir + "/mine/" + fs::path(f).filename().string(),
                   fs::copy_options::overwrite_existing);
   const std::string scenario = dir + "/push.yaml";
-  std::ofstream(scenario) << "sim_time: 1.5\ngains: {stepping.alpha: 0.4, tasks.swing_kp: 500}\n"
-                             "pushes:\n  - {time: 0.5, duration: 0.3, force: 120, heading_deg: 30}\n";
+  std::ofstream(scenario)
+      << "sim_time: 1.5\ngains: {stepping.alpha: 0.4, tasks.swing_kp: 500}\n"
+         "pushes:\n  - {time: 0.5, duration: 0.3, force: 120, heading_deg: 30}\n";
   const std::string mine = " --robot " + dir + "/mine/humanoid56.yaml --controller " + dir +
                            "/mine/paper.yaml --set stepping.alpha=0.3";
   mstep::test::CliResult r = RunCli("run " + scenario + mine + " --out " + dir + "/first");
@@ -314,6 +319,27 @@ TEST(Cli, RunTakesTheRobotGainsFileAndGainsFromTheCommandLine) {
   r = RunCli("run " + scenario + " --out " + dir + "/as_written");  // alpha 0.4: another run
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(Read(dir + "/first/log.csv"), Read(dir + "/as_written/log.csv"));
+  // A scenario whose robot is gone (a run folder from another machine) runs
+  // with the robot given; without it, the scenario's key is named.
+  const std::string moved = dir + "/moved.yaml";
+  std::ofstream(moved) << "robot: " << dir << "/gone/humanoid56.yaml\nsim_time: 0.2\n";
+  r = RunCli("run " + moved + " --robot " + dir + "/mine/humanoid56.yaml --out " + dir + "/moved");
+  EXPECT_EQ(r.code, 0) << r.out;
+  r = RunCli("run " + moved + " --out " + dir + "/moved");
+  EXPECT_EQ(r.out, "mstep: error: " + moved + ": robot: file not found: " + dir +
+                       "/gone/humanoid56.yaml\n");
+  // A gain set twice is the last one given, once.
+  r = RunCli(
+      "push --force 10 --duration 0.1 --heading 0 --time 0.1 --sim-time 0.2 --set "
+      "stepping.alpha=0.3 "
+      "--set stepping.alpha=0.35 --out " +
+      dir + "/twice");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string twice = Read(dir + "/twice/scenario.yaml");
+  EXPECT_NE(twice.find("stepping.alpha: 0.35"), std::string::npos) << twice;
+  EXPECT_EQ(twice.find("stepping.alpha: 0.3\n"), std::string::npos) << twice;
+  r = RunCli("run " + dir + "/twice/scenario.yaml --out " + dir + "/twice_again");
+  EXPECT_EQ(r.code, 0) << r.out;
   for (const std::string command : {"run", "render", "view"}) {
     const std::string out = command == "view" ? " --frames 1" : " --out " + dir + "/bad";
     r = RunCli(command + " " + scenario + " --robot " + dir + "/none.yaml" + out);
@@ -340,9 +366,11 @@ TEST(Cli, CheckPrintsWhatItFoundInTheRobot) {
     EXPECT_NE(r.out.find(found), std::string::npos) << found << " in\n" << r.out;
   // A robot that cannot be used: exit 2, one line saying why.
   const std::string bad = mstep::test::TempDir() + "/no_pelvis.yaml";
-  std::ofstream(bad) << "mjcf: " MSTEP_SOURCE_DIR "/models/humanoid56.xml\ndefault_pose_key: stand\n"
-                        "pelvis: hips\ntrunk: chest\nfeet: {left: {body: foot_left, sole_size: [0.2, 0.1]},"
-                        " right: {body: foot_right, sole_size: [0.2, 0.1]}}\n";
+  std::ofstream(bad)
+      << "mjcf: " MSTEP_SOURCE_DIR
+         "/models/humanoid56.xml\ndefault_pose_key: stand\n"
+         "pelvis: hips\ntrunk: chest\nfeet: {left: {body: foot_left, sole_size: [0.2, 0.1]},"
+         " right: {body: foot_right, sole_size: [0.2, 0.1]}}\n";
   const mstep::test::CliResult no = RunCli("check " + bad);
   EXPECT_EQ(no.code, 2) << no.out;
   EXPECT_NE(no.out.find("pelvis: no body named 'hips'"), std::string::npos) << no.out;

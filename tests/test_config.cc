@@ -248,6 +248,8 @@ TEST(Config, CheckFileNamesWhatWasAskedForAndWhy) {
             "sweep: --robot: expected a file, got a folder: " MSTEP_SOURCE_DIR "/models");
   const std::string long_path = "/" + std::string(5000, 'a') + ".yaml";
   EXPECT_EQ(message(long_path), "sweep: --robot: file not found: " + long_path);
+  EXPECT_EQ(message("/dev/null"),
+            "sweep: --robot: expected a file, got a device or pipe: /dev/null");
   EXPECT_EQ(message(MSTEP_SOURCE_DIR "/models/humanoid56.yaml"), "no error");
   Scenario s;
   s.robot = MSTEP_SOURCE_DIR "/models";

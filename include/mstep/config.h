@@ -308,8 +308,9 @@ std::string DataDir();
 std::string CannotOpen(const std::string& path);
 std::string DefaultRobotPath();
 std::string DefaultControllerPath();
-// Throws Error "what: file not found: path", or "what: expected a file, got a
-// folder: path"; a path the system cannot take (too long) is not found.
+// Throws Error "what: file not found: path", "what: expected a file, got a
+// folder: path" (or a device or pipe), or "what: permission denied: path"; a
+// path the system cannot take (too long) is not found.
 void CheckFile(const std::string& path, const std::string& what);
 
 // Each throws Error with "file: key: expected ..." on bad input.
@@ -326,7 +327,9 @@ ControllerConfig LoadControllerConfig(
 // Where the data (models/, config/, scenarios/, plots/) lie from now on, for
 // a package that ships them elsewhere (MSTEP_DATA_DIR still wins).
 void SetDataDir(const std::string& dir);
-Scenario LoadScenario(const std::string& path);
+// check_files false leaves the robot and controller files unchecked, for a
+// caller that replaces them (the command line's --robot) and checks after.
+Scenario LoadScenario(const std::string& path, bool check_files = true);
 // The checks LoadScenario makes, on a scenario built in code; `name` stands
 // for the file in the message.
 void CheckScenarioValues(const Scenario& scenario, const std::string& name);

@@ -94,7 +94,7 @@ class Simulation {
   void FinishControl();
   // Keeps each log row in memory from now on (see LogRows()), with room made
   // for reserve_rows; with max_rows > 0 only the last max_rows (a loop that
-  // runs for hours would otherwise hold every tick).
+  // runs for hours would otherwise hold every tick), room made for them all.
   void RecordLog(std::size_t reserve_rows, std::size_t max_rows = 0);
   // The recorded rows in time order, LogColumnNames().size() values a row
   // (NaN: no value).

@@ -827,9 +827,10 @@ class Controller:
             if isinstance(log_seconds, bool) or not isinstance(log_seconds, numbers.Real):
                 raise TypeError(f"log_seconds: expected a number of seconds or None, got "
                                 f"{log_seconds!r}")
-            if not (math.isfinite(log_seconds) and log_seconds > 0):
-                raise ValueError(f"log_seconds: expected a number > 0 (or None: the whole "
-                                 f"run), got {log_seconds!r}")
+            if not (math.isfinite(log_seconds) and 0 < log_seconds <= _core.max_sim_time):
+                raise ValueError(f"log_seconds: expected a number > 0 and at most "
+                                 f"{_core.max_sim_time:g} (or None: the whole run), got "
+                                 f"{log_seconds!r}")
         if not isinstance(config, ControllerConfig):
             config = load_config(config)
         if gains is not None and not isinstance(gains, Mapping):

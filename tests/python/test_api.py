@@ -185,18 +185,40 @@ def test_a_loop_keeps_the_last_log_seconds_of_its_log():
         data = mujoco.MjData(model)
         controller = mstep.Controller(model, data, log_seconds=seconds)
         controller.reset()
-        for _ in range(200):
+        for _ in range(210):  # 4.2 times round the buffer of 50
             controller.step()
             mujoco.mj_step(model, data)
         logs[seconds] = controller.log()
-    assert logs[None].ticks == 200 and logs[0.05].ticks == 50
+        controller.reset()  # starts the log anew
+        for _ in range(20):
+            controller.step()
+            mujoco.mj_step(model, data)
+        logs[seconds, "reset"] = controller.log()
+    assert logs[None].ticks == 210 and logs[0.05].ticks == 50
     assert np.array_equal(logs[0.05].array, logs[None].array[-50:], equal_nan=True)
     assert np.all(np.diff(logs[0.05]["time"]) > 0)  # in time order
+    assert logs[0.05, "reset"].ticks == 20 and logs[0.05, "reset"]["time"][0] == 0.0
+    assert np.array_equal(logs[0.05, "reset"].array, logs[None, "reset"].array, equal_nan=True)
     data = mujoco.MjData(model)
     for bad, kind in ((0, ValueError), (-1.0, ValueError), (float("nan"), ValueError),
-                      ("60", TypeError), (True, TypeError)):
+                      (1e300, ValueError), ("60", TypeError), (True, TypeError)):
         with pytest.raises(kind, match="^log_seconds: expected"):
             mstep.Controller(model, data, log_seconds=bad)
+
+
+def test_render_from_the_command_line_runs_the_gains_it_is_given(tmp_path):
+    # render --set: the video is of the run `run --set` makes, gains and all.
+    scenario = tmp_path / "push.yaml"
+    scenario.write_text("sim_time: 0.6\npushes:\n  - {time: 0.2, duration: 0.2, force: 60}\n")
+    gain = ("--set", "stepping.alpha=0.3")
+    rendered = run_cli("render", str(scenario), *gain, "--width", "64", "--height", "64",
+                       "--fps", "5", "--keyframes", "1", "--out", str(tmp_path / "r"))
+    assert rendered.returncode == 0, rendered.stderr
+    ran = run_cli("run", str(scenario), *gain, "--out", str(tmp_path / "plain"))
+    assert ran.returncode == 0, ran.stderr
+    for name in ("scenario.yaml", "controller.yaml", "log.csv"):
+        assert (tmp_path / "r" / name).read_text() == (tmp_path / "plain" / name).read_text()
+    assert "stepping.alpha: 0.3" in (tmp_path / "r" / "scenario.yaml").read_text()
 
 
 def test_the_callers_own_forces_are_kept():
