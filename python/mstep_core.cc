@@ -503,7 +503,8 @@ NB_MODULE(_core, m) {
           "priority", [](const Scenario& s) { return s.options.priority; },
           [](Scenario& s, const std::string& v) { s.options.priority = v; })
       .def("to_yaml", [](const Scenario& s) { return ToYaml(s); });
-  m.def("load_scenario", [](const std::string& path) { return LoadScenario(path); }, "path"_a);
+  m.def("load_scenario", &LoadScenario, "path"_a, "check_files"_a = true);
+  m.def("check_file", &CheckFile, "path"_a, "what"_a);
   m.def("check_scenario", [](const Scenario& s) { CheckScenarioValues(s, s.source); });
 
   m.def("run", &Run, "scenario"_a, "config"_a, "out"_a);

@@ -500,7 +500,11 @@ class Scenario:
     @staticmethod
     def load(path: PathLike) -> "Scenario":
         """Reads a scenario YAML file (paths in it are relative to it)."""
-        s = _core.load_scenario(os.fspath(path))
+        return Scenario._load(path, check_files=True)
+
+    @staticmethod
+    def _load(path: PathLike, check_files: bool) -> "Scenario":
+        s = _core.load_scenario(os.fspath(path), check_files)
         return Scenario(
             sim_time=s.sim_time,
             pushes=[Push._from_core(p) for p in s.pushes],
@@ -667,36 +671,55 @@ class Result:
     log: Log
 
 
-def _prepared(scenario: Scenario | PathLike,
-              config: ControllerConfig | None) -> tuple[Any, ControllerConfig]:
-    """The core scenario and the config a run of it takes."""
+def _prepared(scenario: Scenario | PathLike, config: ControllerConfig | None,
+              robot: PathLike | None, gains: Mapping[str, Any] | None,
+              what: str) -> tuple[Any, ControllerConfig]:
+    """The core scenario and the config a run of it takes: the scenario's robot
+    and gains file replaced by ``robot`` and ``config``, ``gains`` over its own."""
     name = "scenario"
+    if gains is not None and not isinstance(gains, Mapping):
+        raise TypeError(f"{what}: gains: expected a mapping of dotted keys to values, got "
+                        f"{gains!r}")
+    if robot is not None:
+        _core.check_file(_path(robot), f"{what}: robot")
     if not isinstance(scenario, Scenario):
         name = os.fspath(scenario)  # its errors name the file
-        scenario = Scenario.load(scenario)
-    if config is not None and config.overrides:
-        scenario = dataclasses.replace(scenario, gains={**config.overrides, **scenario.gains})
+        # A file replaced need not exist (a run folder from another machine).
+        scenario = Scenario._load(scenario, check_files=robot is None and config is None)
+    changes: dict[str, Any] = {}
+    if robot is not None:
+        changes["robot"] = robot
+    if config is not None:
+        changes["controller"] = config.path
+    _gain_items(scenario.gains)  # a mapping, or the error says so
+    merged = {**(config.overrides if config is not None else {}), **(scenario.gains or {}),
+              **({} if gains is None else gains)}
+    scenario = dataclasses.replace(scenario, gains=merged, **changes)
     core = scenario._to_core(name)
     return core, load_config(core.controller) if config is None else config
 
 
 def run(scenario: Scenario | PathLike, *, config: ControllerConfig | None = None,
+        robot: PathLike | None = None, gains: Mapping[str, Any] | None = None,
         out: PathLike | None = None) -> Result:
     """Runs a scenario (a :class:`Scenario` or a scenario YAML file).
 
     ``config`` replaces the scenario's controller config; the keys it replaced
     (:meth:`ControllerConfig.with_values`) are set over the robot's own gains,
-    as the scenario's ``gains`` are. With ``out``, the
+    as the scenario's ``gains`` are. ``robot`` replaces the scenario's robot
+    description, and ``gains`` are set over the scenario's own (as ``mstep run
+    --robot``, ``--set``). With ``out``, the
     run folder is written as ``mstep run`` writes it (summary.json, log.csv,
     steps.csv, scenario.yaml, controller.yaml); otherwise nothing is written.
     """
-    core, config = _prepared(scenario, config)
+    core, config = _prepared(scenario, config, robot, gains, "run")
     summary, log = _core.run(core, config._config, _path(out))
     return Result(Summary._from_core(summary), Log(log))
 
 
 def render(scenario: Scenario | PathLike, out: PathLike, *,
-           config: ControllerConfig | None = None, width: int = 960, height: int = 540,
+           config: ControllerConfig | None = None, robot: PathLike | None = None,
+           gains: Mapping[str, Any] | None = None, width: int = 960, height: int = 540,
            fps: int = 30, keyframes: int = 6) -> Result:
     """Runs a scenario and renders it, as ``mstep render`` does.
 
@@ -704,9 +727,9 @@ def render(scenario: Scenario | PathLike, out: PathLike, *,
     controller's quantities drawn and a status overlay), ``keyframe_N.png``,
     ``strip.png`` (the key frames side by side) and the run folder of
     :func:`run`. Without a display an Xvfb is started for the rendering (and
-    stopped at exit). ``config`` as for :func:`run`.
+    stopped at exit). ``config``, ``robot`` and ``gains`` as for :func:`run`.
     """
-    core, config = _prepared(scenario, config)
+    core, config = _prepared(scenario, config, robot, gains, "render")
     sizes = []
     for key, value in (("width", width), ("height", height), ("fps", fps),
                        ("keyframes", keyframes)):

@@ -221,6 +221,27 @@ def test_render_from_the_command_line_runs_the_gains_it_is_given(tmp_path):
     assert "stepping.alpha: 0.3" in (tmp_path / "r" / "scenario.yaml").read_text()
 
 
+def test_run_takes_the_robot_and_gains_in_place_of_the_scenarios(tmp_path):
+    # As mstep run --robot --set: a run folder from elsewhere runs with the robot given.
+    scenario = tmp_path / "moved.yaml"
+    scenario.write_text(f"robot: {tmp_path}/gone/humanoid56.yaml\nsim_time: 0.6\n"
+                        "gains: {stepping.alpha: 0.4}\n"
+                        "pushes:\n  - {time: 0.2, duration: 0.3, force: 120, heading_deg: 30}\n")
+    with pytest.raises(FileNotFoundError, match="moved.yaml: robot: file not found"):
+        mstep.run(scenario)
+    robot = mstep.data_dir() / "models" / "humanoid56.yaml"
+    given = mstep.run(scenario, robot=robot, gains={"stepping.alpha": 0.3}, out=tmp_path / "a")
+    same = mstep.run(mstep.Scenario(sim_time=0.6, pushes=[mstep.Push(120, 0.3, 30, 0.2)],
+                                    gains={"stepping.alpha": 0.3}))
+    assert np.array_equal(given.log.array, same.log.array, equal_nan=True)
+    saved = (tmp_path / "a" / "scenario.yaml").read_text()
+    assert f"robot: {robot}" in saved and "stepping.alpha: 0.3" in saved
+    with pytest.raises(FileNotFoundError, match="^run: robot: file not found: /no/robot.yaml$"):
+        mstep.run(scenario, robot="/no/robot.yaml")
+    with pytest.raises(TypeError, match="^render: gains: expected a mapping"):
+        mstep.render(scenario, tmp_path / "r", robot=robot, gains="stepping.alpha=0.3")
+
+
 def test_the_callers_own_forces_are_kept():
     robot = mstep.load_robot()
     model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
