@@ -778,6 +778,25 @@ TEST(Stepping, ATouchdownDepthLandsAFootThatWouldHover) {
   EXPECT_LT(landed.steps[0].land_time, hovering.steps[0].land_time - 0.05);
 }
 
+TEST(Stepping, WeakAnklesTipTheSupportSoleAndATouchdownDepthLandsTheStepInTime) {
+  // humanoid56 with ankles of 50 N m in place of 120 N m (docs/robots.md):
+  // pushed 120 N forward, its support sole tips onto its toe during the first
+  // step, the sole's centre rises, and the foot aimed at that height hovers
+  // over the floor while the CoM runs on; the robot falls. With
+  // touchdown_depth the last of the way down is aimed below the ground: the
+  // foot lands sooner and the push is recovered.
+  Scenario s = test::PushScenario(120, 0.5, 0, true, 6.0);
+  s.robot = test::WeakAnkleRobot("weak_ankles_touchdown", 50.0);
+  const RunSummary hovering = Simulation(s).Run();
+  s.gains = {{"stepping.touchdown_depth", "0.02"}};
+  const RunSummary landed = Simulation(s).Run();
+  EXPECT_TRUE(hovering.fell);
+  EXPECT_TRUE(landed.recovered) << landed.fall_reason;
+  ASSERT_FALSE(hovering.steps.empty());
+  ASSERT_FALSE(landed.steps.empty());
+  EXPECT_LT(landed.steps[0].land_time, hovering.steps[0].land_time - 0.1);
+}
+
 TEST(Stepping, ApptronikApolloStraightensUpAfterABackwardStep) {
   // 100 N backward for 0.5 s on 80.9 kg (Δv 0.62 m/s): one step back. Its
   // joints' MJCF frictionloss (up to 21 N m at the hips, 13 N m at the
