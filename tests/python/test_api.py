@@ -236,6 +236,15 @@ def test_run_takes_the_robot_and_gains_in_place_of_the_scenarios(tmp_path):
     assert np.array_equal(given.log.array, same.log.array, equal_nan=True)
     saved = (tmp_path / "a" / "scenario.yaml").read_text()
     assert f"robot: {robot}" in saved and "stepping.alpha: 0.3" in saved
+    cli = run_cli("run", str(scenario), "--robot", str(robot), "--set", "stepping.alpha=0.3",
+                  "--out", str(tmp_path / "cli"))
+    assert cli.returncode == 0, cli.stderr
+    for name in ("scenario.yaml", "controller.yaml", "log.csv", "summary.json"):
+        a, b = (tmp_path / "a" / name).read_text(), (tmp_path / "cli" / name).read_text()
+        if name == "summary.json":  # the wall clock apart
+            a, b = (json.loads(t) for t in (a, b))
+            a.pop("wall_time"), b.pop("wall_time")
+        assert a == b, name
     with pytest.raises(FileNotFoundError, match="^run: robot: file not found: /no/robot.yaml$"):
         mstep.run(scenario, robot="/no/robot.yaml")
     with pytest.raises(TypeError, match="^render: gains: expected a mapping"):
