@@ -429,6 +429,7 @@ int CliMain(int argc, const char* const* argv, bool parse_only) {
       if (view_scenario.empty()) {
         s.robot = DefaultRobotPath();
         s.controller = DefaultControllerPath();
+        s.source = "view";
       } else {
         s = LoadScenario(view_scenario, false);
       }

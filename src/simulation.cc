@@ -516,9 +516,11 @@ void Simulation::RecordLog(std::size_t reserve_rows, std::size_t max_rows) {
   log_rows_.clear();
   log_max_rows_ = max_rows;
   log_oldest_ = 0;
-  // Room for all max_rows at once: the buffer never grows (nor copies itself)
-  // in a tick, and the system gives the memory as rows are written.
-  if (max_rows > 0) reserve_rows = max_rows;
+  // Room for all max_rows at once, up to kLogRoomRows (a minute at 1 ms, 44
+  // MB): such a buffer never grows (nor copies itself) in a tick, and the
+  // system gives the memory as rows are written. A longer one grows as it fills.
+  constexpr std::size_t kLogRoomRows = 65536;
+  if (max_rows > 0) reserve_rows = std::max(reserve_rows, std::min(max_rows, kLogRoomRows));
   log_rows_.reserve(reserve_rows * kNumLogColumns);
   record_log_ = true;
 }

@@ -169,11 +169,15 @@ class ControllerConfig:
         return f"ControllerConfig({str(self.path)!r}, overrides={self._overrides!r})"
 
 
+class _YamlText(str):
+    """A gain's value as a scenario file gives it (a mapping, say): passed on as it is."""
+
+
 def _from_yaml_text(text: str) -> Any:
     try:
         return json.loads(text)  # numbers, booleans and lists, as the YAML flow writes them
     except ValueError:
-        return text
+        return _YamlText(text)
 
 
 def _gain_items(gains: Mapping[str, Any] | None) -> list[tuple[str, str]]:
@@ -192,11 +196,17 @@ def _yaml_value(key: str, value: Any) -> str:
         if not math.isfinite(v):
             raise ValueError(f"{key}: expected a finite number, got {value!r}")
         return repr(v)
+    if isinstance(value, _YamlText):
+        return str(value)
     if isinstance(value, str):
         return json.dumps(value)
+    if isinstance(value, Mapping):  # a group of gains: {"d_l": 5, "d_k": 20}
+        return "{" + ", ".join(f"{k}: {_yaml_value(f'{key}.{k}', v)}"
+                               for k, v in value.items()) + "}"
     if isinstance(value, (list, tuple, np.ndarray)):
         return "[" + ", ".join(_yaml_value(key, v) for v in value) + "]"
-    raise ValueError(f"{key}: expected a number, a bool, a string or a list, got {value!r}")
+    raise ValueError(f"{key}: expected a number, a bool, a string, a list or a mapping, got "
+                     f"{value!r}")
 
 
 def load_config(path: PathLike | None = None, overrides: Mapping[str, Any] | None = None
@@ -483,8 +493,9 @@ class Scenario:
     The same as a scenario YAML file (:meth:`load` reads one). ``robot`` and
     ``controller`` are file paths; ``None`` means the defaults. ``gains`` sets
     gains for this run by the gains file's dotted keys, e.g.
-    ``{"stepping.leg_use": 1.0}``: over the file and over the robot's own
-    gains (a scenario file's ``gains:`` mapping).
+    ``{"stepping.leg_use": 1.0}`` or a group, ``{"stepping.trigger": {"d_l": 5}}``:
+    over the file and over the robot's own gains (a scenario file's ``gains:``
+    mapping).
     """
 
     sim_time: float = 5.0
@@ -523,8 +534,9 @@ class Scenario:
 
     def _to_core(self, name: str = "scenario") -> Any:
         s = _core.Scenario()
-        s.robot = _path(self.robot) or _core.default_robot_path()
-        s.controller = _path(self.controller) or _core.default_controller_path()
+        # Absolute, so the scenario.yaml a run writes runs again from its folder.
+        s.robot = os.path.abspath(_path(self.robot) or _core.default_robot_path())
+        s.controller = os.path.abspath(_path(self.controller) or _core.default_controller_path())
         s.sim_time = float(self.sim_time)
         s.pushes = [p._to_core() for p in self.pushes]
         s.boxes = [b._to_core() for b in self.boxes]
@@ -692,8 +704,10 @@ def _prepared(scenario: Scenario | PathLike, config: ControllerConfig | None,
     if config is not None:
         changes["controller"] = config.path
     _gain_items(scenario.gains)  # a mapping, or the error says so
-    merged = {**(config.overrides if config is not None else {}), **(scenario.gains or {}),
-              **({} if gains is None else gains)}
+    merged = {**(config.overrides if config is not None else {}), **(scenario.gains or {})}
+    for key, value in ({} if gains is None else gains).items():
+        merged.pop(key, None)  # set last, as --set is
+        merged[key] = value
     scenario = dataclasses.replace(scenario, gains=merged, **changes)
     core = scenario._to_core(name)
     return core, load_config(core.controller) if config is None else config

@@ -221,7 +221,7 @@ def test_render_from_the_command_line_runs_the_gains_it_is_given(tmp_path):
     assert "stepping.alpha: 0.3" in (tmp_path / "r" / "scenario.yaml").read_text()
 
 
-def test_run_takes_the_robot_and_gains_in_place_of_the_scenarios(tmp_path):
+def test_run_takes_the_robot_and_gains_in_place_of_the_scenarios(tmp_path, monkeypatch):
     # As mstep run --robot --set: a run folder from elsewhere runs with the robot given.
     scenario = tmp_path / "moved.yaml"
     scenario.write_text(f"robot: {tmp_path}/gone/humanoid56.yaml\nsim_time: 0.6\n"
@@ -245,10 +245,38 @@ def test_run_takes_the_robot_and_gains_in_place_of_the_scenarios(tmp_path):
             a, b = (json.loads(t) for t in (a, b))
             a.pop("wall_time"), b.pop("wall_time")
         assert a == b, name
+    # Relative paths and a config given: the folder written runs again from the command line.
+    monkeypatch.chdir(mstep.data_dir())
+    config = mstep.load_config("config/paper.yaml", overrides={"stepping.alpha": 0.3})
+    mine = mstep.run(scenario, robot="models/humanoid56.yaml", config=config,
+                     gains={"stepping.alpha": 0.35}, out=tmp_path / "relative")
+    again = run_cli("run", str(tmp_path / "relative" / "scenario.yaml"), "--out",
+                    str(tmp_path / "again"))
+    assert again.returncode == 0, again.stderr
+    assert (tmp_path / "again" / "log.csv").read_text() == (
+        tmp_path / "relative" / "log.csv").read_text()
+    assert "stepping.alpha: 0.35" in (tmp_path / "relative" / "scenario.yaml").read_text()
+    assert not np.array_equal(mine.log.array, given.log.array, equal_nan=True)  # 0.35, not 0.3
     with pytest.raises(FileNotFoundError, match="^run: robot: file not found: /no/robot.yaml$"):
         mstep.run(scenario, robot="/no/robot.yaml")
     with pytest.raises(TypeError, match="^render: gains: expected a mapping"):
         mstep.render(scenario, tmp_path / "r", robot=robot, gains="stepping.alpha=0.3")
+
+
+def test_a_gain_given_as_a_group_runs_from_a_file_and_from_python(tmp_path):
+    # gains: {stepping.trigger: {d_l: 5, d_k: 20}}: the file's mapping, or a dict.
+    scenario = tmp_path / "group.yaml"
+    scenario.write_text("sim_time: 0.6\ngains: {stepping.trigger: {d_l: 5, d_k: 20}}\n"
+                        "pushes:\n  - {time: 0.2, duration: 0.3, force: 120, heading_deg: 30}\n")
+    from_file = mstep.run(mstep.Scenario.load(scenario))
+    from_dict = mstep.run(mstep.Scenario(sim_time=0.6, pushes=[mstep.Push(120, 0.3, 30, 0.2)],
+                                         gains={"stepping.trigger": {"d_l": 5, "d_k": 20}}))
+    dotted = mstep.run(mstep.Scenario(sim_time=0.6, pushes=[mstep.Push(120, 0.3, 30, 0.2)],
+                                      gains={"stepping.trigger.d_l": 5, "stepping.trigger.d_k": 20}))
+    shipped = mstep.run(mstep.Scenario(sim_time=0.6, pushes=[mstep.Push(120, 0.3, 30, 0.2)]))
+    assert np.array_equal(from_file.log.array, from_dict.log.array, equal_nan=True)
+    assert np.array_equal(from_file.log.array, dotted.log.array, equal_nan=True)
+    assert not np.array_equal(from_file.log.array, shipped.log.array, equal_nan=True)
 
 
 def test_the_callers_own_forces_are_kept():
