@@ -13,6 +13,7 @@ constexpr double kTimedPressDepth = 0.02;
 // With lift_time_from_clearance, a sole that has not cleared after this many
 // max_lift_times lands anyway (measured on the T1: 2 cuts its lifts short).
 constexpr double kMaxLiftTimesUncleared = 3.0;
+constexpr std::size_t kStepsReserved = 4096;
 
 // A foot on the ground: in contact, or level and low (contact chatters). A
 // foot clearly lifted or tipped carries no force.
@@ -74,7 +75,9 @@ Controller::Controller(const RobotModel& robot, const ControllerConfig& config,
       momentum_(robot, config_),
       lengths_(ScaleStepLengths(config_.stepping, LengthsOf(robot))),
       gravity_(-robot.m()->opt.gravity[2]) {
-  steps_.reserve(64);
+  // Room for the steps of a long loop (a step each 0.25 s for 17 min), so a
+  // step's record is not what makes a tick allocate.
+  steps_.reserve(kStepsReserved);
   outputs_.qacc.setZero(robot.nv());
   outputs_.tau.setZero(robot.nv());
   outputs_.ctrl.setZero(robot.m()->nu);

@@ -161,7 +161,7 @@ void Simulation::ResetRun() {
   box_released_.assign(scenario_.boxes.size(), false);
   summary_ = RunSummary{};
   lift_measured_.clear();
-  lift_measured_.reserve(64);
+  lift_measured_.reserve(4096);  // as the controller's steps
   for (auto& f : measured_) f = MeasuredFoot{};
   cop_.setZero();
   in_collision_ = false;
