@@ -757,15 +757,12 @@ TEST(Stepping, ApptronikApolloLandsAtOnceWithItsLandingDepth) {
   EXPECT_GE(hovering.steps.size(), 6u);
 }
 
-TEST(Stepping, ATouchdownDepthLandsAFootThatWouldHover) {
-  // humanoid56 with its soles in two boxes each, the front one on a body
-  // welded to the foot (test::RobotWithToes): 8 contacts in place of 4.
-  // Pushed 120 N forward, its first landing, aimed at the ground, comes down
-  // to it ever more slowly and hovers while the CoM runs on, and the robot
-  // falls; with touchdown_depth the last of the way is aimed below the
-  // ground, the foot lands sooner, and the push is recovered.
-  Scenario s = test::PushScenario(120, 0.5, 0, true, 5.0);
-  s.robot = test::RobotWithToes("split_soles", false);
+// Pushed 120 N forward, `robot` falls with the landing aimed at the ground
+// and recovers with touchdown_depth 0.02, its first step landing `sooner`
+// (s) or more before the hovering one.
+void ExpectATouchdownDepthLandsInTime(const std::string& robot, double sooner) {
+  Scenario s = test::PushScenario(120, 0.5, 0, true, 6.0);
+  s.robot = robot;
   const RunSummary hovering = Simulation(s).Run();
   s.gains = {{"stepping.touchdown_depth", "0.02"}};
   const RunSummary landed = Simulation(s).Run();
@@ -775,7 +772,17 @@ TEST(Stepping, ATouchdownDepthLandsAFootThatWouldHover) {
   ASSERT_FALSE(landed.steps.empty());
   EXPECT_EQ(landed.steps[0].foot, hovering.steps[0].foot);
   EXPECT_GT(landed.steps[0].land_time, 0);
-  EXPECT_LT(landed.steps[0].land_time, hovering.steps[0].land_time - 0.05);
+  EXPECT_LT(landed.steps[0].land_time, hovering.steps[0].land_time - sooner);
+}
+
+TEST(Stepping, ATouchdownDepthLandsAFootThatWouldHover) {
+  // humanoid56 with its soles in two boxes each, the front one on a body
+  // welded to the foot (test::RobotWithToes): 8 contacts in place of 4.
+  // Pushed 120 N forward, its first landing, aimed at the ground, comes down
+  // to it ever more slowly and hovers while the CoM runs on, and the robot
+  // falls; with touchdown_depth the last of the way is aimed below the
+  // ground, the foot lands sooner, and the push is recovered.
+  ExpectATouchdownDepthLandsInTime(test::RobotWithToes("split_soles", false), 0.05);
 }
 
 TEST(Stepping, WeakAnklesTipTheSupportSoleAndATouchdownDepthLandsTheStepInTime) {
@@ -785,16 +792,7 @@ TEST(Stepping, WeakAnklesTipTheSupportSoleAndATouchdownDepthLandsTheStepInTime) 
   // over the floor while the CoM runs on; the robot falls. With
   // touchdown_depth the last of the way down is aimed below the ground: the
   // foot lands sooner and the push is recovered.
-  Scenario s = test::PushScenario(120, 0.5, 0, true, 6.0);
-  s.robot = test::WeakAnkleRobot("weak_ankles_touchdown", 50.0);
-  const RunSummary hovering = Simulation(s).Run();
-  s.gains = {{"stepping.touchdown_depth", "0.02"}};
-  const RunSummary landed = Simulation(s).Run();
-  EXPECT_TRUE(hovering.fell);
-  EXPECT_TRUE(landed.recovered) << landed.fall_reason;
-  ASSERT_FALSE(hovering.steps.empty());
-  ASSERT_FALSE(landed.steps.empty());
-  EXPECT_LT(landed.steps[0].land_time, hovering.steps[0].land_time - 0.1);
+  ExpectATouchdownDepthLandsInTime(test::WeakAnkleRobot("weak_ankles_touchdown", 50.0), 0.1);
 }
 
 TEST(Stepping, ApptronikApolloStraightensUpAfterABackwardStep) {
