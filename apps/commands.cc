@@ -433,6 +433,17 @@ std::string EnvelopePlotVars(const EnvelopeSpec& spec, const std::vector<Envelop
   return fmt::format("has_stepping={:d}; has_postural={:d}; top={:g}", has(true), has(false), top);
 }
 
+namespace {
+// `gain` in place of any earlier one of its key, and applied last.
+void SetGainLast(std::pair<std::string, std::string> gain,
+                 std::vector<std::pair<std::string, std::string>>* gains) {
+  gains->erase(std::remove_if(gains->begin(), gains->end(),
+                              [&](const auto& g) { return g.first == gain.first; }),
+               gains->end());
+  gains->push_back(std::move(gain));
+}
+}  // namespace
+
 std::vector<std::pair<std::string, std::string>> ParseGainSettings(
     const std::vector<std::string>& settings, const std::string& what) {
   std::vector<std::pair<std::string, std::string>> gains;
@@ -441,33 +452,25 @@ std::vector<std::pair<std::string, std::string>> ParseGainSettings(
     Require(eq != std::string::npos && eq > 0 && eq + 1 < text.size(),
             what + ": expected KEY=VALUE (e.g. stepping.leg_use=1.0), got '" + text + "'");
     // A key given twice: the last one given, once (a saved scenario holds each key once).
-    const std::string key = text.substr(0, eq);
-    gains.erase(
-        std::remove_if(gains.begin(), gains.end(), [&](const auto& g) { return g.first == key; }),
-        gains.end());
-    gains.emplace_back(key, text.substr(eq + 1));
+    SetGainLast({text.substr(0, eq), text.substr(eq + 1)}, &gains);
   }
   WithOverrides(ControllerConfig{}, gains, what);  // known keys, valid values
   return gains;
 }
 
 void ApplyScenarioOverrides(const ScenarioOverrides& o, const std::string& command, Scenario* s) {
-  for (auto [flag, path, target] : {std::tuple{"--robot", &o.robot, &s->robot},
-                                    {"--controller", &o.controller, &s->controller}}) {
-    if (path->empty()) continue;
-    CheckFile(*path, command + ": " + flag);
-    *target = fs::absolute(*path).lexically_normal().string();
+  for (auto [flag, key, given, file] :
+       {std::tuple{"--robot", "robot", &o.robot, &s->robot},
+        {"--controller", "controller", &o.controller, &s->controller}}) {
+    if (given->empty()) {
+      CheckFile(*file, s->source + ": " + key);
+    } else {
+      CheckFile(*given, command + ": " + flag);  // named as given
+      *file = fs::absolute(*given).lexically_normal().string();
+    }
   }
-  CheckFile(s->robot, o.robot.empty() ? s->source + ": robot" : command + ": --robot");
-  CheckFile(s->controller,
-            o.controller.empty() ? s->source + ": controller" : command + ": --controller");
-  for (const auto& gain : ParseGainSettings(o.set, command + ": --set")) {
-    auto& gains = s->gains;
-    gains.erase(std::remove_if(gains.begin(), gains.end(),
-                               [&](const auto& g) { return g.first == gain.first; }),
-                gains.end());
-    gains.push_back(gain);
-  }
+  for (auto& gain : ParseGainSettings(o.set, command + ": --set"))
+    SetGainLast(std::move(gain), &s->gains);
 }
 
 namespace {
