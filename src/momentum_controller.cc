@@ -197,11 +197,15 @@ bool MomentumController::SolveContactForces(const RobotState& s, const MomentumI
     beta_offset_[side] = n_beta_;
     // The sole shrunk by the margin: a CoP planned on the very edge tips the
     // foot. And, if asked, to where the ankle holds the CoP under the sole's
-    // share of the weight (at least a fifth of the sole each way).
+    // share of the weight (at least a fifth of the sole each way). A plan
+    // within the motors' torques (torque_limits) asks it too: the support
+    // ankle's torque is set by the sole's wrench, the foot held still, so no
+    // q̈ of stage 2 can bring it within its range if stage 1 plans beyond it.
     const FootState& fs = s.feet[side];
     const FootModel& fm = robot_.feet[side];
     const double m = config_.contact.sole_margin;
-    const double load = config_.contact.ankle_cop_limit ? -mg.z() / supports : 0.0;
+    const bool ankle_hold = config_.contact.ankle_cop_limit || config_.tasks.torque_limits;
+    const double load = ankle_hold ? -mg.z() / supports : 0.0;
     const SoleRange ankle = PlannedSole(fm, m, load);
     for (int c = 0; c < 4; ++c) {
       // In the sole frame, whose axes FootState::rotation gives in the world.

@@ -418,10 +418,16 @@ TEST(MomentumControllerAnkle, PlannedCopsStayWhereTheAnklesHoldThem) {
   in.kdot_d.setZero();
   in.priority = Priority::kLinear;
   ControllerConfig config = LoadControllerConfig(test::ConfigPath());
-  MomentumOutputs free_out, held_out;
+  MomentumOutputs free_out, held_out, bounded_out;
   ASSERT_TRUE(MomentumController(robot, config).Compute(sim.d(), s, in, &free_out));
-  config.contact.ankle_cop_limit = true;
-  ASSERT_TRUE(MomentumController(robot, config).Compute(sim.d(), s, in, &held_out));
+  ControllerConfig held_config = config;
+  held_config.contact.ankle_cop_limit = true;
+  ASSERT_TRUE(MomentumController(robot, held_config).Compute(sim.d(), s, in, &held_out));
+  // A plan within the motors' torques plans so too: with the foot held still
+  // the support ankle's torque is the sole's wrench, which stage 2 cannot move.
+  ControllerConfig bounded_config = config;
+  bounded_config.tasks.torque_limits = true;
+  ASSERT_TRUE(MomentumController(robot, bounded_config).Compute(sim.d(), s, in, &bounded_out));
   const double half_weight = 0.5 * robot.mass * 9.81;
   for (int side = 0; side < 2; ++side) {
     const FootModel& f = robot.feet[side];
@@ -435,6 +441,8 @@ TEST(MomentumControllerAnkle, PlannedCopsStayWhereTheAnklesHoldThem) {
     // Where the ankle holds it: the load's moment about the pivot within the motors'.
     const double moment = (along(held_out) - f.ankle_pivot.x()) * held_out.feet[side].force.z();
     EXPECT_LT(std::abs(moment), 30.0 * 1.05) << side;
+    EXPECT_LE(along(bounded_out), held.hi.x() + 1e-9) << side;
+    EXPECT_GE(along(bounded_out), held.lo.x() - 1e-9) << side;
   }
   EXPECT_NEAR(held_out.hdot_a[0], -300, 1.0);
   EXPECT_GT(std::abs(held_out.hdot_a[4]), std::abs(free_out.hdot_a[4]) + 5.0);

@@ -85,7 +85,8 @@ struct ContactConfig {
   double sole_margin = 0.01;        // planned CoPs stay this far inside the sole edges (m)
   // true: each support sole's planned CoP stays where its ankle's motors can
   // hold it under the sole's share of the weight (FootModel::ankle_torque),
-  // within the sole; false: anywhere on the sole.
+  // within the sole; false: anywhere on the sole (but with
+  // TaskConfig::torque_limits, which plans so too).
   bool ankle_cop_limit = false;
 };
 
@@ -110,6 +111,8 @@ struct TaskConfig {
   // joint's acceleration such that, held, it stops inside its range within
   // joint_limit_time (s; 0: no joint bounds). false: torques are clamped after
   // the solve (the motion planned is then not the one the motors make).
+  // true also plans each support sole's CoP where its ankle holds it, as
+  // ContactConfig::ankle_cop_limit does: stage 2 cannot move that torque.
   bool torque_limits = false;
   double joint_limit_time = 0.0;
   // The same bound on the knees alone (s; 0: none; joint_limit_time, if set,
