@@ -815,8 +815,9 @@ Eigen::Matrix3d SoleFrameFacing(const Eigen::Vector3d& up, const Eigen::Matrix3d
 }
 
 // The planes a foot can rest on, as their upward normals: tangent from below
-// to three of the foot's spheres (sphere geoms, capsules' ends, boxes'
-// corners of radius 0, in the pose of d) whose centres are not in a line,
+// to three of the foot's spheres (sphere geoms, capsules' ends, cylinders'
+// ends or rims, boxes' corners of radius 0, in the pose of d) whose centres
+// are not in a line,
 // with none of them below it, facing within 45° of `up`.
 std::vector<Eigen::Vector3d> RestingPlanes(const mjModel* m, const mjData* d,
                                            const std::vector<int>& geoms,
@@ -836,6 +837,23 @@ std::vector<Eigen::Vector3d> RestingPlanes(const mjModel* m, const mjData* d,
         break;
       case mjGEOM_CAPSULE:
         for (double s : {-1.0, 1.0}) balls.push_back({c + s * size[1] * R.col(2), size[0]});
+        break;
+      case mjGEOM_CYLINDER:
+        if (std::abs(R.col(2).dot(up)) < std::cos(M_PI / 4)) {
+          // Lying on its side, as PNDbotics Adam Lite's foot cylinders: a
+          // plane along its axis is tangent to it where it is tangent to the
+          // spheres of its radius at its ends.
+          for (double s : {-1.0, 1.0}) balls.push_back({c + s * size[1] * R.col(2), size[0]});
+        } else {
+          // Standing: the rim of its lower end, at eight points.
+          const double s = R.col(2).dot(up) > 0 ? -1.0 : 1.0;
+          for (int k = 0; k < 8; ++k) {
+            const double t = k * M_PI / 4;
+            balls.push_back({c + s * size[1] * R.col(2) +
+                                 size[0] * (std::cos(t) * R.col(0) + std::sin(t) * R.col(1)),
+                             0.0});
+          }
+        }
         break;
       case mjGEOM_BOX:
         for (int i = 0; i < 8; ++i)
@@ -1109,11 +1127,13 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       }
     }
   }
-  // Capsules and spheres tilted so (dm_control's CMU humanoid pitches its
-  // foot capsules 10° in qpos0, its toe spheres with them): the plane the
-  // foot rests on is tangent to three of its spheres (a sphere geom, a
-  // capsule's end, a box's corner of radius 0) with none below it; of those
-  // facing within 45° of down, the one of the largest sole.
+  // Capsules, cylinders and spheres tilted so (dm_control's CMU humanoid
+  // pitches its foot capsules 10° in qpos0, its toe spheres with them;
+  // PNDbotics Adam Lite's two foot cylinders lie 0.5° off its level foot
+  // frame, their heels 2 mm up): the plane the foot rests on is tangent to
+  // three of its spheres (a sphere geom, a capsule's end, a cylinder's end or
+  // rim, a box's corner of radius 0) with none below it; of those facing
+  // within 45° of down, the one of the largest sole.
   if (sole.degenerate() && !in_plane) {
     double best_area = 0.0;
     for (const Eigen::Vector3d& up : RestingPlanes(m, d, foot_geoms, upright.col(2))) {

@@ -516,6 +516,44 @@ TEST(SoleFromGeoms, CapsuleFoot) {
   ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "capsules");
 }
 
+TEST(SoleFromGeoms, CylinderFoot) {
+  // Two cylinders lying along the foot: each touches the floor along a line.
+  const char* cylinders =
+      "<geom type='cylinder' fromto='-0.05 0.03 -0.05 0.15 0.03 -0.05' size='0.02' mass='0.25'/>"
+      "<geom type='cylinder' fromto='-0.05 -0.03 -0.05 0.15 -0.03 -0.05' size='0.02' mass='0.25'/>";
+  const RobotModel robot = LoadRobot(WriteBiped("cylinder_foot", {cylinders}));
+  ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "cylinders");
+  for (const FootModel& f : robot.feet) EXPECT_TRUE(f.sole_rotation.isIdentity(1e-12));
+  // A puck standing on its end: the disc's square.
+  const RobotModel puck = LoadRobot(WriteBiped(
+      "puck_foot", {"<geom type='cylinder' pos='0.05 0 -0.06' size='0.05 0.01' mass='0.5'/>"}));
+  ExpectSole(puck, 0.1, 0.1, Eigen::Vector3d(0.05, 0, -0.07), "puck");
+}
+
+TEST(SoleFromGeoms, CylindersHalfADegreeOffALevelFootRestOnTheirPlane) {
+  // As PNDbotics Adam Lite's feet: the foot frame level, its two cylinders
+  // pitched 0.53° in it, so measured level their heels are 2 mm above their
+  // toes and each is lowest at one end only. The sole lies in the plane
+  // tangent to both along their length, and the standing pose lays it flat.
+  const double half = 0.5 * 0.53 * M_PI / 180.0;
+  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+  Biped b{"<frame quat='" + q + "'>" +
+          "<geom type='cylinder' fromto='-0.06 0.025 -0.05 0.16 0.025 -0.05' size='0.015' "
+          "mass='0.25'/>"
+          "<geom type='cylinder' fromto='-0.06 -0.025 -0.05 0.16 -0.025 -0.05' size='0.015' "
+          "mass='0.25'/></frame>"};
+  const RobotModel robot = LoadRobot(WriteBiped("tilted_cylinder_foot", b));
+  ExpectSole(robot, 0.22, 0.05, Eigen::Vector3d(0.05, 0, -0.065), "cylinders pitched 0.53 degrees");
+  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
+  for (const FootModel& f : robot.feet) {
+    EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-9);
+    EXPECT_NE(f.sole_source.find("2 geoms"), std::string::npos) << f.sole_source;
+    EXPECT_NE(f.sole_source.find("in the plane they rest on, tilted 0.5° in the model's pose"),
+              std::string::npos)
+        << f.sole_source;
+  }
+}
+
 TEST(SoleFromGeoms, SphereFoot) {
   const RobotModel robot = LoadRobot(WriteBiped("sphere_foot", {kSphereFoot}));
   ExpectSole(robot, 0.2, 0.06, Eigen::Vector3d(0.05, 0, -0.07), "spheres");
