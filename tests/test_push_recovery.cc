@@ -59,8 +59,9 @@ TEST_P(MenagerieStanding, TenSecondsWithoutDrift) {
 
 INSTANTIATE_TEST_SUITE_P(
     Menagerie, MenagerieStanding,
-    ::testing::Values(MenagerieRobot{"g1", "unitree_g1"}, MenagerieRobot{"h1", "unitree_h1"},
-                      MenagerieRobot{"t1", "booster_t1"},
+    ::testing::Values(MenagerieRobot{"g1", "unitree_g1"},
+                      MenagerieRobot{"g1_hands", "unitree_g1_hands"},
+                      MenagerieRobot{"h1", "unitree_h1"}, MenagerieRobot{"t1", "booster_t1"},
                       MenagerieRobot{"apollo", "apptronik_apollo"},
                       MenagerieRobot{"berkeley", "berkeley_humanoid"},
                       MenagerieRobot{"op3", "robotis_op3"},

@@ -460,6 +460,15 @@ TEST(Stepping, UnitreeG1RecoversAForwardPushThatPosturalBalanceCannot) {
   EXPECT_GT(with.final_com.x() - with.initial_com.x(), 0.2);
 }
 
+TEST(Stepping, UnitreeG1WithHandsRecoversAForwardPushThatPosturalBalanceCannot) {
+  // The G1 with its Dex3 hands (43 motors, the fingers' of 1.4 N m to 2.45 N m,
+  // held to the standing pose with the arms): 80 N for 0.5 s on 34.4 kg is
+  // Δv ≤ 1.16 m/s; its limit forward is about 90 N, standing 20 N.
+  ASSERT_FALSE(MenagerieDir().empty()) << kNoMenagerie;
+  const RunSummary with = ExpectStepsRecoverWhatPosturalBalanceCannot("unitree_g1_hands", 80);
+  EXPECT_GT(with.final_com.x() - with.initial_com.x(), 0.2);
+}
+
 TEST(Stepping, UnitreeG1sCrossoverStaysOneOnceItIsOne) {
   // 60 N for 0.5 s to the G1's right (Δv 0.9 m/s). The step is the paper's
   // crossover, the left foot round the right heel; its target lies close to
