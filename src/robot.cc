@@ -1149,6 +1149,36 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
                         angle * 180.0 / M_PI);
     }
   }
+  // A mesh so tilted (its foot body level in the model's pose, the mesh a
+  // fraction of a degree off it): the plane of a face of its bounding box
+  // that faces within 45° of down, where the mesh's own vertices give a sole.
+  // That box follows the mesh's axes of inertia, not its sole: a wedge's
+  // faces are tilted from its flat bottom, of which only an edge is lowest
+  // in them, and give none.
+  if (sole.degenerate() && !in_plane) {
+    double best_area = 0.0;
+    for (int g : foot_geoms) {
+      if (m->geom_type[g] != mjGEOM_MESH) continue;
+      const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d up = R.col(k).dot(upright.col(2)) >= 0 ? Eigen::Vector3d(R.col(k))
+                                                                     : Eigen::Vector3d(-R.col(k));
+        if (up.dot(upright.col(2)) <= std::cos(M_PI / 4)) continue;
+        const Eigen::Matrix3d S_face = SoleFrameFacing(up, upright);
+        const SoleInS face = sole_in(S_face, true);
+        if (face.degenerate() || face.length() * face.width() <= best_area + 1e-12) continue;
+        best_area = face.length() * face.width();
+        sole = face;
+        S = S_face;
+        in_plane = true;
+        const double angle = std::acos(std::clamp(up.dot(upright.col(2)), -1.0, 1.0));
+        how = fmt::format(
+            ", meshes by their vertices, in the plane of {}'s bounding box's face, tilted {:.1f}° "
+            "in the model's pose",
+            label(g), angle * 180.0 / M_PI);
+      }
+    }
+  }
   f->length = sole.length();
   f->width = sole.width();
   if (sole.degenerate())

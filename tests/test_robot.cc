@@ -706,11 +706,39 @@ TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
     EXPECT_NE(f.sole_source.find("tilted 10.0° in the model's pose"), std::string::npos)
         << f.sole_source;
   }
-  // A mesh so tilted is not laid on its bounding box's face, which follows
-  // the mesh's axes of inertia rather than its sole: an error naming the foot.
-  Biped mesh{"<frame quat='" + q + "'><geom type='mesh' mesh='block' mass='0.5'/></frame>"};
-  mesh.assets = kBlockMesh;
-  const std::string path = WriteBiped("tilted_mesh_foot", mesh);
+}
+
+TEST(SoleFromGeoms, AMeshTiltedInTheModelsPoseLiesInItsBoxsFaceIfItsVerticesDo) {
+  // A block mesh pitched in a level foot body, by a fraction of a degree (its
+  // heel 0.7 mm up) and by 10°: measured level, only its toe edge is lowest.
+  // Its bounding box follows its axes of inertia, here the block's; in the
+  // plane of the box's face that faces down its vertices give the sole.
+  for (const double degrees : {0.4, 10.0}) {
+    const double half = 0.5 * degrees * M_PI / 180.0;
+    const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+    Biped mesh{"<frame quat='" + q + "'><geom type='mesh' mesh='block' mass='0.5'/></frame>"};
+    mesh.assets = kBlockMesh;
+    const RobotModel robot =
+        LoadRobot(WriteBiped(fmt::format("tilted_mesh_foot_{}", degrees), mesh));
+    ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "block mesh", 1e-6);
+    const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
+    for (const FootModel& f : robot.feet) {
+      EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-6) << degrees;
+      EXPECT_NE(f.sole_source.find(fmt::format("bounding box's face, tilted {:.1f}°", degrees)),
+                std::string::npos)
+          << f.sole_source;
+    }
+  }
+  // A wedge so tilted: its box's faces are tilted from its flat bottom, of
+  // which only an edge is lowest in them. No sole, and an error naming the foot.
+  const double half = 5.0 * M_PI / 180.0;
+  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+  Biped wedge{"<frame quat='" + q + "'><geom type='mesh' mesh='wedge' mass='0.5'/></frame>"};
+  wedge.assets =
+      "<mesh name='wedge' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
+      "-0.05 0.04 -0.07  -0.05 -0.04 -0.01  -0.05 0.04 -0.01  0.15 -0.04 -0.05  "
+      "0.15 0.04 -0.05'/>";
+  const std::string path = WriteBiped("tilted_wedge_foot", wedge);
   const std::string error = LoadError(path);
   EXPECT_NE(error.find(path + ": feet.left: the lowest points"), std::string::npos) << error;
 }
