@@ -1086,12 +1086,31 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       how = ", meshes by their vertices";
     }
   }
+  bool in_plane = false;  // the sole lies in a plane the foot rests on, not in S as chosen above
+  // Takes the sole in the plane of upward normal `up` if there is one there,
+  // larger than *best_area; `where` says which plane that is.
+  auto take_plane = [&](const Eigen::Vector3d& up, bool mesh_vertices, double* best_area,
+                        const std::string& where) {
+    const Eigen::Matrix3d S_up = SoleFrameFacing(up, upright);
+    const SoleInS in_up = sole_in(S_up, mesh_vertices);
+    if (in_up.degenerate() || in_up.length() * in_up.width() <= *best_area + 1e-12) return;
+    *best_area = in_up.length() * in_up.width();
+    sole = in_up;
+    S = S_up;
+    in_plane = true;
+    const double angle = std::acos(std::clamp(up.dot(upright.col(2)), -1.0, 1.0));
+    how = fmt::format(", {}, tilted {:.1f}° in the model's pose", where, angle * 180.0 / M_PI);
+  };
+  // Of a geom's frame R, the axis k or its opposite, whichever faces up.
+  auto facing_up = [&](const Eigen::Matrix3d& R, int k) {
+    return R.col(k).dot(upright.col(2)) >= 0 ? Eigen::Vector3d(R.col(k))
+                                             : Eigen::Vector3d(-R.col(k));
+  };
   // A foot tilted in the model's pose (MuJoCo Playground's Berkeley Humanoid
   // pitches its sole box 10° in qpos0, level only in its keyframe): measured
   // level, only one edge of it is lowest. The sole then lies in the plane of
   // the largest box face that faces down (within 45°), and the standing pose
   // lays that face flat.
-  bool in_plane = false;  // the sole lies in a plane the foot rests on, not in S as chosen above
   if (sole.degenerate()) {
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
@@ -1104,8 +1123,7 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
       for (int k = 0; k < 3; ++k) {
         // The face of axis k that faces down, and its area.
-        const Eigen::Vector3d up = R.col(k).dot(upright.col(2)) >= 0 ? Eigen::Vector3d(R.col(k))
-                                                                     : Eigen::Vector3d(-R.col(k));
+        const Eigen::Vector3d up = facing_up(R, k);
         const double area = 4.0 * half[(k + 1) % 3] * half[(k + 2) % 3];
         if (up.dot(upright.col(2)) > std::cos(M_PI / 4) && area > best_area + 1e-12) {
           best_area = area;
@@ -1114,18 +1132,9 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
         }
       }
     }
-    if (face_geom >= 0) {
-      const Eigen::Matrix3d S_face = SoleFrameFacing(up_face, upright);
-      const SoleInS face = sole_in(S_face);
-      if (!face.degenerate()) {
-        sole = face;
-        S = S_face;
-        in_plane = true;
-        const double angle = std::acos(std::clamp(up_face.dot(upright.col(2)), -1.0, 1.0));
-        how = fmt::format(", in the plane of {}'s face, tilted {:.1f}° in the model's pose",
-                          label(face_geom), angle * 180.0 / M_PI);
-      }
-    }
+    double none = 0.0;
+    if (face_geom >= 0)
+      take_plane(up_face, false, &none, fmt::format("in the plane of {}'s face", label(face_geom)));
   }
   // Capsules, cylinders and spheres tilted so (dm_control's CMU humanoid
   // pitches its foot capsules 10° in qpos0, its toe spheres with them;
@@ -1136,18 +1145,8 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
   // within 45° of down, the one of the largest sole.
   if (sole.degenerate() && !in_plane) {
     double best_area = 0.0;
-    for (const Eigen::Vector3d& up : RestingPlanes(m, d, foot_geoms, upright.col(2))) {
-      const Eigen::Matrix3d S_rest = SoleFrameFacing(up, upright);
-      const SoleInS rest = sole_in(S_rest);
-      if (rest.degenerate() || rest.length() * rest.width() <= best_area + 1e-12) continue;
-      best_area = rest.length() * rest.width();
-      sole = rest;
-      S = S_rest;
-      in_plane = true;
-      const double angle = std::acos(std::clamp(up.dot(upright.col(2)), -1.0, 1.0));
-      how = fmt::format(", in the plane they rest on, tilted {:.1f}° in the model's pose",
-                        angle * 180.0 / M_PI);
-    }
+    for (const Eigen::Vector3d& up : RestingPlanes(m, d, foot_geoms, upright.col(2)))
+      take_plane(up, false, &best_area, "in the plane they rest on");
   }
   // A mesh so tilted (its foot body level in the model's pose, the mesh a
   // fraction of a degree off it): the plane of a face of its bounding box
@@ -1161,21 +1160,11 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
       if (m->geom_type[g] != mjGEOM_MESH) continue;
       const Eigen::Matrix3d R = Eigen::Map<const RowMatrix3d>(d->geom_xmat + 9 * g);
       for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d up = R.col(k).dot(upright.col(2)) >= 0 ? Eigen::Vector3d(R.col(k))
-                                                                     : Eigen::Vector3d(-R.col(k));
+        const Eigen::Vector3d up = facing_up(R, k);
         if (up.dot(upright.col(2)) <= std::cos(M_PI / 4)) continue;
-        const Eigen::Matrix3d S_face = SoleFrameFacing(up, upright);
-        const SoleInS face = sole_in(S_face, true);
-        if (face.degenerate() || face.length() * face.width() <= best_area + 1e-12) continue;
-        best_area = face.length() * face.width();
-        sole = face;
-        S = S_face;
-        in_plane = true;
-        const double angle = std::acos(std::clamp(up.dot(upright.col(2)), -1.0, 1.0));
-        how = fmt::format(
-            ", meshes by their vertices, in the plane of {}'s bounding box's face, tilted {:.1f}° "
-            "in the model's pose",
-            label(g), angle * 180.0 / M_PI);
+        take_plane(up, true, &best_area,
+                   fmt::format("meshes by their vertices, in the plane of {}'s bounding box's face",
+                               label(g)));
       }
     }
   }
