@@ -422,6 +422,30 @@ void ExpectSole(const RobotModel& robot, double length, double width, const Eige
   }
 }
 
+// The quat of a frame that pitches what it holds by `degrees`, toes down.
+std::string PitchQuat(double degrees) {
+  const double half = 0.5 * degrees * M_PI / 180.0;
+  return fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
+}
+// A foot body level, its geoms pitched by `degrees` in it.
+Biped PitchedFoot(double degrees, const std::string& geoms, const std::string& assets = "") {
+  Biped b{"<frame quat='" + PitchQuat(degrees) + "'>" + geoms + "</frame>"};
+  b.assets = assets;
+  return b;
+}
+// Each sole in its geoms' plane, pitched by `degrees` from the foot frame,
+// its source saying each of `says`.
+void ExpectPitchedSoles(const RobotModel& robot, double degrees,
+                        const std::vector<std::string>& says, double tolerance = 1e-9) {
+  const double half = 0.5 * degrees * M_PI / 180.0;
+  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
+  for (const FootModel& f : robot.feet) {
+    EXPECT_LT((f.sole_rotation - pitch).norm(), tolerance) << degrees;
+    for (const std::string& say : says)
+      EXPECT_NE(f.sole_source.find(say), std::string::npos) << f.sole_source;
+  }
+}
+
 // The joints below the knee that roll the sole: none for a pitch-only ankle
 // (the Unitree H1's), whose sole lies flat only with the leg upright in the
 // frontal plane; not the hip's roll, above the knee.
@@ -535,23 +559,16 @@ TEST(SoleFromGeoms, CylindersHalfADegreeOffALevelFootRestOnTheirPlane) {
   // pitched 0.53° in it, so measured level their heels are 2 mm above their
   // toes and each is lowest at one end only. The sole lies in the plane
   // tangent to both along their length, and the standing pose lays it flat.
-  const double half = 0.5 * 0.53 * M_PI / 180.0;
-  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
-  Biped b{"<frame quat='" + q + "'>" +
-          "<geom type='cylinder' fromto='-0.06 0.025 -0.05 0.16 0.025 -0.05' size='0.015' "
-          "mass='0.25'/>"
-          "<geom type='cylinder' fromto='-0.06 -0.025 -0.05 0.16 -0.025 -0.05' size='0.015' "
-          "mass='0.25'/></frame>"};
+  const Biped b = PitchedFoot(
+      0.53,
+      "<geom type='cylinder' fromto='-0.06 0.025 -0.05 0.16 0.025 -0.05' size='0.015' "
+      "mass='0.25'/>"
+      "<geom type='cylinder' fromto='-0.06 -0.025 -0.05 0.16 -0.025 -0.05' size='0.015' "
+      "mass='0.25'/>");
   const RobotModel robot = LoadRobot(WriteBiped("tilted_cylinder_foot", b));
   ExpectSole(robot, 0.22, 0.05, Eigen::Vector3d(0.05, 0, -0.065), "cylinders pitched 0.53 degrees");
-  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
-  for (const FootModel& f : robot.feet) {
-    EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-9);
-    EXPECT_NE(f.sole_source.find("2 geoms"), std::string::npos) << f.sole_source;
-    EXPECT_NE(f.sole_source.find("in the plane they rest on, tilted 0.5° in the model's pose"),
-              std::string::npos)
-        << f.sole_source;
-  }
+  ExpectPitchedSoles(robot, 0.53,
+                     {"2 geoms", "in the plane they rest on, tilted 0.5° in the model's pose"});
 }
 
 TEST(SoleFromGeoms, SphereFoot) {
@@ -694,18 +711,9 @@ TEST(SoleFromGeoms, ABoxFootTiltedInTheModelsPoseLiesInItsFace) {
   // its sole box pitched 10° in it (level only in the model's keyframe).
   // Measured level, only the box's toe edge is lowest; the sole is the box's
   // bottom face, and the standing pose lays it flat on the floor.
-  const double half = 5.0 * M_PI / 180.0;
-  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
-  Biped b{"<frame quat='" + q + "'>" + std::string(kBoxFoot) + "</frame>"};
-  const RobotModel robot = LoadRobot(WriteBiped("tilted_box_foot", b));
+  const RobotModel robot = LoadRobot(WriteBiped("tilted_box_foot", PitchedFoot(10.0, kBoxFoot)));
   ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "box pitched 10 degrees");
-  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
-  for (const FootModel& f : robot.feet) {
-    EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-9);
-    EXPECT_NE(f.sole_source.find("in the plane of box #"), std::string::npos) << f.sole_source;
-    EXPECT_NE(f.sole_source.find("tilted 10.0° in the model's pose"), std::string::npos)
-        << f.sole_source;
-  }
+  ExpectPitchedSoles(robot, 10.0, {"in the plane of box #", "tilted 10.0° in the model's pose"});
 }
 
 TEST(SoleFromGeoms, AMeshTiltedInTheModelsPoseLiesInItsBoxsFaceIfItsVerticesDo) {
@@ -714,31 +722,21 @@ TEST(SoleFromGeoms, AMeshTiltedInTheModelsPoseLiesInItsBoxsFaceIfItsVerticesDo) 
   // Its bounding box follows its axes of inertia, here the block's; in the
   // plane of the box's face that faces down its vertices give the sole.
   for (const double degrees : {0.4, 10.0}) {
-    const double half = 0.5 * degrees * M_PI / 180.0;
-    const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
-    Biped mesh{"<frame quat='" + q + "'><geom type='mesh' mesh='block' mass='0.5'/></frame>"};
-    mesh.assets = kBlockMesh;
-    const RobotModel robot =
-        LoadRobot(WriteBiped(fmt::format("tilted_mesh_foot_{}", degrees), mesh));
+    const RobotModel robot = LoadRobot(WriteBiped(
+        fmt::format("tilted_mesh_foot_{}", degrees),
+        PitchedFoot(degrees, "<geom type='mesh' mesh='block' mass='0.5'/>", kBlockMesh)));
     ExpectSole(robot, 0.2, 0.08, Eigen::Vector3d(0.05, 0, -0.07), "block mesh", 1e-6);
-    const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
-    for (const FootModel& f : robot.feet) {
-      EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-6) << degrees;
-      EXPECT_NE(f.sole_source.find(fmt::format("bounding box's face, tilted {:.1f}°", degrees)),
-                std::string::npos)
-          << f.sole_source;
-    }
+    ExpectPitchedSoles(robot, degrees,
+                       {fmt::format("bounding box's face, tilted {:.1f}°", degrees)}, 1e-6);
   }
   // A wedge so tilted: its box's faces are tilted from its flat bottom, of
   // which only an edge is lowest in them. No sole, and an error naming the foot.
-  const double half = 5.0 * M_PI / 180.0;
-  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
-  Biped wedge{"<frame quat='" + q + "'><geom type='mesh' mesh='wedge' mass='0.5'/></frame>"};
-  wedge.assets =
-      "<mesh name='wedge' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 -0.07  "
-      "-0.05 0.04 -0.07  -0.05 -0.04 -0.01  -0.05 0.04 -0.01  0.15 -0.04 -0.05  "
-      "0.15 0.04 -0.05'/>";
-  const std::string path = WriteBiped("tilted_wedge_foot", wedge);
+  const std::string path = WriteBiped(
+      "tilted_wedge_foot",
+      PitchedFoot(10.0, "<geom type='mesh' mesh='wedge' mass='0.5'/>",
+                  "<mesh name='wedge' vertex='-0.05 -0.04 -0.07  0.15 -0.04 -0.07  0.15 0.04 "
+                  "-0.07  -0.05 0.04 -0.07  -0.05 -0.04 -0.01  -0.05 0.04 -0.01  0.15 -0.04 "
+                  "-0.05  0.15 0.04 -0.05'/>"));
   const std::string error = LoadError(path);
   EXPECT_NE(error.find(path + ": feet.left: the lowest points"), std::string::npos) << error;
 }
@@ -749,20 +747,13 @@ TEST(SoleFromGeoms, CapsulesAndSpheresTiltedInTheModelsPoseRestOnTheirPlane) {
   // bottoms in one plane, pitched 10°. Measured level, only their toe ends
   // are lowest; the sole lies in the plane tangent to all three from below,
   // and the standing pose lays it flat.
-  const double half = 5.0 * M_PI / 180.0;
-  const std::string q = fmt::format("{} 0 {} 0", std::cos(half), std::sin(half));
-  Biped b{"<frame quat='" + q + "'>" + std::string(kCapsuleFoot) +
-          "<geom type='sphere' pos='0.2 0 -0.04' size='0.03' mass='0.1'/></frame>"};
-  const RobotModel robot = LoadRobot(WriteBiped("tilted_capsule_foot", b));
+  const RobotModel robot = LoadRobot(WriteBiped(
+      "tilted_capsule_foot",
+      PitchedFoot(10.0, std::string(kCapsuleFoot) +
+                            "<geom type='sphere' pos='0.2 0 -0.04' size='0.03' mass='0.1'/>")));
   ExpectSole(robot, 0.25, 0.06, Eigen::Vector3d(0.075, 0, -0.07), "capsules pitched 10 degrees");
-  const Eigen::Matrix3d pitch = Eigen::Quaterniond(std::cos(half), 0, std::sin(half), 0).matrix();
-  for (const FootModel& f : robot.feet) {
-    EXPECT_LT((f.sole_rotation - pitch).norm(), 1e-9);
-    EXPECT_NE(f.sole_source.find("3 geoms"), std::string::npos) << f.sole_source;
-    EXPECT_NE(f.sole_source.find("in the plane they rest on, tilted 10.0° in the model's pose"),
-              std::string::npos)
-        << f.sole_source;
-  }
+  ExpectPitchedSoles(robot, 10.0,
+                     {"3 geoms", "in the plane they rest on, tilted 10.0° in the model's pose"});
   // Without the frame's pitch the same foot is level, measured as it stands.
   const RobotModel level = LoadRobot(WriteBiped(
       "level_capsule_foot",
