@@ -836,16 +836,10 @@ std::vector<Eigen::Vector3d> RestingPlanes(const mjModel* m, const mjData* d,
         balls.push_back({c, size[0]});
         break;
       case mjGEOM_CAPSULE:
-        for (double s : {-1.0, 1.0}) balls.push_back({c + s * size[1] * R.col(2), size[0]});
-        break;
       case mjGEOM_CYLINDER:
-        if (std::abs(R.col(2).dot(up)) < std::cos(M_PI / 4)) {
-          // Lying on its side, as PNDbotics Adam Lite's foot cylinders: a
-          // plane along its axis is tangent to it where it is tangent to the
-          // spheres of its radius at its ends.
-          for (double s : {-1.0, 1.0}) balls.push_back({c + s * size[1] * R.col(2), size[0]});
-        } else {
-          // Standing: the rim of its lower end, at eight points.
+        if (m->geom_type[g] == mjGEOM_CYLINDER &&
+            std::abs(R.col(2).dot(up)) >= std::cos(M_PI / 4)) {
+          // A standing cylinder: the rim of its lower end, at eight points.
           const double s = R.col(2).dot(up) > 0 ? -1.0 : 1.0;
           for (int k = 0; k < 8; ++k) {
             const double t = k * M_PI / 4;
@@ -853,6 +847,11 @@ std::vector<Eigen::Vector3d> RestingPlanes(const mjModel* m, const mjData* d,
                                  size[0] * (std::cos(t) * R.col(0) + std::sin(t) * R.col(1)),
                              0.0});
           }
+        } else {
+          // A capsule's ends; a cylinder lying on its side (PNDbotics Adam
+          // Lite's foot cylinders) is tangent to a plane along its axis where
+          // the spheres of its radius at its ends are.
+          for (double s : {-1.0, 1.0}) balls.push_back({c + s * size[1] * R.col(2), size[0]});
         }
         break;
       case mjGEOM_BOX:
@@ -1115,8 +1114,9 @@ void SoleFromGeoms(const mjModel* m, const mjData* d, const Eigen::Matrix3d& upr
     double best_area = 0.0;
     Eigen::Vector3d up_face = Eigen::Vector3d::Zero();
     int face_geom = -1;
-    // Boxes only: a mesh's bounding box is aligned with its principal axes of
-    // inertia, not with its sole, and laying its face flat would tilt the sole.
+    // Boxes here: a mesh's bounding box is aligned with its principal axes of
+    // inertia, not with its sole, and its faces are tried last, below, only
+    // where its vertices give a sole in them.
     for (int g : foot_geoms) {
       if (m->geom_type[g] != mjGEOM_BOX) continue;
       const Eigen::Vector3d half = Eigen::Map<const Eigen::Vector3d>(m->geom_size + 3 * g);
